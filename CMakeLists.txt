@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(graspd VERSION 0.1.0 LANGUAGES CXX)
+
+# graspd: stable point-contact grasp planning on triangle meshes (Hang et al. 2014),
+# as an embeddable C++ library (core/), a CLI (client/) and, later, a gRPC service (server/).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRASPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GRASPD_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+# Warnings are errors for our own code only (targets call graspd_set_warnings).
+function(graspd_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+endfunction()
+
+if(GRASPD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED CONFIG)
+find_package(absl REQUIRED CONFIG)
+find_package(assimp REQUIRED CONFIG)
+find_package(CGAL REQUIRED CONFIG)
+find_package(nanoflann REQUIRED CONFIG)
+find_package(Qhull REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+
+# Every include is rooted at the repository top: #include "core/mesh/triangle_mesh.h".
+include_directories(${PROJECT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(client)
+
+if(GRASPD_BUILD_TESTS)
+  find_package(GTest REQUIRED CONFIG)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(GRASPD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Benchmarks print numbers; they are never timed tests. See bench/README.md for figures.

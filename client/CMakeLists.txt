@@ -1,0 +1,1 @@
+# client/: graspctl, the command-line tool (offline subcommands now, server ones later).

@@ -1,0 +1,3 @@
+add_library(graspd_baselines STATIC placeholder.cc)
+target_link_libraries(graspd_baselines PUBLIC graspd_search)
+graspd_set_warnings(graspd_baselines)

@@ -1,0 +1,12 @@
+// Fixed-size vector types shared by every part of core/.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace graspd {
+
+using Vec3 = Eigen::Vector3d;
+// A wrench (force, torque / rho) or a direction in wrench space.
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+}  // namespace graspd

@@ -1,0 +1,3 @@
+add_library(graspd_hierarchy STATIC face_matcher.cc mesh_hierarchy.cc hierarchy_serialization.cc)
+target_link_libraries(graspd_hierarchy PUBLIC graspd_mesh PRIVATE graspd_cgal nanoflann::nanoflann)
+graspd_set_warnings(graspd_hierarchy)

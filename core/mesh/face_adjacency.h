@@ -1,0 +1,36 @@
+// Vertex-sharing face adjacency (SPEC: one step joins two faces that share a vertex).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/types/span.h"
+#include "core/mesh/triangle_mesh.h"
+
+namespace graspd {
+
+// Compressed rows: neighbours(f) are the faces that share at least one vertex with f,
+// excluding f itself, sorted ascending. Immutable once built; safe to share across threads.
+class FaceAdjacency {
+ public:
+  FaceAdjacency() = default;
+  explicit FaceAdjacency(const TriangleMesh& mesh);
+
+  int num_faces() const { return static_cast<int>(offsets_.empty() ? 0 : offsets_.size() - 1); }
+  absl::Span<const int32_t> neighbours(int face) const {
+    return absl::MakeConstSpan(neighbours_.data() + offsets_[face],
+                               offsets_[face + 1] - offsets_[face]);
+  }
+
+  // N^eta(face): faces within eta steps, face itself included, sorted ascending.
+  // Faces for which `usable` is false are left out (but still connect others).
+  std::vector<int32_t> Neighbourhood(int face, int eta, const std::vector<bool>& usable) const;
+
+  size_t ByteSize() const;
+
+ private:
+  std::vector<int64_t> offsets_;
+  std::vector<int32_t> neighbours_;
+};
+
+}  // namespace graspd

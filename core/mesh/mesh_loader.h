@@ -1,0 +1,47 @@
+// Loading a mesh from bytes (never from a path: the service receives uploads) with assimp.
+//
+//   ASSIGN_OR_RETURN(LoadedMesh loaded, LoadMeshFromBytes(bytes, {.format = MeshFormat::kObj}));
+//   const TriangleMesh& mesh_O = loaded.mesh;  // the caller's frame
+#pragma once
+
+#include <cstdint>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "core/mesh/mesh_format.h"
+#include "core/mesh/triangle_mesh.h"
+
+namespace graspd {
+
+struct LoadMeshOptions {
+  MeshFormat format = MeshFormat::kAuto;  // a hint; kAuto lets assimp sniff the bytes
+  int64_t max_faces = 5'000'000;          // larger meshes are rejected (ResourceExhausted)
+};
+
+// What the loader changed or found, so callers can tell users.
+struct MeshLoadReport {
+  int64_t input_vertices = 0;     // as the importer delivered them, before joining
+  int64_t joined_vertices = 0;    // vertices removed by joining identical positions
+  int64_t unused_vertices = 0;    // vertices no face references (kept, ignored)
+  int64_t degenerate_faces = 0;   // zero-area faces (kept for indexing, never contacts)
+  int64_t reoriented_faces = 0;   // faces flipped to make the orientation consistent
+  bool flipped_inside_out = false;  // all faces flipped so the mesh bounds a positive volume
+  int64_t boundary_edges = 0;     // edges with one face: 0 for a closed mesh
+  int64_t non_manifold_edges = 0; // edges with more than two faces
+  bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
+};
+
+struct LoadedMesh {
+  TriangleMesh mesh;  // caller's frame; face i = i-th triangle in file order after fan triangulation
+  MeshLoadReport report;
+};
+
+// Reads, triangulates, joins identical positions and validates a mesh:
+// - InvalidArgument: bytes no importer understands, no faces, a non-finite coordinate, every
+//   face degenerate, or an orientation that cannot be made consistent (the message says which);
+// - ResourceExhausted: more than options.max_faces triangles.
+// Text formats are re-read to full double precision (Debian's assimp stores floats).
+absl::StatusOr<LoadedMesh> LoadMeshFromBytes(absl::string_view bytes,
+                                             const LoadMeshOptions& options = {});
+
+}  // namespace graspd

@@ -1,0 +1,8 @@
+add_library(graspd_quality STATIC contact_wrenches.cc grasp_quality.cc objective.cc)
+target_link_libraries(graspd_quality PUBLIC graspd_common)
+graspd_set_warnings(graspd_quality)
+
+# The qhull oracle: linked by tests and benchmarks only, never by the solver.
+add_library(graspd_qhull_oracle STATIC qhull_quality.cc)
+target_link_libraries(graspd_qhull_oracle PUBLIC graspd_quality PRIVATE Qhull::qhull_r)
+graspd_set_warnings(graspd_qhull_oracle)

@@ -1,0 +1,56 @@
+// Q_mu: distance from the origin to the nearest facet hyperplane of the convex hull of the
+// grasp's wrenches when the origin is strictly inside, else 0 (SPEC.md). This is the
+// production evaluator; qhull_quality.h holds the qhull oracle it is tested against.
+//
+//   QualityEvaluator evaluator;  // one per thread: it keeps scratch space
+//   QualityResult q = evaluator.Evaluate(wrenches);
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "absl/types/span.h"
+#include "core/common/eigen_types.h"
+
+namespace graspd {
+
+// Margins at or below this count as "origin on the boundary": Q = 0 (as the reference does).
+inline constexpr double kForceClosureMargin = 1e-12;
+
+struct QualityResult {
+  double q = 0.0;             // Q_mu >= 0
+  bool force_closed = false;  // q > 0
+  // A unit direction u in wrench space certifying the answer:
+  // force-closed: the outward normal of the nearest facet, so max_i <u, w_i> == q;
+  // not force-closed: a separating direction, max_i <u, w_i> <= margin; zero if the hull is flat.
+  // Hill climbing reuses it to bound neighbouring grasps (see QualityUpperBound).
+  Vec6 witness = Vec6::Zero();
+};
+
+// Exact Q_mu without building the whole hull: an expanding inner polytope (in the spirit of
+// Zheng 2013 / EPA) that first grows until it contains the origin (or proves the origin is
+// outside) and then only refines the facets nearest the origin. Not thread-safe: use one
+// evaluator per thread.
+class QualityEvaluator {
+ public:
+  QualityEvaluator();
+  ~QualityEvaluator();
+  QualityEvaluator(QualityEvaluator&&) noexcept;
+  QualityEvaluator& operator=(QualityEvaluator&&) noexcept;
+
+  // @pre wrenches.size() >= 1, every entry finite.
+  QualityResult Evaluate(absl::Span<const Vec6> wrenches);
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> workspace_;
+};
+
+// Support function h(u) = max_i <u, w_i>.
+double SupportValue(absl::Span<const Vec6> wrenches, const Vec6& direction);
+
+// An upper bound on Q_mu from any unit directions: Q <= min_u h(u). If the minimum is <= the
+// margin, the grasp is certainly not force-closed and Q is exactly 0. Cheap: |W|*|U| dot products.
+double QualityUpperBound(absl::Span<const Vec6> wrenches, absl::Span<const Vec6> unit_directions);
+
+}  // namespace graspd

@@ -1,0 +1,3 @@
+add_library(graspd_search STATIC placeholder.cc)
+target_link_libraries(graspd_search PUBLIC graspd_hierarchy graspd_quality)
+graspd_set_warnings(graspd_search)

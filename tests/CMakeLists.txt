@@ -1,0 +1,22 @@
+# Unit tests per core concept (tests/core/<concept>/) and CLI tests (tests/cli/).
+set(GRASPD_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+
+# graspd_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2 [TIMEOUT seconds])
+function(graspd_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
+  graspd_set_warnings(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+add_library(graspd_test_support STATIC test_support.cc)
+target_link_libraries(graspd_test_support PUBLIC graspd_core nlohmann_json::nlohmann_json)
+target_compile_definitions(graspd_test_support PUBLIC GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
+graspd_set_warnings(graspd_test_support)
+
+add_subdirectory(core)

@@ -1,0 +1,5 @@
+add_subdirectory(mesh)
+add_subdirectory(quality)
+add_subdirectory(hierarchy)
+add_subdirectory(search)
+add_subdirectory(baselines)
