@@ -17,8 +17,10 @@ option(GRASPD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GRASPD_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 # Warnings are errors for our own code only (targets call graspd_set_warnings).
+# g++ 12 flags designated initializers that leave fields at their defaults
+# (`{.seed = 1}`), which is how options structs are meant to be used, so that one is off.
 function(graspd_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers)
 endfunction()
 
 if(GRASPD_SANITIZE)

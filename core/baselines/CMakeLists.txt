@@ -1,3 +1,4 @@
-add_library(graspd_baselines STATIC placeholder.cc)
+# The paper's baselines, in the same library as the method so that comparisons are fair.
+add_library(graspd_baselines STATIC random_sampling.cc fingertip_closing.cc)
 target_link_libraries(graspd_baselines PUBLIC graspd_search)
 graspd_set_warnings(graspd_baselines)

@@ -1,3 +1,3 @@
 add_library(graspd_hierarchy STATIC face_matcher.cc mesh_hierarchy.cc hierarchy_serialization.cc)
-target_link_libraries(graspd_hierarchy PUBLIC graspd_mesh PRIVATE graspd_cgal nanoflann::nanoflann)
+target_link_libraries(graspd_hierarchy PUBLIC graspd_mesh PRIVATE graspd_cgal nanoflann::nanoflann Threads::Threads)
 graspd_set_warnings(graspd_hierarchy)

@@ -25,7 +25,9 @@ class FaceMatcher {
   FaceMatcher(FaceMatcher&&) noexcept;
   FaceMatcher& operator=(FaceMatcher&&) noexcept;
 
-  // The usable face whose key is nearest `key` in Euclidean distance (lowest index on ties).
+  // The usable face whose key is nearest `key` in Euclidean distance (lowest index on exact
+  // ties among up to 4 equidistant faces; larger clusters of identical keys return one of
+  // them). -1 if the level has no usable face (or the matcher is default-constructed).
   int Nearest(const Vec6& key) const;
 
   size_t ByteSize() const;

@@ -26,10 +26,10 @@ struct HierarchyOptions {
 // One level. Everything geometric is in level 0's normalised frame, where Q, R, theta live.
 struct HierarchyLevel {
   TriangleMesh mesh_N;
-  ContactSurface contacts;            // midpoints, inward normals, adjacency
-  NormalizingFrame matching_frame;    // the level's own normalisation (Eq. 5), from mesh_N
-  FaceMatcher matcher;                // nearest face of *this* level to a 6-D key
-  int64_t target_faces = 0;           // |F_0| gamma^l as Eq. 3 asked for it
+  ContactSurface contacts;          // midpoints, inward normals, adjacency
+  NormalizingFrame matching_frame;  // the level's own normalisation (Eq. 5), from mesh_N
+  FaceMatcher matcher;              // nearest face of *this* level to a 6-D key
+  int64_t target_faces = 0;         // |F_0| gamma^l as Eq. 3 asked for it
 };
 
 // Immutable once built; safe to share across threads (the service caches it).
@@ -47,6 +47,8 @@ class MeshHierarchy {
   const HierarchyOptions& options() const { return options_; }
   // True if the simplifier stopped before the requested number of levels.
   bool stopped_early() const { return num_levels() < options_.coarsening_steps + 1; }
+  // Why coarsening stopped early, for users ("" if it did not).
+  const std::string& stop_reason() const { return stop_reason_; }
 
   // The face of level `fine` matching face `coarse_face` of level fine + 1 (Eq. 5).
   int MatchDown(int fine, int coarse_face) const;
@@ -60,13 +62,13 @@ class MeshHierarchy {
   static absl::StatusOr<MeshHierarchy> Deserialize(absl::string_view bytes);
 
  private:
-  static MeshHierarchy FromLevels(std::vector<TriangleMesh> meshes_N,
-                                  std::vector<int64_t> targets, const NormalizingFrame& frame,
-                                  const HierarchyOptions& options);
+  static MeshHierarchy FromLevels(std::vector<TriangleMesh> meshes_N, std::vector<int64_t> targets,
+                                  const NormalizingFrame& frame, const HierarchyOptions& options);
 
   std::vector<HierarchyLevel> levels_;
   NormalizingFrame frame_;
   HierarchyOptions options_;
+  std::string stop_reason_;
 };
 
 }  // namespace graspd

@@ -31,6 +31,10 @@ class ContactSurface {
   std::vector<int32_t> Neighbourhood(int face, int eta) const {
     return adjacency_.Neighbourhood(face, eta, usable_);
   }
+  // The same into a reusable buffer (see FaceAdjacency::NeighbourhoodInto).
+  void NeighbourhoodInto(int face, int eta, std::vector<int32_t>* out) const {
+    adjacency_.NeighbourhoodInto(face, eta, usable_, out);
+  }
 
   size_t ByteSize() const;
 

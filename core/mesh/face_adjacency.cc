@@ -1,1 +1,149 @@
-// placeholder: implementation pending
+#include "core/mesh/face_adjacency.h"
+
+#include <algorithm>
+
+namespace graspd {
+namespace {
+
+// Per-thread visit stamps for the breadth-first search, so that Neighbourhood allocates
+// nothing after warm-up. A face is visited in the current call iff stamp[f] == epoch; the
+// epoch grows with every call, so stamps left by earlier calls (of any adjacency) are stale.
+struct VisitStamps {
+  std::vector<uint32_t> stamp;
+  uint32_t epoch = 0;
+  std::vector<int32_t> frontier;
+  std::vector<int32_t> next;
+
+  uint32_t Begin(size_t num_faces) {
+    if (stamp.size() < num_faces) stamp.resize(num_faces, 0);
+    if (++epoch == 0) {  // wrapped: forget every stamp
+      std::fill(stamp.begin(), stamp.end(), 0);
+      epoch = 1;
+    }
+    return epoch;
+  }
+};
+
+VisitStamps& ThreadStamps() {
+  thread_local VisitStamps stamps;
+  return stamps;
+}
+
+}  // namespace
+
+FaceAdjacency::FaceAdjacency(const TriangleMesh& mesh) {
+  const size_t num_faces = mesh.faces.size();
+  int32_t max_vertex = -1;
+  for (const auto& f : mesh.faces) {
+    for (int32_t v : f) max_vertex = std::max(max_vertex, v);
+  }
+  const size_t num_vertices = static_cast<size_t>(max_vertex + 1);
+
+  // Vertex -> incident faces, compressed (faces ascending within each vertex).
+  std::vector<int64_t> vertex_offsets(num_vertices + 1, 0);
+  for (const auto& f : mesh.faces) {
+    for (int32_t v : f) {
+      if (v >= 0) ++vertex_offsets[v + 1];
+    }
+  }
+  for (size_t v = 0; v < num_vertices; ++v) vertex_offsets[v + 1] += vertex_offsets[v];
+  std::vector<int32_t> vertex_faces(static_cast<size_t>(vertex_offsets[num_vertices]));
+  {
+    std::vector<int64_t> fill(vertex_offsets.begin(), vertex_offsets.end() - 1);
+    for (size_t f = 0; f < num_faces; ++f) {
+      const auto& tri = mesh.faces[f];
+      for (int k = 0; k < 3; ++k) {
+        const int32_t v = tri[k];
+        if (v < 0) continue;
+        // A face that repeats a vertex is listed once for it.
+        if ((k >= 1 && tri[0] == v) || (k == 2 && tri[1] == v)) continue;
+        vertex_faces[fill[v]++] = static_cast<int32_t>(f);
+      }
+    }
+  }
+
+  // Face -> faces sharing a vertex: the union of its vertices' lists, without itself.
+  offsets_.assign(num_faces + 1, 0);
+  neighbours_.clear();
+  neighbours_.reserve(num_faces * 13);  // ~12 on a regular closed triangle mesh
+  std::vector<int32_t> row;
+  for (size_t f = 0; f < num_faces; ++f) {
+    row.clear();
+    for (int32_t v : mesh.faces[f]) {
+      if (v < 0) continue;
+      for (int64_t i = vertex_offsets[v]; i < vertex_offsets[v + 1]; ++i) {
+        if (vertex_faces[i] != static_cast<int32_t>(f)) row.push_back(vertex_faces[i]);
+      }
+    }
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    neighbours_.insert(neighbours_.end(), row.begin(), row.end());
+    offsets_[f + 1] = static_cast<int64_t>(neighbours_.size());
+  }
+  neighbours_.shrink_to_fit();
+}
+
+void FaceAdjacency::NeighbourhoodInto(int face, int eta, const std::vector<bool>& usable,
+                                      std::vector<int32_t>* out) const {
+  out->clear();
+  const bool face_usable = usable[face];
+  if (eta <= 0) {
+    if (face_usable) out->push_back(face);
+    return;
+  }
+  if (eta == 1) {
+    // The row is sorted: merge `face` into it.
+    const absl::Span<const int32_t> row = neighbours(face);
+    out->reserve(row.size() + 1);
+    bool placed = !face_usable;
+    for (int32_t g : row) {
+      if (!placed && g > face) {
+        out->push_back(face);
+        placed = true;
+      }
+      if (usable[g]) out->push_back(g);
+    }
+    if (!placed) out->push_back(face);
+    return;
+  }
+
+  VisitStamps& vs = ThreadStamps();
+  const uint32_t epoch = vs.Begin(static_cast<size_t>(num_faces()));
+  uint32_t* stamp = vs.stamp.data();
+  std::vector<int32_t>& frontier = vs.frontier;
+  std::vector<int32_t>& next = vs.next;
+  frontier.clear();
+  frontier.push_back(face);
+  stamp[face] = epoch;
+  if (face_usable) out->push_back(face);
+  for (int step = 0; step < eta && !frontier.empty(); ++step) {
+    next.clear();
+    for (int32_t f : frontier) {
+      const int32_t* it = neighbours_.data() + offsets_[f];
+      const int32_t* end = neighbours_.data() + offsets_[f + 1];
+      for (; it != end; ++it) {
+        const int32_t g = *it;
+        if (stamp[g] == epoch) continue;
+        stamp[g] = epoch;
+        next.push_back(g);
+        if (usable[g]) out->push_back(g);
+      }
+    }
+    frontier.swap(next);
+  }
+  std::sort(out->begin(), out->end());
+}
+
+std::vector<int32_t> FaceAdjacency::Neighbourhood(int face, int eta,
+                                                  const std::vector<bool>& usable) const {
+  std::vector<int32_t> out;
+  NeighbourhoodInto(face, eta, usable, &out);
+  return out;
+}
+
+size_t FaceAdjacency::ByteSize() const {
+  return sizeof(*this) + offsets_.capacity() * sizeof(int64_t) +
+         neighbours_.capacity() * sizeof(int32_t);
+}
+
+}  // namespace graspd

@@ -25,6 +25,10 @@ class FaceAdjacency {
   // N^eta(face): faces within eta steps, face itself included, sorted ascending.
   // Faces for which `usable` is false are left out (but still connect others).
   std::vector<int32_t> Neighbourhood(int face, int eta, const std::vector<bool>& usable) const;
+  // The same into `out` (cleared first), so a hot loop can reuse one buffer. Uses a
+  // per-thread scratch array for eta >= 2: no allocation after warm-up; thread-safe.
+  void NeighbourhoodInto(int face, int eta, const std::vector<bool>& usable,
+                         std::vector<int32_t>* out) const;
 
   size_t ByteSize() const;
 

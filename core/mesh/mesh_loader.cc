@@ -1,1 +1,580 @@
-// placeholder: implementation pending
+// Mesh loading with assimp, in memory only.
+//
+// What assimp 5.2 does and what we do about it (checked on Debian's libassimp 5.2.5):
+// - Triangulation: aiProcess_Triangulate does not follow the fan rule of SPEC.md. A convex quad
+//   becomes (a0,a1,a2),(a0,a2,a3), but a concave quad is fanned from its concave corner and
+//   larger polygons are ear-clipped (a pentagon a0..a4 gave (a4,a0,a1),(a3,a4,a1),(a4,a3,a2)).
+//   So we read the polygons untriangulated and fan them ourselves: (a0,a1,a2),(a0,a2,a3),...
+// - Face order: the OBJ importer splits a file into one aiMesh per object/group/material, and
+//   revisiting an `o` name or a material puts later faces into earlier meshes (faces 1..9 of a
+//   file came back as 1 2 6 3 4 5 7 8 9). For OBJ we therefore hand assimp the bytes without
+//   the statements that only group faces (o, g, s, usemtl, usemap, mtllib, maplib, and the
+//   non-triangle elements l, p), so it builds a single mesh in file order. Other formats come
+//   back as aiMeshes placed by the node tree; we walk the tree depth-first (children in order)
+//   and apply each node's transform.
+// - Unused vertices: the OBJ importer only emits vertices that some face uses (one copy per
+//   face corner). To keep every `v` record we append one point element `p i` per vertex; the
+//   points give the vertices in file order, and are not faces.
+// - Joining: vertices are joined by exact equality of their (double) positions, with a hash.
+// - Precision: Debian's assimp is built with ai_real = float, and its text parser
+//   (fast_atoreal_move) is not even correctly rounded: it adds the float of the fraction to the
+//   float of the integer part, so many coordinates with an integer part come back one ulp off
+//   the nearest float (894 of fandisk's 19,425). And fandisk has decimals such as 16.104799
+//   that no float tells apart from 16.1048. So:
+//   * OBJ: we read the numbers of each `v` record ourselves (std::from_chars, exact) and use them
+//     wherever assimp's float for that record agrees within 2 ulps (a guard against reading a
+//     record differently); face corners find their record by their float position. This is
+//     exact for any number of digits. (Two records that differ only below float precision share
+//     a float; corners then take the first such record, an error below float precision.)
+//   * ascii PLY, ascii STL, OFF: among the float assimp gave and its neighbours up to 2 ulps
+//     away we take the one whose shortest round-trip decimal (std::to_chars(float)) has the
+//     fewest significant digits (the nearest on ties) and parse that decimal as a double. A
+//     decimal with at most 6 significant digits is the only one that short within 2 ulps, so it
+//     is recovered exactly; longer decimals come back within ~2 float ulps.
+//   * Binary formats (binary STL/PLY, glTF, GLB) carry float32, which we keep exactly.
+// - Files: we install an IOSystem that opens nothing, so `mtllib`, external glTF buffers and the
+//   like fail instead of reading the server's file system.
+#include "core/mesh/mesh_loader.h"
+
+#include <assimp/config.h>
+#include <assimp/importerdesc.h>
+#include <assimp/scene.h>
+
+#include <Eigen/Geometry>
+#include <array>
+#include <assimp/IOStream.hpp>
+#include <assimp/IOSystem.hpp>
+#include <assimp/Importer.hpp>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <new>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "core/cgal/orientation.h"
+#include "core/common/status_macros.h"
+
+namespace graspd {
+namespace {
+
+// Lets assimp read the in-memory file and nothing else.
+class NoFileSystem : public Assimp::IOSystem {
+ public:
+  bool Exists(const char*) const override { return false; }
+  char getOsSeparator() const override { return '/'; }
+  Assimp::IOStream* Open(const char*, const char*) override { return nullptr; }
+  void Close(Assimp::IOStream* stream) override { delete stream; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Precision restoration.
+
+int SignificantDigits(float f) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), f);
+  int first = -1, last = -1, pos = 0;
+  for (const char* p = buf; p < r.ptr && *p != 'e' && *p != 'E'; ++p) {
+    if (*p < '0' || *p > '9') continue;
+    if (*p != '0') {
+      if (first < 0) first = pos;
+      last = pos;
+    }
+    ++pos;
+  }
+  return first < 0 ? 0 : last - first + 1;
+}
+
+double ShortestDecimalAsDouble(float f) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), f);
+  double d = f;
+  std::from_chars(buf, r.ptr, d);
+  return d;
+}
+
+double RestoreDecimal(float f) {
+  if (!std::isfinite(f)) return f;
+  float best = f;
+  int best_digits = SignificantDigits(f);
+  if (best_digits > 6) {
+    float down = f, up = f;
+    for (int step = 1; step <= 2; ++step) {
+      down = std::nextafter(down, -std::numeric_limits<float>::infinity());
+      up = std::nextafter(up, std::numeric_limits<float>::infinity());
+      for (float c : {down, up}) {
+        if (!std::isfinite(c)) continue;
+        const int d = SignificantDigits(c);
+        if (d < best_digits) {
+          best = c;
+          best_digits = d;
+        }
+      }
+    }
+  }
+  return ShortestDecimalAsDouble(best);
+}
+
+class DecimalRestorer {
+ public:
+  double operator()(float f) {
+    uint32_t bits;
+    std::memcpy(&bits, &f, sizeof(bits));
+    auto [it, inserted] = cache_.try_emplace(bits, 0.0);
+    if (inserted) it->second = RestoreDecimal(f);
+    return it->second;
+  }
+
+ private:
+  std::unordered_map<uint32_t, double> cache_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Formats.
+
+bool IsBinaryStl(absl::string_view bytes) {  // assimp's own test (STLLoader.cpp)
+  if (bytes.size() < 84) return false;
+  uint32_t count;
+  std::memcpy(&count, bytes.data() + 80, sizeof(count));
+  return static_cast<uint32_t>(count * 50u + 84u) == bytes.size();
+}
+
+bool IsAsciiPly(absl::string_view bytes) {
+  const absl::string_view head = bytes.substr(0, 4096);
+  const size_t pos = head.find("format");
+  if (pos == absl::string_view::npos) return false;
+  return absl::StripLeadingAsciiWhitespace(head.substr(pos + 6)).substr(0, 5) == "ascii";
+}
+
+bool IsTextEncoded(MeshFormat format, absl::string_view bytes) {
+  switch (format) {
+    case MeshFormat::kObj:
+    case MeshFormat::kOff:
+      return true;
+    case MeshFormat::kStl:
+      return !IsBinaryStl(bytes);
+    case MeshFormat::kPly:
+      return IsAsciiPly(bytes);
+    default:
+      return false;
+  }
+}
+
+// The format of the importer assimp used, from its extension list; kAuto if not one of ours.
+MeshFormat FormatOfLastImporter(const Assimp::Importer& importer) {
+  const int index = importer.GetPropertyInteger("importerIndex", -1);
+  if (index < 0) return MeshFormat::kAuto;
+  const aiImporterDesc* desc = importer.GetImporterInfo(static_cast<size_t>(index));
+  if (desc == nullptr || desc->mFileExtensions == nullptr) return MeshFormat::kAuto;
+  const std::vector<std::string> exts =
+      absl::StrSplit(absl::AsciiStrToLower(desc->mFileExtensions), ' ', absl::SkipEmpty());
+  for (const std::string& e : exts) {
+    if (e == "obj") return MeshFormat::kObj;
+    if (e == "ply") return MeshFormat::kPly;
+    if (e == "stl") return MeshFormat::kStl;
+    if (e == "off") return MeshFormat::kOff;
+    if (e == "gltf" || e == "glb") return MeshFormat::kGltf;
+  }
+  return MeshFormat::kAuto;
+}
+
+// The first three numbers of a `v` record, exactly as the file writes them (NaN if unreadable).
+Vec3 ParseVertexRecord(absl::string_view rest) {
+  Vec3 p = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  int k = 0;
+  size_t i = 0;
+  while (k < 3) {
+    while (i < rest.size() && absl::ascii_isspace(static_cast<unsigned char>(rest[i]))) ++i;
+    size_t j = i;
+    while (j < rest.size() && !absl::ascii_isspace(static_cast<unsigned char>(rest[j]))) ++j;
+    if (j == i) break;
+    const char* first = rest.data() + i;
+    if (*first == '+') ++first;  // from_chars does not take a leading '+'
+    double x = 0;
+    const auto r = std::from_chars(first, rest.data() + j, x);
+    if (r.ec != std::errc() || r.ptr != rest.data() + j) break;
+    p[k++] = x;
+    i = j;
+  }
+  return k == 3 ? p : Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+
+// The OBJ as we hand it to assimp (see the top of this file); also reads the `v` records'
+// coordinates exactly.
+std::string PrepareObj(absl::string_view bytes, std::vector<Vec3>* records) {
+  std::string out;
+  out.reserve(bytes.size() + 16);
+  records->clear();
+  int64_t nv = 0;
+  size_t start = 0;
+  while (start < bytes.size()) {
+    size_t end = bytes.find('\n', start);
+    if (end == absl::string_view::npos) end = bytes.size();
+    const absl::string_view line = bytes.substr(start, end - start);
+    const absl::string_view body = absl::StripLeadingAsciiWhitespace(line);
+    size_t tok_end = 0;
+    while (tok_end < body.size() && !absl::ascii_isspace(static_cast<unsigned char>(body[tok_end])))
+      ++tok_end;
+    const absl::string_view token = body.substr(0, tok_end);
+    const bool drop = token == "o" || token == "g" || token == "s" || token == "usemtl" ||
+                      token == "usemap" || token == "mtllib" || token == "maplib" || token == "l" ||
+                      token == "p";
+    if (token == "v") {
+      ++nv;
+      records->push_back(ParseVertexRecord(body.substr(tok_end)));
+    }
+    if (!drop) out.append(line.data(), line.size());
+    out.push_back('\n');
+    start = end + 1;
+  }
+  for (int64_t i = 1; i <= nv; ++i) absl::StrAppend(&out, "p ", i, "\n");
+  return out;
+}
+
+const char* AssimpHint(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::kObj:
+      return "obj";
+    case MeshFormat::kPly:
+      return "ply";
+    case MeshFormat::kStl:
+      return "stl";
+    case MeshFormat::kOff:
+      return "off";
+    case MeshFormat::kGltf:
+      return "gltf";
+    case MeshFormat::kGlb:
+      return "glb";
+    case MeshFormat::kAuto:
+      break;
+  }
+  return "";
+}
+
+const aiScene* Read(Assimp::Importer& importer, absl::string_view bytes, const char* hint) {
+  importer.SetIOHandler(new NoFileSystem);  // owned by the importer
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
+  // No post-processing: we triangulate, join and validate ourselves (see the top of the file).
+  return importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0u, hint);
+}
+
+absl::Status ImportError(const Assimp::Importer& importer, MeshFormat format) {
+  const std::string tried = format == MeshFormat::kAuto
+                                ? std::string("any format assimp knows (no format hint given)")
+                                : absl::StrCat("format \"", MeshFormatName(format), "\"");
+  return absl::InvalidArgumentError(absl::StrCat(
+      "could not read the mesh: assimp failed with ", tried, ": ", importer.GetErrorString(),
+      ". Upload a complete OBJ, PLY, STL, OFF, glTF (buffers embedded as data URIs) or GLB "
+      "file, and give the right format (or none to let the loader detect it)"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Collecting the scene.
+
+struct Instance {
+  const aiMesh* mesh;
+  aiMatrix4x4 transform;
+  bool identity;
+};
+
+void CollectInstances(const aiScene& scene, const aiNode* node, const aiMatrix4x4& parent,
+                      int depth, std::vector<Instance>* out) {
+  if (node == nullptr || depth > 1000) return;
+  const aiMatrix4x4 global = parent * node->mTransformation;
+  const bool identity = global.IsIdentity();
+  for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+    const unsigned m = node->mMeshes[i];
+    if (m < scene.mNumMeshes && scene.mMeshes[m] != nullptr) {
+      out->push_back({scene.mMeshes[m], global, identity});
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) {
+    CollectInstances(scene, node->mChildren[c], global, depth + 1, out);
+  }
+}
+
+struct PositionHash {
+  size_t operator()(const std::array<uint64_t, 3>& k) const {
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (uint64_t x : k) {
+      h ^= x + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+      h *= 0xBF58476D1CE4E5B9ull;
+    }
+    return static_cast<size_t>(h ^ (h >> 31));
+  }
+};
+
+std::array<uint32_t, 3> FloatKey(const aiVector3D& p) {
+  std::array<uint32_t, 3> k;
+  std::memcpy(&k[0], &p.x, 4);
+  std::memcpy(&k[1], &p.y, 4);
+  std::memcpy(&k[2], &p.z, 4);
+  return k;
+}
+
+struct FloatPositionHash {
+  size_t operator()(const std::array<uint32_t, 3>& k) const {
+    return PositionHash()({k[0], k[1], k[2]});
+  }
+};
+
+// Whether assimp's float x is (about) the float of the file's decimal d: at most 2 ulps apart,
+// as assimp's parser is not correctly rounded. Guards against reading a record differently.
+bool SameFloat(double d, float x) {
+  const float f = static_cast<float>(d);
+  if (std::isnan(f) || std::isnan(x)) return std::isnan(f) && std::isnan(x);
+  if (f == x) return true;
+  if (!std::isfinite(f) || !std::isfinite(x) || std::signbit(f) != std::signbit(x)) return false;
+  int32_t a, b;
+  std::memcpy(&a, &f, 4);
+  std::memcpy(&b, &x, 4);
+  return std::abs(static_cast<int64_t>(a) - b) <= 2;
+}
+
+bool SameFloats(const Vec3& d, const aiVector3D& x) {
+  return SameFloat(d.x(), x.x) && SameFloat(d.y(), x.y) && SameFloat(d.z(), x.z);
+}
+
+std::array<uint64_t, 3> PositionKey(const Vec3& p) {
+  std::array<uint64_t, 3> k;
+  for (int i = 0; i < 3; ++i) {
+    const double x = p[i] == 0.0 ? 0.0 : p[i];  // -0 and +0 are the same position
+    std::memcpy(&k[i], &x, sizeof(double));
+  }
+  return k;
+}
+
+// obj_records: for OBJ, the exact coordinates of its `v` records (PrepareObj), else null.
+absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals,
+                                     const std::vector<Vec3>* obj_records,
+                                     const LoadMeshOptions& options) {
+  std::vector<Instance> instances;
+  if (scene.mRootNode != nullptr) {
+    CollectInstances(scene, scene.mRootNode, aiMatrix4x4(), 0, &instances);
+  } else {
+    for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+      if (scene.mMeshes[m] != nullptr) instances.push_back({scene.mMeshes[m], aiMatrix4x4(), true});
+    }
+  }
+
+  // Count triangles first, validating indices, so that huge meshes are refused early.
+  int64_t triangles = 0;
+  for (const Instance& in : instances) {
+    const aiMesh& m = *in.mesh;
+    if (m.mNumFaces > 0 && (m.mFaces == nullptr || m.mVertices == nullptr)) {
+      return absl::InvalidArgumentError("the importer returned a mesh without vertex data");
+    }
+    for (unsigned f = 0; f < m.mNumFaces; ++f) {
+      const aiFace& face = m.mFaces[f];
+      if (face.mNumIndices > 0 && face.mIndices == nullptr) {
+        return absl::InvalidArgumentError("the importer returned a face without indices");
+      }
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices[k] >= m.mNumVertices) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "a face refers to vertex ", face.mIndices[k], " but its mesh has only ",
+              m.mNumVertices, " vertices; the file's element counts or indices are wrong"));
+        }
+      }
+      if (face.mNumIndices >= 3) triangles += face.mNumIndices - 2;
+    }
+  }
+  if (triangles == 0) {
+    return absl::InvalidArgumentError(
+        "the file has no triangles; it must contain faces (polygons of at least three "
+        "vertices), not only points or lines");
+  }
+  if (triangles > options.max_faces) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the mesh has ", triangles, " triangles, more than the limit of ",
+                     options.max_faces, "; simplify it before uploading"));
+  }
+
+  LoadedMesh out;
+  TriangleMesh& mesh = out.mesh;
+  DecimalRestorer restore;
+  // OBJ: the exact `v` record behind each float position assimp delivered (see the top).
+  std::unordered_map<std::array<uint32_t, 3>, Vec3, FloatPositionHash> obj_exact;
+  auto position = [&](const Instance& in, unsigned v) -> Vec3 {
+    const aiVector3D& p = in.mesh->mVertices[v];
+    if (in.identity) {
+      if (obj_records != nullptr) {
+        auto it = obj_exact.find(FloatKey(p));
+        if (it != obj_exact.end()) return it->second;
+      }
+      if (restore_decimals) return Vec3(restore(p.x), restore(p.y), restore(p.z));
+      return Vec3(p.x, p.y, p.z);
+    }
+    const aiMatrix4x4& t = in.transform;
+    const double x = p.x, y = p.y, z = p.z;
+    return Vec3(t.a1 * x + t.a2 * y + t.a3 * z + t.a4, t.b1 * x + t.b2 * y + t.b3 * z + t.b4,
+                t.c1 * x + t.c2 * y + t.c3 * z + t.c4);
+  };
+  std::unordered_map<std::array<uint64_t, 3>, int32_t, PositionHash> ids;
+  auto add = [&](const Vec3& p) -> int32_t {
+    auto [it, inserted] =
+        ids.try_emplace(PositionKey(p), static_cast<int32_t>(mesh.vertices.size()));
+    if (inserted) mesh.vertices.push_back(p);
+    return it->second;
+  };
+  // Per instance, the joined id of each of its vertices.
+  std::vector<std::vector<int32_t>> local(instances.size());
+  int64_t delivered = 0;
+  if (obj_records != nullptr) {
+    // The appended `p i` elements are the only points: the k-th is the k-th `v` record.
+    size_t k = 0;
+    for (size_t i = 0; i < instances.size(); ++i) {
+      const Instance& in = instances[i];
+      local[i].assign(in.mesh->mNumVertices, -1);
+      for (unsigned f = 0; f < in.mesh->mNumFaces; ++f) {
+        const aiFace& face = in.mesh->mFaces[f];
+        if (face.mNumIndices != 1) continue;
+        const unsigned v = face.mIndices[0];
+        const aiVector3D& p = in.mesh->mVertices[v];
+        Vec3 exact;
+        if (in.identity && k < obj_records->size() && SameFloats((*obj_records)[k], p)) {
+          exact = (*obj_records)[k];
+        } else {
+          exact = position(in, v);
+        }
+        ++k;
+        if (in.identity) obj_exact.try_emplace(FloatKey(p), exact);
+        local[i][v] = add(exact);
+      }
+    }
+    delivered = static_cast<int64_t>(k);
+  }
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const Instance& in = instances[i];
+    local[i].resize(in.mesh->mNumVertices, -1);
+    for (unsigned v = 0; v < in.mesh->mNumVertices; ++v) {
+      if (local[i][v] >= 0) continue;
+      local[i][v] = add(position(in, v));
+      if (obj_records == nullptr) ++delivered;  // OBJ corner copies are not vertex records
+    }
+  }
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (!mesh.vertices[v].allFinite()) {
+      const Vec3& p = mesh.vertices[v];
+      return absl::InvalidArgumentError(absl::StrCat(
+          "vertex ", v, " (0-based, in file order) has a non-finite coordinate (", p.x(), ", ",
+          p.y(), ", ", p.z(), "); every coordinate must be a finite number"));
+    }
+  }
+
+  mesh.faces.reserve(static_cast<size_t>(triangles));
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const aiMesh& m = *instances[i].mesh;
+    for (unsigned f = 0; f < m.mNumFaces; ++f) {
+      const aiFace& face = m.mFaces[f];
+      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k) {  // fan: (a0, ak, ak+1)
+        mesh.faces.push_back({local[i][face.mIndices[0]], local[i][face.mIndices[k]],
+                              local[i][face.mIndices[k + 1]]});
+      }
+    }
+  }
+
+  MeshLoadReport& report = out.report;
+  report.input_vertices = delivered;
+  report.joined_vertices = delivered - static_cast<int64_t>(mesh.vertices.size());
+  std::vector<char> used(mesh.vertices.size(), 0);
+  for (const auto& f : mesh.faces) {
+    for (int32_t v : f) used[v] = 1;
+    const Vec3 n = (mesh.vertices[f[1]] - mesh.vertices[f[0]])
+                       .cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    if (n.squaredNorm() == 0.0 || !std::isfinite(n.squaredNorm())) ++report.degenerate_faces;
+  }
+  for (char u : used) report.unused_vertices += u ? 0 : 1;
+  if (report.degenerate_faces == mesh.num_faces()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "all ", mesh.num_faces(),
+        " faces are degenerate (zero area: repeated or collinear vertices); the mesh has no "
+        "surface to grasp"));
+  }
+  return out;
+}
+
+void CountEdges(const TriangleMesh& mesh, MeshLoadReport* report) {
+  std::vector<std::pair<int32_t, int32_t>> edges;
+  edges.reserve(mesh.faces.size() * 3);
+  for (const auto& f : mesh.faces) {
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = f[k], b = f[(k + 1) % 3];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i + 1;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) ++report->boundary_edges;
+    if (j - i > 2) ++report->non_manifold_edges;
+    i = j;
+  }
+}
+
+absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& options) {
+  if (bytes.empty()) {
+    return absl::InvalidArgumentError(
+        "the mesh file is empty (0 bytes); upload the file's contents");
+  }
+  MeshFormat format = options.format;
+  Assimp::Importer importer;
+  const aiScene* scene = nullptr;
+  std::string obj_bytes;
+  std::vector<Vec3> obj_records;
+  if (format == MeshFormat::kObj) {
+    obj_bytes = PrepareObj(bytes, &obj_records);
+    scene = Read(importer, obj_bytes, "obj");
+  } else {
+    // assimp's content sniffing does not recognise binary STL or GLB without a file name.
+    const char* hint = AssimpHint(format);
+    if (format == MeshFormat::kAuto && bytes.substr(0, 4) == "glTF") hint = "glb";
+    if (format == MeshFormat::kAuto && IsBinaryStl(bytes)) hint = "stl";
+    scene = Read(importer, bytes, hint);
+    if (scene != nullptr && format == MeshFormat::kAuto) {
+      format = FormatOfLastImporter(importer);
+      if (format == MeshFormat::kObj) {  // read again the way we read OBJ
+        obj_bytes = PrepareObj(bytes, &obj_records);
+        scene = Read(importer, obj_bytes, "obj");
+      }
+    }
+  }
+  if (scene == nullptr) return ImportError(importer, options.format);
+  const bool is_obj = format == MeshFormat::kObj;
+  ASSIGN_OR_RETURN(LoadedMesh loaded, BuildMesh(*scene, IsTextEncoded(format, bytes),
+                                                is_obj ? &obj_records : nullptr, options));
+  importer.FreeScene();
+
+  OrientationRepair repair;
+  RETURN_IF_ERROR(OrientConsistently(loaded.mesh, &repair));
+  loaded.report.reoriented_faces = repair.reoriented_faces;
+  loaded.report.flipped_inside_out = repair.flipped_inside_out;
+  CountEdges(loaded.mesh, &loaded.report);
+  return loaded;
+}
+
+}  // namespace
+
+absl::StatusOr<LoadedMesh> LoadMeshFromBytes(absl::string_view bytes,
+                                             const LoadMeshOptions& options) {
+  try {
+    return Load(bytes, options);
+  } catch (const std::bad_alloc&) {
+    return absl::ResourceExhaustedError(
+        "the mesh file declares more data than can be held in memory; check its element counts");
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("could not read the mesh: ", e.what()));
+  }
+}
+
+}  // namespace graspd

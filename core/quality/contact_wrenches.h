@@ -10,10 +10,10 @@ namespace graspd {
 
 // Physical parameters of Q_mu. Defaults are the paper's.
 struct FrictionModel {
-  double mu = 1.0;               // Coulomb friction coefficient, >= 0
-  int cone_edges = 8;            // k, >= 3
+  double mu = 1.0;                     // Coulomb friction coefficient, >= 0
+  int cone_edges = 8;                  // k, >= 3
   Vec3 center_of_mass = Vec3::Zero();  // z, in level 0's normalised frame
-  double torque_scale = 1.0;     // rho, > 0
+  double torque_scale = 1.0;           // rho, > 0
 };
 
 // The tangent basis of SPEC.md: e = the axis with the smallest |n| component (x before y

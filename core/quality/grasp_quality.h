@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "absl/types/span.h"
@@ -21,8 +22,12 @@ struct QualityResult {
   double q = 0.0;             // Q_mu >= 0
   bool force_closed = false;  // q > 0
   // A unit direction u in wrench space certifying the answer:
-  // force-closed: the outward normal of the nearest facet, so max_i <u, w_i> == q;
-  // not force-closed: a separating direction, max_i <u, w_i> <= margin; zero if the hull is flat.
+  // force-closed: the outward normal of the nearest facet, so max_i <u, w_i> == q (QualityEvaluator
+  // reports q as exactly that support value; the facet plane's own offset is within 1e-11 * the
+  // wrench scale of it);
+  // not force-closed: a separating direction, max_i <u, w_i> <= kForceClosureMargin (plus at
+  // most 1e-11 * max_i ||w_i|| when the origin lies on the boundary up to that tolerance);
+  // zero if the hull is flat.
   // Hill climbing reuses it to bound neighbouring grasps (see QualityUpperBound).
   Vec6 witness = Vec6::Zero();
 };
@@ -41,9 +46,26 @@ class QualityEvaluator {
   // @pre wrenches.size() >= 1, every entry finite.
   QualityResult Evaluate(absl::Span<const Vec6> wrenches);
 
+  // The slow exact fallback Evaluate uses if the fast path ever fails (exposed for tests):
+  // enumerates all 6-subsets, so it is only run for at most 28 wrenches; for more it returns
+  // nullopt.
+  std::optional<QualityResult> EvaluateExhaustive(absl::Span<const Vec6> wrenches);
+
+  // Diagnostics (tests, benchmarks): how often the fast path had to be re-run with coarser
+  // tolerances, and how often the exact full-hull fallback was needed.
+  struct Stats {
+    long long evaluations = 0;
+    long long retries = 0;
+    long long fallbacks = 0;
+    long long points_added = 0;    // beyond the initial simplices
+    long long facets_created = 0;  // including the initial simplices'
+  };
+  const Stats& stats() const;
+
  private:
   struct Workspace;
   std::unique_ptr<Workspace> workspace_;
+  mutable Stats stats_;
 };
 
 // Support function h(u) = max_i <u, w_i>.

@@ -1,1 +1,1 @@
-# tests for core/baselines
+graspd_add_test(baselines_test SOURCES baselines_test.cc LIBS graspd_search_test_support)

@@ -1,1 +1,17 @@
-# tests for core/mesh
+# tests for core/mesh (loading, formats, validation, orientation)
+add_library(graspd_mesh_test_util STATIC mesh_test_util.cc)
+target_link_libraries(graspd_mesh_test_util PUBLIC graspd_mesh graspd_test_support GTest::gtest
+  PRIVATE assimp::assimp)
+graspd_set_warnings(graspd_mesh_test_util)
+
+graspd_add_test(mesh_format_test SOURCES mesh_format_test.cc LIBS graspd_mesh)
+graspd_add_test(mesh_loader_reference_test SOURCES mesh_loader_reference_test.cc
+  LIBS graspd_mesh graspd_test_support)
+graspd_add_test(mesh_loader_formats_test SOURCES mesh_loader_formats_test.cc
+  LIBS graspd_mesh_test_util assimp::assimp)
+graspd_add_test(mesh_loader_obj_test SOURCES mesh_loader_obj_test.cc
+  LIBS graspd_mesh_test_util)
+graspd_add_test(mesh_loader_errors_test SOURCES mesh_loader_errors_test.cc
+  LIBS graspd_mesh_test_util assimp::assimp)
+graspd_add_test(mesh_orientation_test SOURCES mesh_orientation_test.cc
+  LIBS graspd_mesh_test_util graspd_cgal)

@@ -1,0 +1,294 @@
+// Mesh hierarchy build times (Sec. IV-B): a small harness that prints numbers.
+//
+//   hierarchy_benchmark                      bunny: median of 7 builds + a per-stage breakdown
+//   hierarchy_benchmark --scaling            build time vs size (midpoint 1->4 subdivision)
+//   hierarchy_benchmark --mesh spot.obj --subdiv 3 [--no-build]
+//                                            one size, once: for `/usr/bin/time -v` (peak RSS);
+//                                            --no-build measures the input alone
+//   hierarchy_benchmark --mesh NAME --subdiv K --stages   per-stage times for that input
+//   --repeats N                              builds per size (default 7, 3 in --scaling)
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/cgal/quadric_simplification.h"
+#include "core/hierarchy/mesh_hierarchy.h"
+#include "core/mesh/mesh_loader.h"
+
+namespace {
+
+using graspd::HierarchyOptions;
+using graspd::MeshHierarchy;
+using graspd::TriangleMesh;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+// CPU seconds of the whole process (all threads): with other jobs on the machine, wall time
+// is inflated by waiting for a core, CPU time much less so.
+double ProcessCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+TriangleMesh LoadOrDie(const std::string& name) {
+  const std::string path = std::string(GRASPD_SOURCE_DIR) + "/tests/data/meshes/" + name;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::fprintf(stderr, "cannot read %s\n", path.c_str());
+    std::exit(1);
+  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  absl::StatusOr<graspd::LoadedMesh> loaded =
+      graspd::LoadMeshFromBytes(bytes.str(), {.format = graspd::MeshFormatFromFileName(name)});
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "cannot load %s: %s\n", path.c_str(),
+                 std::string(loaded.status().message()).c_str());
+    std::exit(1);
+  }
+  return std::move(loaded->mesh);
+}
+
+// Every triangle split into four at its edge midpoints (shared between neighbours).
+TriangleMesh SubdivideMidpoint(const TriangleMesh& mesh) {
+  TriangleMesh out;
+  out.vertices = mesh.vertices;
+  out.faces.reserve(mesh.faces.size() * 4);
+  std::unordered_map<uint64_t, int32_t> mid;
+  mid.reserve(mesh.faces.size() * 2);
+  auto midpoint = [&](int32_t a, int32_t b) {
+    const uint64_t key =
+        (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+    auto [it, inserted] = mid.emplace(key, 0);
+    if (inserted) {
+      it->second = static_cast<int32_t>(out.vertices.size());
+      out.vertices.push_back(0.5 * (mesh.vertices[a] + mesh.vertices[b]));
+    }
+    return it->second;
+  };
+  for (const auto& f : mesh.faces) {
+    const int32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]), ca = midpoint(f[2], f[0]);
+    out.faces.push_back({f[0], ab, ca});
+    out.faces.push_back({ab, f[1], bc});
+    out.faces.push_back({ca, bc, f[2]});
+    out.faces.push_back({ab, bc, ca});
+  }
+  return out;
+}
+
+TriangleMesh Subdivided(const std::string& name, int times) {
+  TriangleMesh m = LoadOrDie(name);
+  for (int i = 0; i < times; ++i) m = SubdivideMidpoint(m);
+  return m;
+}
+
+MeshHierarchy BuildOrDie(const TriangleMesh& mesh) {
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(mesh, HierarchyOptions{});
+  if (!h.ok()) {
+    std::fprintf(stderr, "build failed: %s\n", std::string(h.status().message()).c_str());
+    std::exit(1);
+  }
+  return *std::move(h);
+}
+
+void PrintLevels(const MeshHierarchy& h) {
+  std::printf("  levels:");
+  for (int l = 0; l < h.num_levels(); ++l) {
+    std::printf(" %d(target %lld)", h.level(l).mesh_N.num_faces(),
+                static_cast<long long>(h.level(l).target_faces));
+  }
+  std::printf("%s\n", h.stopped_early() ? "  [stopped early]" : "");
+}
+
+struct Timing {
+  double wall = 0;  // median seconds
+  double cpu = 0;   // median process CPU seconds
+};
+
+// Medians of `repeats` builds of `mesh`.
+Timing TimeBuilds(const TriangleMesh& mesh, int repeats, MeshHierarchy* last) {
+  std::vector<double> wall, cpu;
+  for (int r = 0; r < repeats; ++r) {
+    const double c0 = ProcessCpuSeconds();
+    const auto t0 = Clock::now();
+    MeshHierarchy h = BuildOrDie(mesh);
+    wall.push_back(Seconds(t0, Clock::now()));
+    cpu.push_back(ProcessCpuSeconds() - c0);
+    if (r + 1 == repeats && last != nullptr) *last = std::move(h);
+  }
+  return {Median(wall), Median(cpu)};
+}
+
+// The stages of Build, timed one by one on the same data.
+void StageBreakdown(const TriangleMesh& mesh_O) {
+  const auto t0 = Clock::now();
+  const graspd::NormalizingFrame frame = graspd::ComputeNormalizingFrame(mesh_O);
+  TriangleMesh level = graspd::TransformToNormalized(mesh_O, frame);
+  const auto t1 = Clock::now();
+  std::printf("  normalise: %.1f ms\n", 1e3 * Seconds(t0, t1));
+  const int64_t f0 = mesh_O.num_faces();
+  const double gamma = std::pow(100.0 / static_cast<double>(f0), 1.0 / 4);
+  std::vector<TriangleMesh> levels = {level};
+  for (int l = 1; l <= 4; ++l) {
+    const int64_t target =
+        l == 4 ? 100 : std::llround(static_cast<double>(f0) * std::pow(gamma, l));
+    for (bool split : {false, true}) {
+      graspd::QuadricSimplificationStats stats;
+      const double c0 = ProcessCpuSeconds();
+      const auto a = Clock::now();
+      absl::StatusOr<TriangleMesh> alt = graspd::SimplifyByQuadrics(
+          levels.back(), target, {.allow_parallel_split = split}, &stats);
+      const auto b = Clock::now();
+      const double c1 = ProcessCpuSeconds();
+      if (!alt.ok() || (split && !stats.split)) continue;
+      std::printf("  simplify %d -> %d (target %lld) %s: %.1f ms wall, %.1f ms CPU",
+                  levels.back().num_faces(), alt->num_faces(), static_cast<long long>(target),
+                  split ? "two halves" : "serial    ", 1e3 * Seconds(a, b), 1e3 * (c1 - c0));
+      if (split) {
+        std::printf(" (cut %lld edges, stitched %lld faces)",
+                    static_cast<long long>(stats.cut_edges),
+                    static_cast<long long>(stats.stitched_faces));
+      }
+      std::printf("\n");
+    }
+    absl::StatusOr<TriangleMesh> next = graspd::SimplifyByQuadrics(levels.back(), target);
+    if (!next.ok()) break;
+    levels.push_back(*std::move(next));
+  }
+  for (size_t l = 0; l < levels.size(); ++l) {
+    const auto a = Clock::now();
+    graspd::ContactSurface contacts(levels[l]);
+    const auto b = Clock::now();
+    const graspd::NormalizingFrame own = graspd::ComputeNormalizingFrame(levels[l]);
+    graspd::FaceMatcher matcher(contacts, own);
+    const auto c = Clock::now();
+    std::printf(
+        "  level %zu (%d faces): contact surface + adjacency %.1f ms, frame + k-d tree %.1f ms\n",
+        l, levels[l].num_faces(), 1e3 * Seconds(a, b), 1e3 * Seconds(b, c));
+  }
+}
+
+int Bunny(int repeats) {
+  const auto t0 = Clock::now();
+  const TriangleMesh mesh = LoadOrDie("stanford-bunny.obj");
+  std::printf("bunny: %d faces, %d vertices (load %.1f ms)\n", mesh.num_faces(),
+              mesh.num_vertices(), 1e3 * Seconds(t0, Clock::now()));
+  MeshHierarchy h;
+  std::vector<double> times, cpu;
+  for (int r = 0; r < repeats; ++r) {
+    const double c0 = ProcessCpuSeconds();
+    const auto a = Clock::now();
+    h = BuildOrDie(mesh);
+    times.push_back(Seconds(a, Clock::now()));
+    cpu.push_back(ProcessCpuSeconds() - c0);
+  }
+  std::printf(
+      "  build (u=4, o=100): median %.1f ms wall over %d runs (min %.1f, max %.1f); "
+      "median CPU %.1f ms\n",
+      1e3 * Median(times), repeats, 1e3 * *std::min_element(times.begin(), times.end()),
+      1e3 * *std::max_element(times.begin(), times.end()), 1e3 * Median(cpu));
+  PrintLevels(h);
+  std::printf("  ByteSize %.1f MB, serialised %.1f MB\n", h.ByteSize() / 1e6,
+              h.Serialize().size() / 1e6);
+  const auto s0 = Clock::now();
+  const std::string blob = h.Serialize();
+  const auto s1 = Clock::now();
+  absl::StatusOr<MeshHierarchy> back = MeshHierarchy::Deserialize(blob);
+  const auto s2 = Clock::now();
+  std::printf("  serialise %.1f ms, deserialise (rebuilds adjacency + trees) %.1f ms%s\n",
+              1e3 * Seconds(s0, s1), 1e3 * Seconds(s1, s2), back.ok() ? "" : " FAILED");
+  std::printf("stages:\n");
+  StageBreakdown(mesh);
+  return 0;
+}
+
+int Scaling(int repeats) {
+  struct Series {
+    const char* mesh;
+    int max_subdiv;
+  };
+  std::printf("%-20s %10s %16s %16s\n", "mesh", "faces", "build wall (ms)", "build CPU (ms)");
+  for (const Series& s : {Series{"spot.obj", 4}, Series{"stanford-bunny.obj", 2}}) {
+    TriangleMesh mesh = LoadOrDie(s.mesh);
+    for (int k = 0; k <= s.max_subdiv; ++k) {
+      if (k > 0) mesh = SubdivideMidpoint(mesh);
+      MeshHierarchy h;
+      const Timing t = TimeBuilds(mesh, repeats, &h);
+      std::printf("%-16s x4^%d %10d %16.1f %16.1f\n", s.mesh, k, mesh.num_faces(), 1e3 * t.wall,
+                  1e3 * t.cpu);
+      PrintLevels(h);
+    }
+  }
+  return 0;
+}
+
+int One(const std::string& mesh_name, int subdiv, bool build, bool stages, int repeats) {
+  const TriangleMesh mesh = Subdivided(mesh_name, subdiv);
+  std::printf("%s x4^%d: %d faces, %d vertices\n", mesh_name.c_str(), subdiv, mesh.num_faces(),
+              mesh.num_vertices());
+  if (stages) {
+    StageBreakdown(mesh);
+    return 0;
+  }
+  if (!build) return 0;
+  MeshHierarchy h;
+  const Timing t = TimeBuilds(mesh, repeats, &h);
+  std::printf("  build: median %.1f ms wall, %.1f ms CPU over %d runs, ByteSize %.1f MB\n",
+              1e3 * t.wall, 1e3 * t.cpu, repeats, h.ByteSize() / 1e6);
+  PrintLevels(h);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool scaling = false, build = true, stages = false;
+  std::string mesh;
+  int subdiv = 0, repeats = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--scaling") {
+      scaling = true;
+    } else if (a == "--stages") {
+      stages = true;
+    } else if (a == "--no-build") {
+      build = false;
+    } else if (a == "--mesh" && i + 1 < argc) {
+      mesh = argv[++i];
+    } else if (a == "--subdiv" && i + 1 < argc) {
+      subdiv = std::atoi(argv[++i]);
+    } else if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "usage: %s [--scaling | --mesh NAME [--subdiv K] [--no-build | --stages]] "
+                   "[--repeats N]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  if (!mesh.empty()) return One(mesh, subdiv, build, stages, repeats > 0 ? repeats : 1);
+  if (scaling) return Scaling(repeats > 0 ? repeats : 3);
+  return Bunny(repeats > 0 ? repeats : 7);
+}

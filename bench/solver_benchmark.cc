@@ -1,0 +1,103 @@
+// Solver vs. the random-sampling baseline on one mesh, side by side in one process, one core.
+// Prints per-seed rows and medians. Usage:
+//   solver_benchmark [MESH.obj] [--seeds N] [--samples N] [--r R]
+// Defaults: the bundled bunny, 20 seeds, 50,000 reachable samples, r = 0.133 (paper Sec. V-E).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/baselines/random_sampling.h"
+#include "core/mesh/mesh_loader.h"
+#include "core/search/multilevel_solver.h"
+
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string mesh_path = std::string(GRASPD_SOURCE_DIR) + "/tests/data/meshes/stanford-bunny.obj";
+  int seeds = 20;
+  int64_t samples = 50'000;
+  double r = 0.133;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--seeds" && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+    } else if (a == "--samples" && i + 1 < argc) {
+      samples = std::atoll(argv[++i]);
+    } else if (a == "--r" && i + 1 < argc) {
+      r = std::atof(argv[++i]);
+    } else {
+      mesh_path = a;
+    }
+  }
+  std::ifstream in(mesh_path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  auto loaded = graspd::LoadMeshFromBytes(bytes.str(), {.format = graspd::MeshFormatFromFileName(mesh_path)});
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(loaded.status().message()).c_str());
+    return 1;
+  }
+  graspd::SolverParameters params;
+  params.reach_bound = r;
+  const auto build_start = std::chrono::steady_clock::now();
+  auto hierarchy = graspd::MeshHierarchy::Build(loaded->mesh, {params.coarsening_steps, params.top_faces});
+  if (!hierarchy.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(hierarchy.status().message()).c_str());
+    return 1;
+  }
+  std::printf("mesh %s: %d faces, %d levels, hierarchy built in %.3f s\n", mesh_path.c_str(),
+              hierarchy->level(0).contacts.num_faces(), hierarchy->num_levels(),
+              Seconds(build_start));
+  std::printf("parameters: m=3 mu=1 k=8 alpha=4 u=4 o=100 adaptive r=%.3f; %d seeds; sampling "
+              "baseline: best of %lld reachable grasps\n",
+              r, seeds, static_cast<long long>(samples));
+  std::printf("%4s | %9s %9s %8s %7s | %9s %9s %8s %10s\n", "seed", "solve_s", "solve_Q",
+              "evals", "fc", "sample_s", "sample_Q", "evals", "draws");
+
+  std::vector<double> solve_s, solve_q, solve_evals, sample_s, sample_q;
+  int solver_wins = 0;
+  for (int seed = 0; seed < seeds; ++seed) {
+    auto run = graspd::SolveMultilevel(*hierarchy, params, {.seed = static_cast<uint64_t>(seed)});
+    auto base = graspd::SampleBestReachable(*hierarchy, params,
+                                            {.samples = samples, .seed = static_cast<uint64_t>(seed)});
+    if (!run.ok() || !base.ok()) {
+      std::fprintf(stderr, "seed %d failed\n", seed);
+      return 1;
+    }
+    solve_s.push_back(run->seconds);
+    solve_q.push_back(run->final_grasp.q);
+    solve_evals.push_back(static_cast<double>(run->counters.full_evaluations));
+    sample_s.push_back(base->seconds);
+    sample_q.push_back(base->best.q);
+    solver_wins += run->final_grasp.q > base->best.q;
+    std::printf("%4d | %9.4f %9.5f %8lld %7s | %9.4f %9.5f %8lld %10lld\n", seed, run->seconds,
+                run->final_grasp.q, static_cast<long long>(run->counters.full_evaluations),
+                run->final_grasp.force_closed ? "yes" : "no", base->seconds, base->best.q,
+                static_cast<long long>(base->counters.full_evaluations),
+                static_cast<long long>(base->draws));
+  }
+  std::printf("median solve %.4f s (max %.4f), median Q %.5f, median full evaluations %.0f (max %.0f)\n",
+              Median(solve_s), *std::max_element(solve_s.begin(), solve_s.end()), Median(solve_q),
+              Median(solve_evals), *std::max_element(solve_evals.begin(), solve_evals.end()));
+  std::printf("median sampling %.4f s, median Q %.5f\n", Median(sample_s), Median(sample_q));
+  std::printf("solver higher Q than sampling in %d of %d seeds; time ratio sampling/solver %.1fx\n",
+              solver_wins, seeds, Median(sample_s) / Median(solve_s));
+  return 0;
+}

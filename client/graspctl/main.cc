@@ -1,0 +1,38 @@
+// graspctl: plans and scores grasps from the command line. See README.md for every subcommand.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "client/graspctl/commands.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
+
+usage:
+  graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans] [--json OUT]
+  graspctl sample MESH --samples N [parameters] [--seed S] [--json OUT]
+  graspctl quality FILE.json
+
+parameters (paper defaults):
+  --contacts M (3)  --mu MU (1)  --r R (0.5)  --alpha A (4)  --cone-edges K (8)
+  --levels U (4)  --top-faces O (100)  --eta E (1)  --no-adaptive  --threads T (cores)
+  --faces F1,F2,...  (initial faces on the input mesh; implies --init given)
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << kUsage;
+    return args.empty() ? 2 : 0;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  if (command == "plan") return graspd::cli::RunPlanCommand(args);
+  if (command == "sample") return graspd::cli::RunSampleCommand(args);
+  if (command == "quality") return graspd::cli::RunQualityCommand(args);
+  std::cerr << "graspctl: unknown command \"" << command << "\"\n" << kUsage;
+  return 2;
+}

@@ -1,0 +1,124 @@
+#include "client/graspctl/result_json.h"
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+
+namespace graspd::cli {
+namespace {
+
+nlohmann::json Points(const std::vector<Vec3>& points) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Vec3& p : points) out.push_back({p.x(), p.y(), p.z()});
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json ParametersJson(const SolverParameters& p) {
+  const Vec3& z = p.friction.center_of_mass;
+  return {{"contacts", p.contacts},     {"mu", p.friction.mu},
+          {"cone_edges", p.friction.cone_edges},
+          {"com", {z.x(), z.y(), z.z()}}, {"rho", p.friction.torque_scale},
+          {"r", p.reach_bound},           {"alpha", p.alpha},
+          {"levels", p.coarsening_steps}, {"top_faces", p.top_faces},
+          {"eta", p.eta},                 {"adaptive", p.adaptive}};
+}
+
+nlohmann::json HierarchyJson(const MeshHierarchy& h, double build_seconds) {
+  nlohmann::json faces = nlohmann::json::array();
+  for (int l = 0; l < h.num_levels(); ++l) faces.push_back(h.level(l).contacts.num_faces());
+  const Vec3& c = h.frame().center;
+  return {{"vertices", h.level(0).mesh_N.num_vertices()},
+          {"faces", h.level(0).contacts.num_faces()},
+          {"level_faces", faces},
+          {"stopped_early", h.stopped_early()},
+          {"normalization_center", {c.x(), c.y(), c.z()}},
+          {"normalization_scale", h.frame().scale},
+          {"build_seconds", build_seconds}};
+}
+
+nlohmann::json GraspJson(const GraspReport& g) {
+  return {{"level", g.level},
+          {"faces", g.faces},
+          {"contacts", Points(g.contacts_N)},
+          {"normals", Points(g.normals)},
+          {"contacts_original", Points(g.contacts_O)},
+          {"Q", g.q},
+          {"R", g.reachability},
+          {"theta", g.theta},
+          {"force_closed", g.force_closed}};
+}
+
+nlohmann::json LevelJson(const LevelReport& l) {
+  return {{"level", l.level},
+          {"faces", l.level_faces},
+          {"grasp_faces", l.grasp.faces},
+          {"contacts", Points(l.grasp.contacts_N)},
+          {"normals", Points(l.grasp.normals)},
+          {"contacts_original", Points(l.grasp.contacts_O)},
+          {"Q", l.grasp.q},
+          {"R", l.grasp.reachability},
+          {"theta", l.grasp.theta},
+          {"force_closed", l.grasp.force_closed},
+          {"steps", l.steps},
+          {"moves", l.moves},
+          {"evaluations", l.counters.full_evaluations},
+          {"lut_hits", l.counters.lut_hits},
+          {"bounded", l.counters.bounded},
+          {"seconds", l.elapsed_seconds},
+          {"path", l.path}};
+}
+
+nlohmann::json RunJson(const RunResult& run) {
+  nlohmann::json levels = nlohmann::json::array();
+  for (const LevelReport& l : run.levels) levels.push_back(LevelJson(l));
+  nlohmann::json final_grasp = GraspJson(run.final_grasp);
+  final_grasp["evaluations"] = run.counters.full_evaluations;
+  final_grasp["seconds"] = run.seconds;
+  return {{"run", run.run},         {"seed", run.seed},     {"initial_top_faces", run.initial_top},
+          {"levels", levels},       {"final", final_grasp}, {"stopped", run.stopped},
+          {"lut_hits", run.counters.lut_hits}, {"bounded", run.counters.bounded}};
+}
+
+nlohmann::json PlanJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
+                        double build_seconds, const SolverParameters& params,
+                        const RestartsResult& result, double seconds) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const RunResult& r : result.runs) runs.push_back(RunJson(r));
+  const nlohmann::json& best = runs[result.best_run];
+  nlohmann::json mesh = HierarchyJson(hierarchy, build_seconds);
+  mesh["file"] = mesh_file;
+  return {{"mesh", mesh},           {"parameters", ParametersJson(params)},
+          {"levels", best["levels"]}, {"final", best["final"]},
+          {"best_run", result.best_run}, {"runs", runs},
+          {"seconds", seconds}};
+}
+
+nlohmann::json SampleJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
+                          const SolverParameters& params, const SamplingResult& result) {
+  nlohmann::json mesh = HierarchyJson(hierarchy, 0.0);
+  mesh["file"] = mesh_file;
+  nlohmann::json final_grasp = GraspJson(result.best);
+  final_grasp["evaluations"] = result.counters.full_evaluations;
+  final_grasp["seconds"] = result.seconds;
+  return {{"mesh", mesh},
+          {"parameters", ParametersJson(params)},
+          {"final", final_grasp},
+          {"reachable_samples", result.reachable_samples},
+          {"draws", result.draws},
+          {"bounded", result.counters.bounded},
+          {"stopped", result.stopped},
+          {"seconds", result.seconds}};
+}
+
+std::string LevelLine(const LevelReport& l) {
+  return absl::StrFormat(
+      "run %d level %d/%d  faces %7d  grasp [%s]  Q %.6f  R %.4f  theta %+.6f  %s  steps %d  "
+      "evals %lld  %.3fs",
+      l.run, l.level, l.num_levels - 1, l.level_faces, absl::StrJoin(l.grasp.faces, " "),
+      l.grasp.q, l.grasp.reachability, l.grasp.theta,
+      l.grasp.force_closed ? "force-closed" : "not-closed", l.steps,
+      static_cast<long long>(l.counters.full_evaluations), l.elapsed_seconds);
+}
+
+}  // namespace graspd::cli

@@ -1,0 +1,75 @@
+#include "client/graspctl/solver_flags.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "core/common/status_macros.h"
+#include "core/mesh/mesh_loader.h"
+
+namespace graspd::cli {
+
+std::set<std::string> SolverValueFlags() {
+  return {"contacts", "mu", "r", "alpha", "cone-edges", "levels", "top-faces", "eta",
+          "rho", "com", "format", "json", "seed", "threads"};
+}
+std::set<std::string> SolverSwitches() { return {"no-adaptive"}; }
+
+absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl) {
+  SolverParameters p;
+  ASSIGN_OR_RETURN(int64_t contacts, cl.GetInt("contacts", p.contacts));
+  ASSIGN_OR_RETURN(p.friction.mu, cl.GetDouble("mu", p.friction.mu));
+  ASSIGN_OR_RETURN(p.reach_bound, cl.GetDouble("r", p.reach_bound));
+  ASSIGN_OR_RETURN(p.alpha, cl.GetDouble("alpha", p.alpha));
+  ASSIGN_OR_RETURN(int64_t k, cl.GetInt("cone-edges", p.friction.cone_edges));
+  ASSIGN_OR_RETURN(int64_t u, cl.GetInt("levels", p.coarsening_steps));
+  ASSIGN_OR_RETURN(p.top_faces, cl.GetInt("top-faces", p.top_faces));
+  ASSIGN_OR_RETURN(int64_t eta, cl.GetInt("eta", p.eta));
+  ASSIGN_OR_RETURN(p.friction.torque_scale, cl.GetDouble("rho", p.friction.torque_scale));
+  // Out-of-int range values become a value the validator rejects with its own message.
+  auto clamp = [](int64_t v) { return static_cast<int>(std::clamp<int64_t>(v, -1, 1 << 30)); };
+  p.contacts = clamp(contacts);
+  p.friction.cone_edges = clamp(k);
+  p.coarsening_steps = clamp(u);
+  p.eta = clamp(eta);
+  p.adaptive = !cl.Has("no-adaptive");
+  if (cl.Has("com")) {
+    std::vector<std::string> parts = absl::StrSplit(cl.GetString("com", ""), ',');
+    double xyz[3];
+    if (parts.size() != 3 || !absl::SimpleAtod(parts[0], &xyz[0]) ||
+        !absl::SimpleAtod(parts[1], &xyz[1]) || !absl::SimpleAtod(parts[2], &xyz[2])) {
+      return absl::InvalidArgumentError("--com expects X,Y,Z in the normalised frame");
+    }
+    p.friction.center_of_mass = Vec3(xyz[0], xyz[1], xyz[2]);
+  }
+  RETURN_IF_ERROR(ValidateSolverParameters(p));
+  return p;
+}
+
+absl::StatusOr<LoadedHierarchy> LoadHierarchy(const std::string& path, const std::string& format,
+                                              const SolverParameters& params) {
+  const auto start = std::chrono::steady_clock::now();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot open mesh file ", path));
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  LoadMeshOptions options;
+  if (!format.empty()) {
+    ASSIGN_OR_RETURN(options.format, ParseMeshFormat(format));
+  } else {
+    options.format = MeshFormatFromFileName(path);
+  }
+  ASSIGN_OR_RETURN(LoadedMesh loaded, LoadMeshFromBytes(bytes.str(), options));
+  ASSIGN_OR_RETURN(MeshHierarchy hierarchy,
+                   MeshHierarchy::Build(loaded.mesh, {.coarsening_steps = params.coarsening_steps,
+                                                      .top_faces = params.top_faces}));
+  return LoadedHierarchy{
+      std::move(hierarchy),
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+}
+
+}  // namespace graspd::cli

@@ -1,0 +1,29 @@
+// The solver flags `plan` and `sample` share, and loading a mesh file into a hierarchy.
+#pragma once
+
+#include <set>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "client/graspctl/command_line.h"
+#include "core/hierarchy/mesh_hierarchy.h"
+#include "core/search/solver_parameters.h"
+
+namespace graspd::cli {
+
+// Flags taking a value / switches that every solver subcommand accepts.
+std::set<std::string> SolverValueFlags();
+std::set<std::string> SolverSwitches();
+
+// SolverParameters from the flags, validated.
+absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl);
+
+struct LoadedHierarchy {
+  MeshHierarchy hierarchy;
+  double build_seconds = 0.0;  // load + validate + coarsen
+};
+// Reads a mesh file (format from --format or the extension) and builds its hierarchy.
+absl::StatusOr<LoadedHierarchy> LoadHierarchy(const std::string& path, const std::string& format,
+                                              const SolverParameters& params);
+
+}  // namespace graspd::cli

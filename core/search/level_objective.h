@@ -1,0 +1,98 @@
+// theta (Eq. 2) of grasps on one level of the hierarchy, with the paper's look-up table of
+// evaluated grasps and a cache of each face's cone wrenches. One per solver run and level;
+// not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/types/span.h"
+#include "core/common/eigen_types.h"
+#include "core/mesh/contact_surface.h"
+#include "core/quality/grasp_quality.h"
+#include "core/search/solver_parameters.h"
+
+namespace graspd {
+
+// The maximum number of contacts a grasp may have (SolverParameters::contacts <= 8).
+inline constexpr int kMaxContacts = 8;
+
+struct ObjectiveValue {
+  double theta = 0.0;
+  double q = 0.0;
+  double reachability = 0.0;
+  bool force_closed = false;
+};
+
+// Counters every search reports.
+struct EvaluationCounters {
+  int64_t full_evaluations = 0;  // exact Q computations (the expensive part)
+  int64_t lut_hits = 0;          // grasps found in the look-up table
+  int64_t bounded = 0;           // grasps settled by a support-function bound alone
+  EvaluationCounters& operator+=(const EvaluationCounters& o) {
+    full_evaluations += o.full_evaluations;
+    lut_hits += o.lut_hits;
+    bounded += o.bounded;
+    return *this;
+  }
+};
+
+class LevelObjective {
+ public:
+  // `surface` must outlive this object; contacts live in level 0's normalised frame.
+  LevelObjective(const ContactSurface& surface, const SolverParameters& params,
+                 QualityEvaluator* evaluator);
+
+  const ContactSurface& surface() const { return surface_; }
+  const SolverParameters& params() const { return params_; }
+
+  // Exact theta of a grasp of distinct usable faces (any order: theta is a function of the
+  // set, evaluated in sorted order so that permutations agree to the last bit).
+  ObjectiveValue Evaluate(absl::Span<const int32_t> faces);
+
+  // Like Evaluate, but may return false without computing Q when `upper_bound_q` (a valid
+  // upper bound of Q for this grasp) proves theta <= threshold. On true, *value is exact.
+  // `sorted_faces` must be sorted ascending.
+  bool EvaluateIfAbove(absl::Span<const int32_t> sorted_faces, double upper_bound_q,
+                       double threshold, ObjectiveValue* value);
+
+  // R of a sorted set of faces, and its penalty.
+  double SortedReachability(absl::Span<const int32_t> sorted_faces) const;
+  double Penalty(double reachability) const;
+
+  // The k cone wrenches of one face, computed once per face.
+  absl::Span<const Vec6> FaceWrenches(int32_t face);
+  // The witness direction of the last full evaluation (see QualityResult::witness).
+  const Vec6& last_witness() const { return last_witness_; }
+
+  const EvaluationCounters& counters() const { return counters_; }
+  EvaluationCounters& mutable_counters() { return counters_; }
+
+ private:
+  struct Key {
+    std::array<int32_t, kMaxContacts> faces{};
+    bool operator==(const Key& o) const { return faces == o.faces; }
+    template <typename H>
+    friend H AbslHashValue(H h, const Key& k) {
+      return H::combine_contiguous(std::move(h), k.faces.data(), k.faces.size());
+    }
+  };
+  Key MakeKey(absl::Span<const int32_t> sorted_faces) const;
+  ObjectiveValue ComputeExact(absl::Span<const int32_t> sorted_faces);
+
+  const ContactSurface& surface_;
+  const SolverParameters& params_;
+  QualityEvaluator* evaluator_;
+  std::vector<int32_t> wrench_slot_;  // per face: index into wrench_pool_ / k, or -1
+  std::vector<Vec6> wrench_pool_;
+  std::vector<Vec6> gathered_;        // scratch: the m*k wrenches of one grasp
+  absl::flat_hash_map<Key, ObjectiveValue> table_;  // the paper's look-up table
+  Vec6 last_witness_ = Vec6::Zero();
+  EvaluationCounters counters_;
+};
+
+// Sorts a small grasp into `out` (ascending); returns false if two faces are equal.
+bool SortDistinct(absl::Span<const int32_t> faces, std::array<int32_t, kMaxContacts>* out);
+
+}  // namespace graspd

@@ -1,0 +1,95 @@
+// The multilevel refinement driver (Alg. 1): initialise on the top level, refine by hill
+// climbing, extend to the level below by face matching (Eq. 5), refine again, down to level 0.
+//
+//   SolveOptions options;              // random initialisation, seed 0
+//   auto run = SolveMultilevel(hierarchy, params, options, [](const LevelReport& r) {
+//     std::cout << r.level << " " << r.grasp.theta << "\n";
+//   });
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/common/stop_token.h"
+#include "core/hierarchy/mesh_hierarchy.h"
+#include "core/search/hill_climbing.h"
+#include "core/search/level_objective.h"
+#include "core/search/solver_parameters.h"
+
+namespace graspd {
+
+enum class InitMethod { kRandom, kKMeans, kGiven };
+
+// A grasp with everything a caller needs, in both frames.
+struct GraspReport {
+  int level = 0;
+  GraspFaces faces;               // face indices of `level`
+  std::vector<Vec3> contacts_N;   // midpoints, level 0's normalised frame
+  std::vector<Vec3> contacts_O;   // the same points in the caller's frame
+  std::vector<Vec3> normals;      // inward unit normals (identical in both frames)
+  double q = 0.0;
+  double reachability = 0.0;      // normalised units
+  double theta = 0.0;
+  bool force_closed = false;
+};
+
+// Sent through the callback after every level is refined.
+struct LevelReport {
+  int run = 0;                    // restart index
+  int level = 0;                  // 0 = input mesh
+  int num_levels = 0;
+  int level_faces = 0;
+  GraspReport grasp;
+  int steps = 0;                  // hill-climbing scans on this level (Alg. 2 iterations)
+  int moves = 0;                  // accepted moves on this level
+  std::vector<GraspFaces> path;   // grasp on this level before refinement and after each move
+  EvaluationCounters level_counters;  // this level only
+  EvaluationCounters counters;        // cumulative over the run
+  double elapsed_seconds = 0.0;       // since the run started
+};
+
+using LevelCallback = std::function<void(const LevelReport&)>;
+
+struct SolveOptions {
+  InitMethod init = InitMethod::kRandom;
+  uint64_t seed = 0;
+  GraspFaces initial_faces;       // kGiven: faces of level 0 (the input mesh)
+  int run = 0;                    // copied into reports
+  const StopToken* stop = nullptr;
+};
+
+struct RunResult {
+  int run = 0;
+  uint64_t seed = 0;
+  GraspFaces initial_top;          // the initial grasp on the top level
+  std::vector<LevelReport> levels; // top level first, level 0 last
+  GraspReport final_grasp;         // on level 0
+  EvaluationCounters counters;
+  double seconds = 0.0;
+  bool stopped = false;            // the stop token fired: final_grasp is the best so far
+};
+
+// One run from one initial grasp. InvalidArgument for bad parameters or initial faces,
+// FailedPrecondition if the top level has fewer usable faces than contacts, ResourceExhausted
+// (see HillClimb). With kKMeans, the run starts from the best of the heuristic's starts; use
+// RunRestarts for all of them. A fired stop token is not an error: `stopped` says so.
+absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
+                                          const SolverParameters& params,
+                                          const SolveOptions& options,
+                                          const LevelCallback& on_level = nullptr);
+
+// Same, starting from a given grasp on the top level (used by restarts and k-means starts).
+absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
+                                              const SolverParameters& params,
+                                              const GraspFaces& initial_top,
+                                              const SolveOptions& options,
+                                              const LevelCallback& on_level = nullptr);
+
+// A grasp of `level` with its metrics, contacts mapped to the caller's frame.
+GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
+                            const ObjectiveValue& value);
+
+}  // namespace graspd

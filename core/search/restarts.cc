@@ -1,0 +1,84 @@
+#include "core/search/restarts.h"
+
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
+#include "core/search/initialization.h"
+#include "core/search/seeded_random.h"
+
+namespace graspd {
+
+absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
+                                           const SolverParameters& params,
+                                           const RestartOptions& options, Executor& executor,
+                                           const LevelCallback& on_level) {
+  RETURN_IF_ERROR(ValidateSolverParameters(params));
+  if (options.restarts < 1 || options.restarts > 10'000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "restarts = ", options.restarts, " is out of range: it must be from 1 to 10,000."));
+  }
+  const int top = hierarchy.num_levels() - 1;
+
+  // Every run's top-level start, decided up front so runs are independent.
+  std::vector<GraspFaces> starts;
+  std::vector<uint64_t> seeds;
+  switch (options.init) {
+    case InitMethod::kRandom:
+      for (int i = 0; i < options.restarts; ++i) {
+        seeds.push_back(RestartSeed(options.seed, i));
+        SeededRandom random(seeds.back());
+        ASSIGN_OR_RETURN(GraspFaces g,
+                         RandomGrasp(hierarchy.level(top).contacts, params.contacts, random));
+        starts.push_back(std::move(g));
+      }
+      break;
+    case InitMethod::kKMeans: {
+      QualityEvaluator evaluator;
+      LevelObjective objective(hierarchy.level(top).contacts, params, &evaluator);
+      ASSIGN_OR_RETURN(starts, KMeansStarts(hierarchy.level(top), objective, options.seed));
+      seeds.assign(starts.size(), options.seed);
+      break;
+    }
+    case InitMethod::kGiven: {
+      if (static_cast<int>(options.initial_faces.size()) != params.contacts) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "initial_faces has ", options.initial_faces.size(), " faces but contacts = ",
+            params.contacts, "; give one face of the input mesh per contact."));
+      }
+      ASSIGN_OR_RETURN(GraspFaces g, LiftGrasp(hierarchy, options.initial_faces, 0, top));
+      starts.push_back(std::move(g));
+      seeds.push_back(options.seed);
+      break;
+    }
+  }
+
+  std::vector<std::optional<absl::StatusOr<RunResult>>> results(starts.size());
+  std::vector<std::function<void()>> tasks;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    tasks.push_back([&, i] {
+      SolveOptions solve;
+      solve.init = options.init;
+      solve.seed = seeds[i];
+      solve.run = static_cast<int>(i);
+      solve.stop = options.stop;
+      results[i] = SolveMultilevelFrom(hierarchy, params, starts[i], solve, on_level);
+    });
+  }
+  executor.RunAll(std::move(tasks));
+
+  RestartsResult out;
+  for (auto& r : results) {
+    if (!r.has_value()) return absl::InternalError("the executor skipped a run");
+    if (!r->ok()) return r->status();
+    out.runs.push_back(std::move(**r));
+  }
+  for (size_t i = 1; i < out.runs.size(); ++i) {
+    if (out.runs[i].final_grasp.theta > out.runs[out.best_run].final_grasp.theta) {
+      out.best_run = static_cast<int>(i);
+    }
+  }
+  return out;
+}
+
+}  // namespace graspd

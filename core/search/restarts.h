@@ -1,0 +1,35 @@
+// N independent multilevel runs (random restarts, or every k-means start) and the best of them.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/search/executor.h"
+#include "core/search/multilevel_solver.h"
+
+namespace graspd {
+
+struct RestartOptions {
+  InitMethod init = InitMethod::kRandom;
+  uint64_t seed = 0;     // run i uses RestartSeed(seed, i)
+  int restarts = 1;      // random: this many runs; k-means: one run per start; given: 1 run
+  GraspFaces initial_faces;  // kGiven: faces of level 0
+  const StopToken* stop = nullptr;
+};
+
+struct RestartsResult {
+  std::vector<RunResult> runs;  // in run order
+  int best_run = 0;             // highest final theta, lowest index on ties
+  const RunResult& best() const { return runs[best_run]; }
+};
+
+// Runs on `executor`. `on_level` may be called concurrently from several runs (it must be
+// thread-safe); each report carries its run index. InvalidArgument for restarts outside
+// 1..10,000, otherwise the errors of SolveMultilevel (the first run's error wins).
+absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
+                                           const SolverParameters& params,
+                                           const RestartOptions& options, Executor& executor,
+                                           const LevelCallback& on_level = nullptr);
+
+}  // namespace graspd

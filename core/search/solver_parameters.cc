@@ -1,0 +1,59 @@
+#include "core/search/solver_parameters.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace graspd {
+namespace {
+
+absl::Status OutOfRange(absl::string_view name, double value, absl::string_view allowed) {
+  return absl::InvalidArgumentError(
+      absl::StrCat(name, " = ", value, " is out of range: it must be ", allowed, "."));
+}
+
+}  // namespace
+
+absl::Status ValidateSolverParameters(const SolverParameters& p) {
+  if (p.contacts < 2 || p.contacts > 8) {
+    return OutOfRange("contacts (m)", p.contacts, "an integer from 2 to 8");
+  }
+  const FrictionModel& f = p.friction;
+  if (!std::isfinite(f.mu) || f.mu < 0 || f.mu > 100) {
+    return OutOfRange("mu", f.mu, "a finite friction coefficient from 0 to 100");
+  }
+  if (f.cone_edges < 3 || f.cone_edges > 64) {
+    return OutOfRange("cone_edges (k)", f.cone_edges, "an integer from 3 to 64");
+  }
+  if (!f.center_of_mass.allFinite() || f.center_of_mass.norm() > 1e3) {
+    return absl::InvalidArgumentError(
+        "center_of_mass must be finite and within 1000 normalised units of the origin.");
+  }
+  if (!std::isfinite(f.torque_scale) || f.torque_scale <= 0 || f.torque_scale > 1e6) {
+    return OutOfRange("torque_scale (rho)", f.torque_scale, "positive and at most 1e6");
+  }
+  if (!std::isfinite(p.alpha) || p.alpha <= 0 || p.alpha > 1000) {
+    return OutOfRange("alpha", p.alpha, "positive and at most 1000");
+  }
+  if (!std::isfinite(p.reach_bound) || p.reach_bound <= 0 || p.reach_bound > 100) {
+    return OutOfRange("reach_bound (r)", p.reach_bound, "positive and at most 100");
+  }
+  if (p.coarsening_steps < 0 || p.coarsening_steps > 20) {
+    return OutOfRange("coarsening_steps (u)", p.coarsening_steps, "an integer from 0 to 20");
+  }
+  if (p.top_faces < 4 || p.top_faces > 10'000'000) {
+    return OutOfRange("top_faces (o)", static_cast<double>(p.top_faces),
+                      "an integer from 4 to 10,000,000");
+  }
+  if (p.eta < 1 || p.eta > 4) return OutOfRange("eta", p.eta, "an integer from 1 to 4");
+  if (p.max_candidates_per_step < 1) {
+    return OutOfRange("max_candidates_per_step", static_cast<double>(p.max_candidates_per_step),
+                      "at least 1");
+  }
+  if (p.max_steps_per_level < 1) {
+    return OutOfRange("max_steps_per_level", p.max_steps_per_level, "at least 1");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace graspd

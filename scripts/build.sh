@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures and builds a CMake preset (default: the release build in build/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset="${1:-default}"
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset" -j "$(nproc)"

@@ -1,0 +1,292 @@
+// MeshHierarchy::Build (Eq. 3), per-level data and face matching (Eq. 5).
+#include "core/hierarchy/mesh_hierarchy.h"
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+
+#include "core/mesh/mesh_loader.h"
+#include "gtest/gtest.h"
+#include "tests/core/hierarchy/test_meshes.h"
+#include "tests/test_support.h"
+
+namespace graspd {
+namespace {
+
+using testing::ConsistentlyOriented;
+using testing::Icosphere;
+using testing::LoadTestMesh;
+using testing::SignedVolume6;
+
+// Eq. 3 face targets, computed independently of the implementation.
+int64_t Eq3Target(int64_t f0, int u, int64_t o, int l) {
+  return std::llround(
+      static_cast<double>(f0) *
+      std::pow(static_cast<double>(o) / static_cast<double>(f0), static_cast<double>(l) / u));
+}
+
+// Each coarse level must land within 10 % (+2 faces) of its target; the simplifier aims
+// at the target from above, so it also must not undershoot by more than 2 faces.
+constexpr double kRelTolerance = 0.10;
+
+const MeshHierarchy& CachedHierarchy(const std::string& name) {
+  static auto* cache = new std::map<std::string, MeshHierarchy>();
+  auto it = cache->find(name);
+  if (it == cache->end()) {
+    absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(LoadTestMesh(name), HierarchyOptions{});
+    if (!h.ok()) {
+      ADD_FAILURE() << h.status();
+      std::abort();
+    }
+    it = cache->emplace(name, *std::move(h)).first;
+  }
+  return it->second;
+}
+
+class TestMeshHierarchy : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TestMeshHierarchy, FaceCountsFollowEq3) {
+  const TriangleMesh mesh = LoadTestMesh(GetParam());
+  const MeshHierarchy& h = CachedHierarchy(GetParam());
+  const HierarchyOptions& opt = h.options();
+  ASSERT_EQ(opt.coarsening_steps, 4);
+  ASSERT_EQ(opt.top_faces, 100);
+  EXPECT_EQ(h.num_levels(), 5) << h.stop_reason();
+  EXPECT_FALSE(h.stopped_early());
+  EXPECT_EQ(h.level(0).target_faces, mesh.num_faces());
+  for (int l = 1; l < h.num_levels(); ++l) {
+    const int64_t target = Eq3Target(mesh.num_faces(), 4, 100, l);
+    EXPECT_EQ(h.level(l).target_faces, target) << "level " << l;
+    const int64_t got = h.level(l).mesh_N.num_faces();
+    EXPECT_LE(got, target * (1 + kRelTolerance) + 2) << "level " << l;
+    EXPECT_GE(got, target - 2) << "level " << l;
+  }
+  EXPECT_EQ(h.level(h.num_levels() - 1).target_faces, 100);
+}
+
+TEST_P(TestMeshHierarchy, LevelZeroIsTheNormalisedInput) {
+  const TriangleMesh mesh = LoadTestMesh(GetParam());
+  const MeshHierarchy& h = CachedHierarchy(GetParam());
+  const HierarchyLevel& l0 = h.level(0);
+  ASSERT_EQ(l0.mesh_N.faces, mesh.faces);
+  ASSERT_EQ(l0.mesh_N.num_vertices(), mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    ASSERT_EQ(l0.mesh_N.vertices[v], h.frame().ToNormalized(mesh.vertices[v]));
+  }
+  const NormalizingFrame expected = ComputeNormalizingFrame(mesh);
+  EXPECT_EQ(h.frame().center, expected.center);
+  EXPECT_EQ(h.frame().scale, expected.scale);
+  // Level 0's own matching frame is the identity in its normalised frame.
+  EXPECT_LT(l0.matching_frame.center.norm(), 1e-12);
+  EXPECT_NEAR(l0.matching_frame.scale, 1.0, 1e-12);
+  EXPECT_EQ(l0.contacts.num_faces(), mesh.num_faces());
+}
+
+TEST_P(TestMeshHierarchy, CoarseLevelsAreCleanAndInLevelZerosFrame) {
+  const MeshHierarchy& h = CachedHierarchy(GetParam());
+  for (int l = 1; l < h.num_levels(); ++l) {
+    SCOPED_TRACE(l);
+    const HierarchyLevel& level = h.level(l);
+    EXPECT_EQ(level.contacts.num_faces(), level.mesh_N.num_faces());
+    EXPECT_EQ(level.contacts.num_usable(), level.mesh_N.num_faces());
+    EXPECT_TRUE(ConsistentlyOriented(level.mesh_N));
+    EXPECT_GT(SignedVolume6(level.mesh_N), 0.0);
+    // A coarse approximation stays roughly where level 0 is (unit ball about the origin)...
+    for (const Vec3& v : level.mesh_N.vertices) EXPECT_LT(v.norm(), 1.2);
+    EXPECT_LT(level.matching_frame.center.norm(), 0.3);  // the vertex mean moves as detail goes
+    EXPECT_GT(level.matching_frame.scale, 0.7);
+    EXPECT_LT(level.matching_frame.scale, 1.2);
+    // ...but its matching frame is its own (Eq. 5): recomputed from its mesh.
+    const NormalizingFrame own = ComputeNormalizingFrame(level.mesh_N);
+    EXPECT_EQ(level.matching_frame.center, own.center);
+    EXPECT_EQ(level.matching_frame.scale, own.scale);
+  }
+}
+
+TEST_P(TestMeshHierarchy, MatchingALevelOntoItselfIsTheIdentity) {
+  const MeshHierarchy& h = CachedHierarchy(GetParam());
+  for (int l = 0; l < h.num_levels(); ++l) {
+    const HierarchyLevel& level = h.level(l);
+    int mismatches = 0;
+    for (int f = 0; f < level.contacts.num_faces(); ++f) {
+      if (!level.contacts.usable(f)) continue;
+      const Vec6 key = MatchingKey(level.contacts, level.matching_frame, f);
+      const int got = level.matcher.Nearest(key);
+      if (got != f) {
+        // Only allowed for an exact duplicate key, and then the lowest index wins.
+        const Vec6 other = MatchingKey(level.contacts, level.matching_frame, got);
+        EXPECT_EQ(other, key) << "level " << l << " face " << f << " -> " << got;
+        EXPECT_LT(got, f);
+        ++mismatches;
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << "level " << l;
+  }
+}
+
+TEST_P(TestMeshHierarchy, MatchDownFindsTheNearestUsableFace) {
+  const MeshHierarchy& h = CachedHierarchy(GetParam());
+  for (int fine = 0; fine + 1 < h.num_levels(); ++fine) {
+    const HierarchyLevel& f = h.level(fine);
+    const HierarchyLevel& c = h.level(fine + 1);
+    const int step = std::max(1, c.contacts.num_faces() / 60);
+    double worst = 0.0;
+    for (int cf = 0; cf < c.contacts.num_faces(); cf += step) {
+      const Vec6 key = MatchingKey(c.contacts, c.matching_frame, cf);
+      const int got = h.MatchDown(fine, cf);
+      ASSERT_GE(got, 0);
+      ASSERT_LT(got, f.contacts.num_faces());
+      EXPECT_TRUE(f.contacts.usable(got));
+      // Brute force over the finer level.
+      double best = std::numeric_limits<double>::infinity();
+      for (int g = 0; g < f.contacts.num_faces(); ++g) {
+        if (!f.contacts.usable(g)) continue;
+        best = std::min(best, (MatchingKey(f.contacts, f.matching_frame, g) - key).norm());
+      }
+      const double d = (MatchingKey(f.contacts, f.matching_frame, got) - key).norm();
+      EXPECT_DOUBLE_EQ(d, best) << "level " << fine << " coarse face " << cf;
+      worst = std::max(worst, d);
+    }
+    // Near in 6-D: a matched face has a similar normal and position.
+    EXPECT_LT(worst, 1.0) << "level " << fine;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, TestMeshHierarchy,
+                         ::testing::Values("stanford-bunny.obj", "homer.obj", "spot.obj",
+                                           "fandisk.obj"),
+                         [](const auto& info) {
+                           std::string n = info.param.substr(0, info.param.find('.'));
+                           for (char& ch : n) {
+                             if (ch == '-') ch = '_';
+                           }
+                           return n;
+                         });
+
+TEST(MeshHierarchyTest, BuildsFromTheProductionLoadersBunny) {
+  const std::string bytes =
+      testing::ReadFileOrDie(testing::TestDataPath("meshes/stanford-bunny.obj"));
+  absl::StatusOr<LoadedMesh> loaded = LoadMeshFromBytes(bytes, {.format = MeshFormat::kObj});
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const TriangleMesh reference = LoadTestMesh("stanford-bunny.obj");
+  ASSERT_EQ(loaded->mesh.num_faces(), reference.num_faces());
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(loaded->mesh, {});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_EQ(h->num_levels(), 5) << h->stop_reason();
+  // Same frame and the same level-0 faces (corner positions) as the reference reading.
+  const MeshHierarchy& ref = CachedHierarchy("stanford-bunny.obj");
+  EXPECT_TRUE(h->frame().center.isApprox(ref.frame().center, 1e-12));
+  EXPECT_NEAR(h->frame().scale, ref.frame().scale, 1e-12 * ref.frame().scale);
+  for (int f = 0; f < reference.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_LT((h->level(0).mesh_N.vertices[h->level(0).mesh_N.faces[f][k]] -
+                 ref.level(0).mesh_N.vertices[reference.faces[f][k]])
+                    .norm(),
+                1e-12)
+          << "face " << f;
+    }
+  }
+}
+
+TEST(MeshHierarchyTest, CubeCannotBeCoarsened) {
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(LoadTestMesh("cube.obj"), {});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_EQ(h->num_levels(), 1);
+  EXPECT_TRUE(h->stopped_early());
+  EXPECT_FALSE(h->stop_reason().empty());
+  EXPECT_EQ(h->level(0).mesh_N.num_faces(), 12);
+  // Even with a tiny top, 12 faces cannot go much below: the simplifier stops early.
+  absl::StatusOr<MeshHierarchy> h4 =
+      MeshHierarchy::Build(LoadTestMesh("cube.obj"), {.coarsening_steps = 2, .top_faces = 4});
+  ASSERT_TRUE(h4.ok()) << h4.status();
+  EXPECT_LE(h4->num_levels(), 3);
+  for (int l = 1; l < h4->num_levels(); ++l) {
+    EXPECT_GE(h4->level(l).mesh_N.num_faces(), 4);
+    EXPECT_GT(SignedVolume6(h4->level(l).mesh_N), 0.0);
+  }
+}
+
+TEST(MeshHierarchyTest, StopsEarlyWhenTheTargetIsUnreachable) {
+  // Ten disjoint tetrahedra: none can lose a face, so no coarser level exists.
+  TriangleMesh tets;
+  for (int k = 0; k < 10; ++k) {
+    const int32_t b = static_cast<int32_t>(tets.vertices.size());
+    const Vec3 o(3.0 * k, 0, 0);
+    tets.vertices.insert(tets.vertices.end(), {o + Vec3(0, 0, 0), o + Vec3(1, 0, 0),
+                                               o + Vec3(0, 1, 0), o + Vec3(0, 0, 1)});
+    tets.faces.insert(
+        tets.faces.end(),
+        {{b, b + 2, b + 1}, {b, b + 1, b + 3}, {b, b + 3, b + 2}, {b + 1, b + 2, b + 3}});
+  }
+  ASSERT_GT(SignedVolume6(tets), 0.0);
+  absl::StatusOr<MeshHierarchy> h =
+      MeshHierarchy::Build(tets, {.coarsening_steps = 2, .top_faces = 10});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_EQ(h->num_levels(), 1);
+  EXPECT_TRUE(h->stopped_early());
+  EXPECT_FALSE(h->stop_reason().empty());
+}
+
+TEST(MeshHierarchyTest, ManyStepsDownToATetrahedronStayValid) {
+  // From 320 faces to 4 in 20 steps: the last targets (a handful of faces) may be unreachable
+  // for a sphere; whatever is built must follow Eq. 3 and shrink level by level.
+  absl::StatusOr<MeshHierarchy> h =
+      MeshHierarchy::Build(Icosphere(2), {.coarsening_steps = 20, .top_faces = 4});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_GE(h->num_levels(), 10);
+  EXPECT_EQ(h->stopped_early(), !h->stop_reason().empty());
+  for (int l = 1; l < h->num_levels(); ++l) {
+    EXPECT_LT(h->level(l).mesh_N.num_faces(), h->level(l - 1).mesh_N.num_faces());
+    EXPECT_LE(h->level(l).mesh_N.num_faces(), h->level(l).target_faces * 1.1 + 2);
+    EXPECT_GT(SignedVolume6(h->level(l).mesh_N), 0.0);
+  }
+}
+
+TEST(MeshHierarchyTest, SmallMeshesAndZeroStepsKeepOnlyLevelZero) {
+  absl::StatusOr<MeshHierarchy> h0 =
+      MeshHierarchy::Build(Icosphere(3), {.coarsening_steps = 0, .top_faces = 100});
+  ASSERT_TRUE(h0.ok());
+  EXPECT_EQ(h0->num_levels(), 1);
+  EXPECT_FALSE(h0->stopped_early());
+  absl::StatusOr<MeshHierarchy> small =
+      MeshHierarchy::Build(Icosphere(1), {.coarsening_steps = 4, .top_faces = 100});
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(small->num_levels(), 1);  // 80 <= 100 faces
+}
+
+TEST(MeshHierarchyTest, RejectsBadOptionsAndMeshes) {
+  const TriangleMesh sphere = Icosphere(1);
+  EXPECT_EQ(MeshHierarchy::Build(sphere, {.coarsening_steps = -1}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MeshHierarchy::Build(sphere, {.coarsening_steps = 21}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MeshHierarchy::Build(sphere, {.top_faces = 3}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MeshHierarchy::Build(TriangleMesh{}, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(MeshHierarchyTest, KeepsDegenerateLevelZeroFacesButNeverUsesThem) {
+  TriangleMesh mesh = Icosphere(3);
+  mesh.faces.push_back({0, 0, 1});  // degenerate, index 1280
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(mesh, {});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_EQ(h->level(0).mesh_N.num_faces(), 1281);
+  EXPECT_FALSE(h->level(0).contacts.usable(1280));
+  ASSERT_GE(h->num_levels(), 2);
+  for (int cf = 0; cf < h->level(1).contacts.num_faces(); ++cf) {
+    EXPECT_NE(h->MatchDown(0, cf), 1280);
+  }
+}
+
+TEST(MeshHierarchyTest, ByteSizeGrowsWithTheMesh) {
+  absl::StatusOr<MeshHierarchy> a = MeshHierarchy::Build(Icosphere(2), {});
+  absl::StatusOr<MeshHierarchy> b = MeshHierarchy::Build(Icosphere(4), {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_GT(a->ByteSize(), 320u * 100);
+  EXPECT_GT(b->ByteSize(), 4 * a->ByteSize());
+}
+
+}  // namespace
+}  // namespace graspd

@@ -1,0 +1,216 @@
+// Bad input gives a clear error and never a crash.
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "core/mesh/mesh_loader.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/core/mesh/mesh_test_util.h"
+
+namespace graspd {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::AnyOf;
+using testing::ExportWithAssimp;
+using ::testing::HasSubstr;
+using testing::LoadOrFail;
+using testing::ReadTestMesh;
+
+absl::Status LoadStatus(const std::string& bytes, MeshFormat format = MeshFormat::kAuto,
+                        int64_t max_faces = 5'000'000) {
+  return LoadMeshFromBytes(bytes, {.format = format, .max_faces = max_faces}).status();
+}
+
+const MeshFormat kAllFormats[] = {MeshFormat::kAuto, MeshFormat::kObj, MeshFormat::kPly,
+                                  MeshFormat::kStl,  MeshFormat::kOff, MeshFormat::kGltf,
+                                  MeshFormat::kGlb};
+
+TEST(MeshLoaderErrorsTest, EmptyBytes) {
+  for (MeshFormat f : kAllFormats) {
+    const absl::Status s = LoadStatus("", f);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << MeshFormatName(f);
+    EXPECT_THAT(s.message(), HasSubstr("empty"));
+  }
+}
+
+TEST(MeshLoaderErrorsTest, GarbageBytesInEveryFormat) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::string bytes(1 + rng() % 2000, '\0');
+    for (char& c : bytes) c = static_cast<char>(rng());
+    for (MeshFormat f : kAllFormats) {
+      const absl::Status s = LoadStatus(bytes, f);
+      EXPECT_FALSE(s.ok()) << MeshFormatName(f);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << MeshFormatName(f) << ": " << s;
+    }
+  }
+  const absl::Status s = LoadStatus("this is not a mesh\x01\x02\x03", MeshFormat::kAuto);
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("could not read the mesh"), HasSubstr("assimp")));
+  const absl::Status p = LoadStatus("this is not a mesh\x01\x02", MeshFormat::kPly);
+  EXPECT_THAT(p.message(), AllOf(HasSubstr("format \"ply\""), HasSubstr("assimp")));
+}
+
+TEST(MeshLoaderErrorsTest, TruncatedFilesFailCleanly) {
+  const std::string cube = ReadTestMesh("cube.obj");
+  const TriangleMesh mesh = LoadOrFail(cube, {.format = MeshFormat::kObj}).mesh;
+  const std::string inputs[] = {ExportWithAssimp(cube, "stlb"), ExportWithAssimp(cube, "plyb"),
+                                testing::WriteBinaryPly(mesh),  ExportWithAssimp(cube, "glb2"),
+                                ExportWithAssimp(cube, "stl"),  testing::WriteOff(mesh)};
+  for (const std::string& full : inputs) {
+    ASSERT_FALSE(full.empty());
+    for (size_t len : {full.size() - 1, full.size() - 7, full.size() / 2, full.size() / 3,
+                       size_t{90}, size_t{84}, size_t{40}, size_t{5}}) {
+      const std::string cut = full.substr(0, len);
+      for (MeshFormat f : kAllFormats) {
+        const auto loaded = LoadMeshFromBytes(cut, {.format = f});
+        // Cutting text at a line end can leave a valid smaller mesh; whatever loads must be sane.
+        if (loaded.ok()) {
+          EXPECT_LE(loaded->mesh.num_faces(), 12);
+          for (const auto& face : loaded->mesh.faces) {
+            for (int32_t v : face) {
+              EXPECT_GE(v, 0);
+              EXPECT_LT(v, loaded->mesh.num_vertices());
+            }
+          }
+        } else {
+          EXPECT_EQ(loaded.status().code(), absl::StatusCode::kInvalidArgument) << loaded.status();
+        }
+      }
+    }
+  }
+  // A binary STL cut short is never read.
+  const std::string stlb = ExportWithAssimp(cube, "stlb");
+  const absl::Status s = LoadStatus(stlb.substr(0, stlb.size() - 10), MeshFormat::kStl);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("format \"stl\""));
+}
+
+TEST(MeshLoaderErrorsTest, BinaryStlWhoseCountLies) {
+  std::string stlb = ExportWithAssimp(ReadTestMesh("cube.obj"), "stlb");
+  ASSERT_GE(stlb.size(), 84u);
+  for (uint32_t count : {13u, 11u, 1000000u, 0xFFFFFFFFu, 0u}) {
+    std::string bytes = stlb;
+    std::memcpy(bytes.data() + 80, &count, 4);
+    for (MeshFormat f : {MeshFormat::kStl, MeshFormat::kAuto}) {
+      const absl::Status s = LoadStatus(bytes, f);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << count << " " << s;
+    }
+  }
+}
+
+TEST(MeshLoaderErrorsTest, BinaryPlyWhoseCountsLie) {
+  const TriangleMesh cube = LoadOrFail(ReadTestMesh("cube.obj"), {.format = MeshFormat::kObj}).mesh;
+  const std::string good = testing::WriteBinaryPly(cube);
+  struct Lie {
+    const char* from;
+    const char* to;
+  };
+  for (const Lie& lie : {Lie{"element vertex 8", "element vertex 9"},
+                         Lie{"element vertex 8", "element vertex 2000000000"},
+                         Lie{"element face 12", "element face 13"},
+                         Lie{"element face 12", "element face 2000000000"},
+                         Lie{"element vertex 8", "element vertex 4"}}) {
+    std::string bytes = good;
+    const size_t pos = bytes.find(lie.from);
+    ASSERT_NE(pos, std::string::npos);
+    bytes.replace(pos, std::strlen(lie.from), lie.to);
+    for (MeshFormat f : {MeshFormat::kPly, MeshFormat::kAuto}) {
+      const auto loaded = LoadMeshFromBytes(bytes, {.format = f});
+      EXPECT_FALSE(loaded.ok()) << lie.to << " loaded "
+                                << (loaded.ok() ? loaded->mesh.num_faces() : 0);
+      if (!loaded.ok()) {
+        EXPECT_TRUE(loaded.status().code() == absl::StatusCode::kInvalidArgument ||
+                    loaded.status().code() == absl::StatusCode::kResourceExhausted)
+            << loaded.status();
+      }
+    }
+  }
+  // Face indices beyond the vertices.
+  TriangleMesh bad = cube;
+  bad.faces[3][1] = 100;
+  const absl::Status s = LoadStatus(testing::WriteBinaryPly(bad), MeshFormat::kPly);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+}
+
+TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {
+  const std::string tail = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 2 3 4\n";
+  for (const char* bad : {"nan", "inf", "-inf", "NaN"}) {
+    const std::string obj = tail.substr(0, 24) + "v 0 " + bad + " 1\n" + tail.substr(24);
+    const absl::Status s = LoadStatus(obj, MeshFormat::kObj);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("vertex 3"), HasSubstr("non-finite"))) << s;
+  }
+  const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 inf 1\n3 0 1 2\n3 1 2 3\n";
+  const absl::Status s = LoadStatus(off, MeshFormat::kOff);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  if (!s.ok()) {
+    EXPECT_THAT(s.message(), AnyOf(HasSubstr("non-finite"), HasSubstr("assimp")));
+  }
+}
+
+TEST(MeshLoaderErrorsTest, NoTriangles) {
+  for (const char* obj :
+       {"v 0 0 0\nv 1 0 0\nv 0 1 0\n", "v 0 0 0\nv 1 0 0\nl 1 2\n", "# only a comment\n"}) {
+    const absl::Status s = LoadStatus(obj, MeshFormat::kObj);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << obj;
+    EXPECT_THAT(s.message(), AnyOf(HasSubstr("no triangles"), HasSubstr("could not read"))) << s;
+  }
+  const absl::Status s = LoadStatus("v 0 0 0\nv 1 0 0\nv 0 1 0\n", MeshFormat::kObj);
+  EXPECT_THAT(s.message(), HasSubstr("the file has no triangles"));
+  const absl::Status ply = LoadStatus(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+      MeshFormat::kPly);
+  EXPECT_EQ(ply.code(), absl::StatusCode::kInvalidArgument) << ply;
+}
+
+TEST(MeshLoaderErrorsTest, AllFacesDegenerate) {
+  const absl::Status s = LoadStatus(
+      "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\nf 1 1 2\n", MeshFormat::kObj);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("all 3 faces are degenerate"), HasSubstr("zero area")));
+}
+
+TEST(MeshLoaderErrorsTest, ASingleFaceIsValidButOpen) {
+  const LoadedMesh m =
+      LoadOrFail("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", {.format = MeshFormat::kObj});
+  ASSERT_EQ(m.mesh.num_faces(), 1);
+  EXPECT_EQ(m.mesh.faces[0], (std::array<int32_t, 3>{0, 1, 2}));
+  EXPECT_EQ(m.report.boundary_edges, 3);
+  EXPECT_FALSE(m.report.closed());
+  EXPECT_FALSE(m.report.flipped_inside_out);
+  EXPECT_EQ(m.report.reoriented_faces, 0);
+}
+
+TEST(MeshLoaderErrorsTest, TooManyFaces) {
+  const std::string cube = ReadTestMesh("cube.obj");
+  const absl::Status s = LoadStatus(cube, MeshFormat::kObj, 11);
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("12 triangles"), HasSubstr("limit of 11")));
+  EXPECT_TRUE(LoadStatus(cube, MeshFormat::kObj, 12).ok());
+  // A pentagon counts as three triangles.
+  const std::string pentagon = "v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nf 1 2 3 4 5\n";
+  EXPECT_EQ(LoadStatus(pentagon, MeshFormat::kObj, 2).code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_TRUE(LoadStatus(pentagon, MeshFormat::kObj, 3).ok());
+}
+
+TEST(MeshLoaderErrorsTest, ExternalFilesAreNeverOpened) {
+  // An OBJ naming a material library and a glTF naming an external buffer: neither is read from
+  // disk. The OBJ still loads (materials do not matter), the glTF fails with assimp's message.
+  const LoadedMesh m = LoadOrFail("mtllib /etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+                                  {.format = MeshFormat::kObj});
+  EXPECT_EQ(m.mesh.num_faces(), 1);
+  std::string gltf = ExportWithAssimp(ReadTestMesh("cube.obj"), "gltf2");
+  const size_t pos = gltf.find("data:application/octet-stream;base64,");
+  ASSERT_NE(pos, std::string::npos);
+  const size_t end = gltf.find('"', pos);
+  gltf.replace(pos, end - pos, "/etc/hostname");
+  const absl::Status s = LoadStatus(gltf, MeshFormat::kGltf);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+}
+
+}  // namespace
+}  // namespace graspd

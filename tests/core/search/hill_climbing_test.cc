@@ -1,0 +1,141 @@
+// Hill climbing (Alg. 2): monotone theta, the same answer as an exhaustive scan, and the
+// neighbourhood rules of SPEC.md.
+#include "core/search/hill_climbing.h"
+
+#include <limits>
+
+#include "core/search/initialization.h"
+#include "core/search/seeded_random.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/core/search/search_test_support.h"
+
+namespace graspd {
+namespace {
+
+using ::graspd::testing::BundledHierarchy;
+
+// Alg. 2 written the plain way: evaluate every grasp of the neighbourhood product, move to the
+// first strictly best. The production code skips candidates by bounds and must agree exactly.
+GraspFaces ReferenceHillClimb(LevelObjective& objective, GraspFaces grasp) {
+  const SolverParameters& p = objective.params();
+  ObjectiveValue value = objective.Evaluate(grasp);
+  for (int step = 0; step < p.max_steps_per_level; ++step) {
+    const int eta = p.adaptive && !value.force_closed ? std::max(p.eta, 2) : p.eta;
+    std::vector<std::vector<int32_t>> hoods;
+    for (int32_t f : grasp) hoods.push_back(objective.surface().Neighbourhood(f, eta));
+    GraspFaces best = grasp;
+    ObjectiveValue best_value = value;
+    std::vector<size_t> pos(grasp.size(), 0);
+    while (true) {
+      GraspFaces c;
+      for (size_t i = 0; i < grasp.size(); ++i) c.push_back(hoods[i][pos[i]]);
+      std::array<int32_t, kMaxContacts> sorted;
+      if (c != grasp && SortDistinct(c, &sorted)) {
+        const ObjectiveValue v = objective.Evaluate(c);
+        if (v.theta > best_value.theta) best_value = v, best = c;
+      }
+      int i = static_cast<int>(grasp.size()) - 1;
+      while (i >= 0 && ++pos[i] == hoods[i].size()) pos[i--] = 0;
+      if (i < 0) break;
+    }
+    if (best == grasp) break;
+    grasp = best;
+    value = best_value;
+  }
+  return grasp;
+}
+
+class HillClimbingTest : public ::testing::TestWithParam<std::tuple<int, double, bool>> {};
+
+TEST_P(HillClimbingTest, MatchesExhaustiveScanAndThetaNeverDecreases) {
+  const auto [contacts, r, adaptive] = GetParam();
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  params.contacts = contacts;
+  params.reach_bound = r;
+  params.adaptive = adaptive;
+  // A few hundred faces (the top level for m = 4, whose products are larger) keep the
+  // exhaustive reference scan quick.
+  const int level = h.num_levels() - (contacts >= 4 ? 1 : 2);
+  const uint64_t seeds = contacts >= 4 ? 2 : 4;
+  for (uint64_t seed = 1; seed <= seeds; ++seed) {
+    SeededRandom random(seed);
+    auto start = RandomGrasp(h.level(level).contacts, contacts, random);
+    ASSERT_TRUE(start.ok());
+    QualityEvaluator evaluator;
+    LevelObjective objective(h.level(level).contacts, params, &evaluator);
+    auto climb = HillClimb(objective, *start);
+    ASSERT_TRUE(climb.ok()) << climb.status();
+    EXPECT_FALSE(climb->stopped);
+    EXPECT_EQ(climb->path.size(), static_cast<size_t>(climb->moves) + 1);
+    EXPECT_EQ(climb->steps, climb->moves + 1);
+    for (size_t i = 1; i < climb->path_theta.size(); ++i) {
+      EXPECT_GT(climb->path_theta[i], climb->path_theta[i - 1]) << "seed " << seed;
+    }
+    QualityEvaluator reference_evaluator;
+    LevelObjective reference_objective(h.level(level).contacts, params, &reference_evaluator);
+    EXPECT_EQ(climb->grasp, ReferenceHillClimb(reference_objective, *start)) << "seed " << seed;
+    EXPECT_LE(objective.counters().full_evaluations,
+              reference_objective.counters().full_evaluations);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Settings, HillClimbingTest,
+                         ::testing::Values(std::make_tuple(3, 0.5, true),
+                                           std::make_tuple(3, 0.133, true),
+                                           std::make_tuple(3, 0.5, false),
+                                           std::make_tuple(2, 0.3, true),
+                                           std::make_tuple(4, 0.5, false)));
+
+TEST(HillClimbing, ConvergedGraspIsALocalMaximum) {
+  const MeshHierarchy& h = BundledHierarchy("homer.obj");
+  SolverParameters params;
+  params.adaptive = false;
+  const ContactSurface& surface = h.level(1).contacts;
+  SeededRandom random(7);
+  QualityEvaluator evaluator;
+  LevelObjective objective(surface, params, &evaluator);
+  auto climb = HillClimb(objective, *RandomGrasp(surface, 3, random));
+  ASSERT_TRUE(climb.ok());
+  // No single-contact move within N^1 improves theta.
+  for (int i = 0; i < 3; ++i) {
+    for (int32_t f : surface.Neighbourhood(climb->grasp[i], 1)) {
+      GraspFaces c = climb->grasp;
+      c[i] = f;
+      std::array<int32_t, kMaxContacts> sorted;
+      if (!SortDistinct(c, &sorted)) continue;
+      EXPECT_LE(objective.Evaluate(c).theta, climb->value.theta);
+    }
+  }
+}
+
+TEST(HillClimbing, StopTokenStopsBeforeTheFirstScan) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  StopToken stop;
+  stop.RequestStop();
+  SeededRandom random(3);
+  QualityEvaluator evaluator;
+  LevelObjective objective(h.level(0).contacts, params, &evaluator);
+  auto climb = HillClimb(objective, *RandomGrasp(h.level(0).contacts, 3, random), &stop);
+  ASSERT_TRUE(climb.ok());
+  EXPECT_TRUE(climb->stopped);
+  EXPECT_EQ(climb->steps, 0);
+}
+
+TEST(HillClimbing, HugeNeighbourhoodProductIsRefused) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  params.contacts = 3;
+  params.max_candidates_per_step = 100;  // N^2 of three faces is far larger
+  SeededRandom random(3);
+  QualityEvaluator evaluator;
+  LevelObjective objective(h.level(0).contacts, params, &evaluator);
+  auto climb = HillClimb(objective, *RandomGrasp(h.level(0).contacts, 3, random));
+  EXPECT_EQ(climb.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(std::string(climb.status().message()), ::testing::HasSubstr("max_candidates"));
+}
+
+}  // namespace
+}  // namespace graspd
