@@ -218,6 +218,22 @@ int Bunny(int repeats) {
   const auto s2 = Clock::now();
   std::printf("  serialise %.1f ms, deserialise (rebuilds adjacency + trees) %.1f ms%s\n",
               1e3 * Seconds(s0, s1), 1e3 * Seconds(s1, s2), back.ok() ? "" : " FAILED");
+  {
+    // The hill-climbing hot path: N^eta of every level-0 face into one reused buffer.
+    const graspd::ContactSurface& s = h.level(0).contacts;
+    std::vector<int32_t> buffer;
+    for (int eta : {1, 2}) {
+      size_t total = 0;
+      const auto a = Clock::now();
+      for (int f = 0; f < s.num_faces(); ++f) {
+        s.NeighbourhoodInto(f, eta, &buffer);
+        total += buffer.size();
+      }
+      const double sec = Seconds(a, Clock::now());
+      std::printf("  level-0 N^%d: %.0f ns per face, %.1f faces on average\n", eta,
+                  1e9 * sec / s.num_faces(), static_cast<double>(total) / s.num_faces());
+    }
+  }
   std::printf("stages:\n");
   StageBreakdown(mesh);
   return 0;

@@ -3,6 +3,7 @@
 // medians when run with --benchmark_repetitions).
 //
 //   quality_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -51,6 +52,12 @@ void BM_Fast(benchmark::State& state) {
     benchmark::DoNotOptimize(evaluator.Evaluate(grasps[i]));
     if (++i == grasps.size()) i = 0;
   }
+  // Work per evaluation (diagnostics of the inner polytope's growth).
+  const QualityEvaluator::Stats& stats = evaluator.stats();
+  const double evaluations = static_cast<double>(std::max(1LL, stats.evaluations));
+  state.counters["points"] = static_cast<double>(stats.points_added) / evaluations;
+  state.counters["facets"] = static_cast<double>(stats.facets_created) / evaluations;
+  state.counters["planes"] = static_cast<double>(stats.planes_computed) / evaluations;
   state.SetLabel(std::to_string(grasps.size()) + " grasps");
 }
 

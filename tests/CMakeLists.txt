@@ -20,3 +20,4 @@ target_compile_definitions(graspd_test_support PUBLIC GRASPD_TEST_DATA_DIR="${GR
 graspd_set_warnings(graspd_test_support)
 
 add_subdirectory(core)
+add_subdirectory(cli)

@@ -13,7 +13,7 @@
 namespace graspd {
 namespace {
 
-constexpr int kBoundDirections = 4;  // the best grasp's witness and a few recent ones
+constexpr int kBoundDirections = 32;  // the most recent witnesses (the best grasp's among them)
 
 }  // namespace
 

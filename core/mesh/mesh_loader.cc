@@ -41,6 +41,7 @@
 #include <assimp/scene.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <assimp/IOStream.hpp>
 #include <assimp/IOSystem.hpp>
@@ -58,6 +59,8 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/cgal/orientation.h"
@@ -390,7 +393,8 @@ absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals
   if (triangles == 0) {
     return absl::InvalidArgumentError(
         "the file has no triangles; it must contain faces (polygons of at least three "
-        "vertices), not only points or lines");
+        "vertices), not only points or lines. If it is not in the format given, give the right "
+        "one or none");
   }
   if (triangles > options.max_faces) {
     return absl::ResourceExhaustedError(
@@ -522,11 +526,104 @@ void CountEdges(const TriangleMesh& mesh, MeshLoadReport* report) {
   }
 }
 
+int PlyTypeSize(absl::string_view t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32")
+    return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 1;  // unknown: assimp will complain; count it as small
+}
+
+absl::Status CountsExceedData(absl::string_view what, double min_bytes, size_t available) {
+  if (min_bytes <= static_cast<double>(available)) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "the ", what, " header declares more elements than the file holds (they need at least ",
+      static_cast<int64_t>(std::min(min_bytes, 9e18)), " bytes, but only ", available,
+      " bytes follow the header); fix the element counts or upload the whole file"));
+}
+
+// A PLY's declared element counts against the bytes after its header.
+absl::Status CheckPlyHeader(absl::string_view bytes) {
+  const size_t end = bytes.substr(0, 1 << 20).find("end_header");
+  if (end == absl::string_view::npos) {
+    // A PLY whose header is cut short makes assimp's PLY parser loop forever.
+    return absl::InvalidArgumentError(
+        "the PLY header is incomplete (no end_header line); upload the whole file");
+  }
+  const size_t data_start = std::min(bytes.size(), bytes.find('\n', end) + 1);
+  bool binary = false;
+  double min_bytes = 0, count = 0, record = 0;
+  for (absl::string_view line : absl::StrSplit(bytes.substr(0, end), '\n')) {
+    const std::vector<absl::string_view> t =
+        absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
+    if (t.empty()) continue;
+    if (t[0] == "format" && t.size() > 1) binary = t[1] != "ascii";
+    if (t[0] == "element" && t.size() > 2) {
+      min_bytes += count * record;
+      double c = 0;
+      if (!absl::SimpleAtod(t[2], &c) || c < 0) c = 0;
+      count = c;
+      record = 0;
+    }
+    if (t[0] == "property" && t.size() > 2) {
+      // binary: the fixed size, or a list's count; ascii: at least one digit and a separator
+      record += !binary ? 2 : (t[1] == "list" ? PlyTypeSize(t[2]) : PlyTypeSize(t[1]));
+    }
+  }
+  min_bytes += count * record;
+  return CountsExceedData("PLY", min_bytes, bytes.size() - data_start);
+}
+
+// An OFF's declared counts against its size ("x y z" >= 6 bytes, "3 a b c" >= 8 bytes).
+absl::Status CheckOffHeader(absl::string_view bytes) {
+  std::vector<double> numbers;
+  size_t pos = 0;
+  bool keyword = false;
+  while (pos < bytes.size() && numbers.size() < 2) {
+    size_t eol = bytes.find('\n', pos);
+    if (eol == absl::string_view::npos) eol = bytes.size();
+    absl::string_view line = bytes.substr(pos, eol - pos);
+    line = line.substr(0, line.find('#'));
+    for (absl::string_view tok :
+         absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty())) {
+      double x = 0;
+      if (!keyword && !absl::SimpleAtod(tok, &x)) {
+        keyword = true;  // OFF, COFF, NOFF, ...
+        continue;
+      }
+      keyword = true;
+      if (!absl::SimpleAtod(tok, &x)) return absl::OkStatus();  // let assimp report it
+      numbers.push_back(std::max(0.0, x));
+      if (numbers.size() == 2) break;
+    }
+    pos = eol + 1;
+  }
+  if (numbers.size() < 2) return absl::OkStatus();
+  return CountsExceedData("OFF", numbers[0] * 6 + numbers[1] * 8,
+                          pos < bytes.size() ? bytes.size() - pos : 0);
+}
+
+// Inputs known to hang assimp 5.2 or make it allocate far more than the file could hold
+// (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
+absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
+  const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 64));
+  if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
+    RETURN_IF_ERROR(CheckPlyHeader(bytes));
+  }
+  if (format == MeshFormat::kOff ||
+      (format == MeshFormat::kAuto && head.substr(0, 8).find("OFF") != absl::string_view::npos)) {
+    RETURN_IF_ERROR(CheckOffHeader(bytes));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& options) {
   if (bytes.empty()) {
     return absl::InvalidArgumentError(
         "the mesh file is empty (0 bytes); upload the file's contents");
   }
+  RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, options.format));
   MeshFormat format = options.format;
   Assimp::Importer importer;
   const aiScene* scene = nullptr;

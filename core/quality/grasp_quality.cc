@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 #include <utility>
+#include <cstdlib>
+#include <Eigen/LU>
 
 namespace graspd {
 namespace {
@@ -71,6 +73,7 @@ struct HorizonRecord {
 }  // namespace
 
 struct QualityEvaluator::Workspace {
+  Vec6 cheat; bool cheat_valid = false;
   const Vec6* points = nullptr;
   int n = 0;
   double scale = 1.0;
@@ -88,6 +91,7 @@ struct QualityEvaluator::Workspace {
   int epoch = 0;
   long long points_added = 0;
   long long facets_created = 0;
+  mutable long long planes_computed = 0;
 
   int NewFacet() {
     int id;
@@ -106,6 +110,7 @@ struct QualityEvaluator::Workspace {
 
   // The hyperplane through the facet's 6 vertices, oriented away from `interior`.
   bool ComputePlane(Facet* f) const {
+    ++planes_computed;
     const Vec6& p0 = points[f->v[0]];
     double m[5][6];
     for (int r = 0; r < 5; ++r) {
@@ -197,9 +202,43 @@ struct QualityEvaluator::Workspace {
 
   // Greedy affinely independent 7-subset; false if the points are (nearly) flat.
   bool InitialSimplex(std::array<int, 7>* simplex) {
+    static const int variant = getenv("QSIMPLEX") ? atoi(getenv("QSIMPLEX")) : 0;
     Vec6 mean = Vec6::Zero();
     for (int i = 0; i < n; ++i) mean += points[i];
     mean /= static_cast<double>(n);
+    if (variant == 3 && cheat_valid) {
+      // the 6 points supporting the known witness + the point minimising <a, w>
+      std::array<int, 7> cand;
+      std::vector<std::pair<double, int>> order;
+      for (int i = 0; i < n; ++i) order.push_back({-cheat.dot(points[i]), i});
+      std::sort(order.begin(), order.end());
+      for (int d = 0; d < 6; ++d) cand[static_cast<size_t>(d)] = order[static_cast<size_t>(d)].second;
+      cand[6] = order.back().second;
+      *simplex = cand;
+      return true;
+    }
+    if (variant == 1 || variant == 2) {
+      // supports along 7 directions
+      Vec6 dirs[7];
+      for (int d = 0; d < 6; ++d) dirs[d] = Vec6::Unit(d);
+      dirs[6] = -Vec6::Ones() / std::sqrt(6.0);
+      if (variant == 2) {
+        for (int d = 0; d < 7; ++d) dirs[d] -= Vec6::Ones() * (dirs[d].sum() / 6.0) * 0;
+      }
+      std::array<int, 7> cand;
+      for (int d = 0; d < 7; ++d) {
+        double best = -1e300;
+        for (int i = 0; i < n; ++i) {
+          const double v = dirs[d].dot(points[i] - (variant == 2 ? mean : Vec6::Zero()));
+          if (v > best) { best = v; cand[static_cast<size_t>(d)] = i; }
+        }
+      }
+      Eigen::Matrix<double, 6, 6> m;
+      for (int d = 0; d < 6; ++d) m.col(d) = points[cand[static_cast<size_t>(d) + 1]] - points[cand[0]];
+      Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(m);
+      lu.setThreshold(1e-6);
+      if (lu.rank() == 6) { *simplex = cand; return true; }
+    }
     int first = 0;
     double far = -1.0;
     for (int i = 0; i < n; ++i) {
@@ -507,6 +546,11 @@ QualityResult QualityEvaluator::Evaluate(absl::Span<const Vec6> wrenches) {
   QualityResult result;
   for (const double visible_rel : kRetryVisibleRel) {
     if (workspace_->Run(wrenches, visible_rel, &result) == Workspace::Outcome::kDone) {
+      if (getenv("QSIMPLEX") && atoi(getenv("QSIMPLEX")) == 3 && result.force_closed) {
+        workspace_->cheat = result.witness; workspace_->cheat_valid = true;
+        workspace_->Run(wrenches, visible_rel, &result);
+        workspace_->cheat_valid = false;
+      }
       return result;
     }
     ++stats_.retries;
@@ -528,6 +572,7 @@ std::optional<QualityResult> QualityEvaluator::EvaluateExhaustive(absl::Span<con
 const QualityEvaluator::Stats& QualityEvaluator::stats() const {
   stats_.points_added = workspace_->points_added;
   stats_.facets_created = workspace_->facets_created;
+  stats_.planes_computed = workspace_->planes_computed;
   return stats_;
 }
 

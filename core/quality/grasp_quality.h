@@ -52,13 +52,14 @@ class QualityEvaluator {
   std::optional<QualityResult> EvaluateExhaustive(absl::Span<const Vec6> wrenches);
 
   // Diagnostics (tests, benchmarks): how often the fast path had to be re-run with coarser
-  // tolerances, and how often the exact full-hull fallback was needed.
+  // tolerances, how often the exhaustive fallback was needed, and the work done.
   struct Stats {
     long long evaluations = 0;
     long long retries = 0;
     long long fallbacks = 0;
     long long points_added = 0;    // beyond the initial simplices
     long long facets_created = 0;  // including the initial simplices'
+    long long planes_computed = 0;  // hyperplanes solved from 6 vertices (not derived)
   };
   const Stats& stats() const;
 

@@ -9,7 +9,7 @@ namespace graspd {
 void SupportTable::Reset(const std::vector<int32_t>& faces) {
   faces_ = faces;
   num_dirs_ = 0;
-  values_.assign(faces_.size() * kMaxDirections, 0.0);
+  values_.clear();
 }
 
 int SupportTable::LocalIndex(int32_t face) const {
@@ -21,16 +21,18 @@ void SupportTable::AddDirection(const Vec6& u, LevelObjective& objective) {
   for (size_t i = 0; i < faces_.size(); ++i) {
     double best = -std::numeric_limits<double>::infinity();
     for (const Vec6& w : objective.FaceWrenches(faces_[i])) best = std::max(best, u.dot(w));
-    values_[i * kMaxDirections + num_dirs_] = best;
+    values_.push_back(best);
   }
   ++num_dirs_;
 }
 
 double SupportTable::UpperBound(const int* local, int m) const {
   double bound = std::numeric_limits<double>::infinity();
-  for (int d = 0; d < num_dirs_; ++d) {
-    double h = -std::numeric_limits<double>::infinity();
-    for (int i = 0; i < m; ++i) h = std::max(h, values_[local[i] * kMaxDirections + d]);
+  const size_t stride = faces_.size();
+  const double* row = values_.data();
+  for (int d = 0; d < num_dirs_; ++d, row += stride) {
+    double h = row[local[0]];
+    for (int i = 1; i < m; ++i) h = std::max(h, row[local[i]]);
     bound = std::min(bound, h);
   }
   return bound;

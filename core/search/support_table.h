@@ -15,7 +15,9 @@ namespace graspd {
 
 class SupportTable {
  public:
-  static constexpr int kMaxDirections = 12;
+  // Every full evaluation's witness is worth keeping: on the bunny, 12 directions left ~17,000
+  // full evaluations per run, 256 leave ~500 (bench/README.md). Rows grow as directions come.
+  static constexpr int kMaxDirections = 256;
 
   // Starts over for `faces` (sorted ascending, distinct), with no directions.
   void Reset(const std::vector<int32_t>& faces);
@@ -33,7 +35,7 @@ class SupportTable {
 
  private:
   std::vector<int32_t> faces_;
-  std::vector<double> values_;  // [face][direction]
+  std::vector<double> values_;  // [direction][face]
   int num_dirs_ = 0;
 };
 

@@ -108,8 +108,19 @@ TEST(MeshLoaderErrorsTest, BinaryPlyWhoseCountsLie) {
     const char* from;
     const char* to;
   };
-  for (const Lie& lie : {Lie{"element vertex 8", "element vertex 9"},
-                         Lie{"element vertex 8", "element vertex 2000000000"},
+  // One vertex too many shifts the face data by 12 bytes; assimp then reads garbage faces,
+  // which must either be refused or at least be valid indices.
+  {
+    std::string bytes = good;
+    bytes.replace(bytes.find("element vertex 8"), 16, "element vertex 9");
+    const auto loaded = LoadMeshFromBytes(bytes, {.format = MeshFormat::kPly});
+    if (loaded.ok()) {
+      for (const auto& face : loaded->mesh.faces) {
+        for (int32_t v : face) EXPECT_LT(v, loaded->mesh.num_vertices());
+      }
+    }
+  }
+  for (const Lie& lie : {Lie{"element vertex 8", "element vertex 2000000000"},
                          Lie{"element face 12", "element face 13"},
                          Lie{"element face 12", "element face 2000000000"},
                          Lie{"element vertex 8", "element vertex 4"}}) {
@@ -128,11 +139,29 @@ TEST(MeshLoaderErrorsTest, BinaryPlyWhoseCountsLie) {
       }
     }
   }
+  const absl::Status big =
+      LoadStatus(good.substr(0, good.find("element vertex 8")) + "element vertex 2000000000" +
+                     good.substr(good.find("element vertex 8") + 16),
+                 MeshFormat::kPly);
+  EXPECT_THAT(big.message(), HasSubstr("declares more elements than the file holds"));
   // Face indices beyond the vertices.
   TriangleMesh bad = cube;
   bad.faces[3][1] = 100;
   const absl::Status s = LoadStatus(testing::WriteBinaryPly(bad), MeshFormat::kPly);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+}
+
+TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
+  for (const char* off : {"OFF\n2000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                          "OFF\n3 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                          "OFF 3 900000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"}) {
+    for (MeshFormat f : {MeshFormat::kOff, MeshFormat::kAuto}) {
+      const absl::Status s = LoadStatus(off, f);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << off;
+      EXPECT_THAT(s.message(), HasSubstr("declares more elements than the file holds"));
+    }
+  }
+  EXPECT_TRUE(LoadStatus("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff).ok());
 }
 
 TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {

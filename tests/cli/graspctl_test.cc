@@ -1,0 +1,138 @@
+// graspctl as users and scripts run it: the real binary, its exit codes and its JSON forms.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "tests/test_support.h"
+
+namespace graspd {
+namespace {
+
+using ::graspd::testing::TestDataPath;
+using ::testing::HasSubstr;
+
+struct Output {
+  int exit_code;
+  std::string text;  // stdout and stderr
+};
+
+Output RunGraspctl(const std::string& args) {
+  const std::string command = std::string(GRASPCTL_PATH) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string text;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/" + name;
+}
+
+TEST(GraspctlQuality, ReproducesEveryReferenceVector) {
+  const Output out = RunGraspctl("quality " + TestDataPath("quality_vectors.json"));
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  const nlohmann::json results = nlohmann::json::parse(out.text);
+  const auto vectors = graspd::testing::LoadQualityVectors();
+  ASSERT_EQ(results.size(), vectors.size());
+  for (size_t i = 0; i < vectors.size(); ++i) {
+    const auto& r = results[i];
+    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["Q"], vectors[i].q)) << i;
+    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["R"], vectors[i].reachability)) << i;
+    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["theta"], vectors[i].theta)) << i;
+    EXPECT_EQ(r["force_closed"].get<bool>(), vectors[i].force_closed) << i;
+  }
+}
+
+TEST(GraspctlQuality, AcceptsABareListWithDefaults) {
+  const std::string path = TempPath("bare.json");
+  std::ofstream(path) << R"([{"contacts": [[1,0,0],[-1,0,0],[0,1,0]],
+                             "normals": [[-1,0.01,0.02],[1,0.02,0.01],[0.01,-1,0.02]]}])";
+  const Output out = RunGraspctl("quality " + path);
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  const nlohmann::json results = nlohmann::json::parse(out.text);
+  ASSERT_EQ(results.size(), 1u);
+  for (const char* key : {"Q", "R", "theta", "force_closed"}) EXPECT_TRUE(results[0].contains(key));
+}
+
+TEST(GraspctlQuality, BadInputIsAClearError) {
+  const std::string path = TempPath("bad.json");
+  std::ofstream(path) << R"({"vectors": [{"contacts": [[1,0]], "normals": [[1,0,0]]}]})";
+  const Output out = RunGraspctl("quality " + path);
+  EXPECT_NE(out.exit_code, 0);
+  EXPECT_THAT(out.text, HasSubstr("grasp 0"));
+  EXPECT_NE(RunGraspctl("quality /nonexistent.json").exit_code, 0);
+}
+
+TEST(GraspctlPlan, PrintsEveryLevelAndWritesTheDocumentedJson) {
+  const std::string json_path = TempPath("plan.json");
+  const Output out = RunGraspctl("plan " + TestDataPath("meshes/spot.obj") +
+                         " --r 0.3 --seed 2 --restarts 2 --json " + json_path);
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  std::ifstream in(json_path);
+  const nlohmann::json plan = nlohmann::json::parse(in);
+  const int levels = static_cast<int>(plan["mesh"]["level_faces"].size());
+  EXPECT_GE(levels, 2);
+  for (int l = 0; l < levels; ++l) {
+    EXPECT_THAT(out.text, HasSubstr("level " + std::to_string(l) + "/" + std::to_string(levels - 1)));
+  }
+  ASSERT_EQ(plan["levels"].size(), static_cast<size_t>(levels));
+  EXPECT_EQ(plan["levels"][0]["level"], levels - 1);
+  for (const auto& level : plan["levels"]) {
+    for (const char* key : {"faces", "grasp_faces", "Q", "R", "theta", "steps", "evaluations",
+                            "seconds", "path"}) {
+      EXPECT_TRUE(level.contains(key)) << key;
+    }
+  }
+  const auto& final_grasp = plan["final"];
+  for (const char* key : {"faces", "contacts", "normals", "contacts_original", "Q", "R", "theta",
+                          "force_closed", "evaluations", "seconds"}) {
+    EXPECT_TRUE(final_grasp.contains(key)) << key;
+  }
+  EXPECT_EQ(final_grasp["faces"], plan["levels"].back()["grasp_faces"]);
+  EXPECT_EQ(plan["runs"].size(), 2u);
+  EXPECT_EQ(plan["parameters"]["r"], 0.3);
+  // The best run really is the best.
+  for (const auto& run : plan["runs"]) {
+    EXPECT_LE(run["final"]["theta"].get<double>(), final_grasp["theta"].get<double>());
+  }
+}
+
+TEST(GraspctlPlan, RejectsBadParametersWithTheirNames) {
+  const std::string mesh = TestDataPath("meshes/spot.obj");
+  Output out = RunGraspctl("plan " + mesh + " --contacts 1");
+  EXPECT_EQ(out.exit_code, 2);
+  EXPECT_THAT(out.text, HasSubstr("contacts"));
+  out = RunGraspctl("plan " + mesh + " --mu -1");
+  EXPECT_EQ(out.exit_code, 2);
+  EXPECT_THAT(out.text, HasSubstr("mu"));
+  out = RunGraspctl("plan " + mesh + " --r abc");
+  EXPECT_THAT(out.text, HasSubstr("--r expects a number"));
+  out = RunGraspctl("plan " + mesh + " --bogus 1");
+  EXPECT_THAT(out.text, HasSubstr("unknown flag --bogus"));
+  out = RunGraspctl("plan /nonexistent.obj");
+  EXPECT_NE(out.exit_code, 0);
+  EXPECT_THAT(out.text, HasSubstr("cannot open"));
+}
+
+TEST(GraspctlSample, WritesTheFinalGraspShape) {
+  const std::string json_path = TempPath("sample.json");
+  const Output out = RunGraspctl("sample " + TestDataPath("meshes/spot.obj") +
+                         " --samples 500 --r 0.4 --json " + json_path);
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  std::ifstream in(json_path);
+  const nlohmann::json sample = nlohmann::json::parse(in);
+  EXPECT_EQ(sample["reachable_samples"], 500);
+  EXPECT_LE(sample["final"]["R"].get<double>(), 0.4);
+  EXPECT_EQ(sample["final"]["faces"].size(), 3u);
+}
+
+}  // namespace
+}  // namespace graspd
