@@ -1,27 +1,23 @@
 // Solver vs. the random-sampling baseline on one mesh, side by side in one process, one core.
 // Prints per-seed rows and medians. Usage:
-//   solver_benchmark [MESH.obj] [--seeds N] [--samples N] [--r R]
-// Defaults: the bundled bunny, 20 seeds, 50,000 reachable samples, r = 0.133 (paper Sec. V-E).
+//   solver_benchmark [MESH] [--subdiv K] [--seeds N] [--samples N] [--r R]
+// MESH is a bundled mesh name (default stanford-bunny.obj) or a path; --subdiv K splits every
+// face into 4, K times (the scaling study); --samples 0 skips the sampling baseline.
+// Defaults: 20 seeds, 50,000 reachable samples, r = 0.133 (paper Sec. V-E).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/baselines/random_sampling.h"
-#include "core/mesh/mesh_loader.h"
+#include "bench/bench_meshes.h"
 #include "core/search/multilevel_solver.h"
 
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using graspd::bench::Median;
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -30,7 +26,8 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string mesh_path = std::string(GRASPD_SOURCE_DIR) + "/tests/data/meshes/stanford-bunny.obj";
+  std::string mesh_path = "stanford-bunny.obj";
+  int subdiv = 0;
   int seeds = 20;
   int64_t samples = 50'000;
   double r = 0.133;
@@ -40,24 +37,19 @@ int main(int argc, char** argv) {
       seeds = std::atoi(argv[++i]);
     } else if (a == "--samples" && i + 1 < argc) {
       samples = std::atoll(argv[++i]);
+    } else if (a == "--subdiv" && i + 1 < argc) {
+      subdiv = std::atoi(argv[++i]);
     } else if (a == "--r" && i + 1 < argc) {
       r = std::atof(argv[++i]);
     } else {
       mesh_path = a;
     }
   }
-  std::ifstream in(mesh_path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  auto loaded = graspd::LoadMeshFromBytes(bytes.str(), {.format = graspd::MeshFormatFromFileName(mesh_path)});
-  if (!loaded.ok()) {
-    std::fprintf(stderr, "%s\n", std::string(loaded.status().message()).c_str());
-    return 1;
-  }
+  const graspd::TriangleMesh mesh = graspd::bench::Subdivided(mesh_path, subdiv);
   graspd::SolverParameters params;
   params.reach_bound = r;
   const auto build_start = std::chrono::steady_clock::now();
-  auto hierarchy = graspd::MeshHierarchy::Build(loaded->mesh, {params.coarsening_steps, params.top_faces});
+  auto hierarchy = graspd::MeshHierarchy::Build(mesh, {params.coarsening_steps, params.top_faces});
   if (!hierarchy.ok()) {
     std::fprintf(stderr, "%s\n", std::string(hierarchy.status().message()).c_str());
     return 1;
@@ -75,8 +67,11 @@ int main(int argc, char** argv) {
   int solver_wins = 0;
   for (int seed = 0; seed < seeds; ++seed) {
     auto run = graspd::SolveMultilevel(*hierarchy, params, {.seed = static_cast<uint64_t>(seed)});
-    auto base = graspd::SampleBestReachable(*hierarchy, params,
-                                            {.samples = samples, .seed = static_cast<uint64_t>(seed)});
+    absl::StatusOr<graspd::SamplingResult> base = graspd::SamplingResult{};
+    if (samples > 0) {
+      base = graspd::SampleBestReachable(*hierarchy, params,
+                                         {.samples = samples, .seed = static_cast<uint64_t>(seed)});
+    }
     if (!run.ok() || !base.ok()) {
       std::fprintf(stderr, "seed %d failed\n", seed);
       return 1;

@@ -60,12 +60,15 @@ absl::StatusOr<SamplingResult> SampleBestReachable(const MeshHierarchy& hierarch
     if (objective.SortedReachability(s) > params.reach_bound) continue;
     ++result.reachable_samples;
 
+    // Reachable, so theta = Q: a bound at or below the best Q so far settles the sample.
+    // Newest directions first (the best grasp's witness is among the newest), stopping as
+    // soon as the bound is low enough.
     double bound = std::numeric_limits<double>::infinity();
     if (options.use_bounds) {
-      for (const Vec6& u : directions) {
+      for (auto u = directions.rbegin(); u != directions.rend() && bound > best_value.theta; ++u) {
         double h = -std::numeric_limits<double>::infinity();
         for (int32_t f : s) {
-          for (const Vec6& w : objective.FaceWrenches(f)) h = std::max(h, u.dot(w));
+          for (const Vec6& w : objective.FaceWrenches(f)) h = std::max(h, u->dot(w));
         }
         bound = std::min(bound, h);
       }

@@ -20,7 +20,7 @@ struct LoadMeshOptions {
 
 // What the loader changed or found, so callers can tell users.
 struct MeshLoadReport {
-  int64_t input_vertices = 0;     // as the importer delivered them, before joining
+  int64_t input_vertices = 0;     // before joining: OBJ `v` records, else importer vertices
   int64_t joined_vertices = 0;    // vertices removed by joining identical positions
   int64_t unused_vertices = 0;    // vertices no face references (kept, ignored)
   int64_t degenerate_faces = 0;   // zero-area faces (kept for indexing, never contacts)
@@ -40,7 +40,10 @@ struct LoadedMesh {
 // - InvalidArgument: bytes no importer understands, no faces, a non-finite coordinate, every
 //   face degenerate, or an orientation that cannot be made consistent (the message says which);
 // - ResourceExhausted: more than options.max_faces triangles.
-// Text formats are re-read to full double precision (Debian's assimp stores floats).
+// Precision (Debian's assimp stores floats, and its text parser is not correctly rounded):
+// OBJ coordinates are re-read from the `v` records exactly (std::from_chars); ascii PLY/STL and
+// OFF get the decimal back from the float (exact for <= 6 significant digits, else within ~2
+// float ulps); binary formats keep their float32 values. See mesh_loader.cc.
 absl::StatusOr<LoadedMesh> LoadMeshFromBytes(absl::string_view bytes,
                                              const LoadMeshOptions& options = {});
 

@@ -6,8 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <utility>
-#include <cstdlib>
-#include <Eigen/LU>
+#include <vector>
 
 namespace graspd {
 namespace {
@@ -73,7 +72,6 @@ struct HorizonRecord {
 }  // namespace
 
 struct QualityEvaluator::Workspace {
-  Vec6 cheat; bool cheat_valid = false;
   const Vec6* points = nullptr;
   int n = 0;
   double scale = 1.0;
@@ -89,6 +87,11 @@ struct QualityEvaluator::Workspace {
   std::vector<int> table;
   std::vector<Vec6> residuals;
   int epoch = 0;
+  // After a kDone Run: whether `facets` holds the final inner polytope, and the facet whose
+  // normal is the witness (-1 if none).
+  bool polytope_valid = false;
+  int witness_facet = -1;
+  std::vector<std::pair<double, int>> ranked;
   long long points_added = 0;
   long long facets_created = 0;
   mutable long long planes_computed = 0;
@@ -117,8 +120,9 @@ struct QualityEvaluator::Workspace {
       const Vec6& p = points[f->v[static_cast<size_t>(r) + 1]];
       for (int c = 0; c < 6; ++c) m[r][c] = p[c] - p0[c];
     }
-    // Gaussian elimination with full pivoting; the column left over is the free one.
-    int col[6] = {0, 1, 2, 3, 4, 5};
+    // Gaussian elimination with full pivoting (columns swapped in place, `perm` remembers the
+    // original column of each); the column left over is the free one.
+    int perm[6] = {0, 1, 2, 3, 4, 5};
     const double min_pivot = kPivotRel * scale;
     for (int r = 0; r < 5; ++r) {
       int best_row = r;
@@ -126,35 +130,36 @@ struct QualityEvaluator::Workspace {
       double best = -1.0;
       for (int i = r; i < 5; ++i) {
         for (int j = r; j < 6; ++j) {
-          const double x = std::abs(m[i][col[j]]);
-          if (x > best) {
-            best = x;
-            best_row = i;
-            best_col = j;
-          }
+          const double x = std::abs(m[i][j]);
+          const bool better = x > best;
+          best = better ? x : best;
+          best_row = better ? i : best_row;
+          best_col = better ? j : best_col;
         }
       }
       if (best < min_pivot) return false;
       if (best_row != r) {
         for (int c = 0; c < 6; ++c) std::swap(m[r][c], m[best_row][c]);
       }
-      std::swap(col[r], col[best_col]);
-      const double pivot = m[r][col[r]];
+      if (best_col != r) {
+        for (int i = 0; i < 5; ++i) std::swap(m[i][r], m[i][best_col]);
+        std::swap(perm[r], perm[best_col]);
+      }
+      const double inv_pivot = 1.0 / m[r][r];
       for (int i = r + 1; i < 5; ++i) {
-        const double factor = m[i][col[r]] / pivot;
-        if (factor == 0.0) continue;
-        for (int j = r + 1; j < 6; ++j) m[i][col[j]] -= factor * m[r][col[j]];
+        const double factor = m[i][r] * inv_pivot;
+        for (int j = r + 1; j < 6; ++j) m[i][j] -= factor * m[r][j];
       }
     }
-    double x[6];
-    x[col[5]] = 1.0;
+    double y[6];
+    y[5] = 1.0;
     for (int r = 4; r >= 0; --r) {
-      double s = m[r][col[5]];
-      for (int j = r + 1; j < 5; ++j) s += m[r][col[j]] * x[col[j]];
-      x[col[r]] = -s / m[r][col[r]];
+      double s = m[r][5];
+      for (int j = r + 1; j < 5; ++j) s += m[r][j] * y[j];
+      y[r] = -s / m[r][r];
     }
     Vec6 a;
-    for (int c = 0; c < 6; ++c) a[c] = x[c];
+    for (int c = 0; c < 6; ++c) a[perm[c]] = y[c];
     a.normalize();
     double b = 0.0;
     for (int i = 0; i < 6; ++i) b += a.dot(points[f->v[static_cast<size_t>(i)]]);
@@ -202,43 +207,9 @@ struct QualityEvaluator::Workspace {
 
   // Greedy affinely independent 7-subset; false if the points are (nearly) flat.
   bool InitialSimplex(std::array<int, 7>* simplex) {
-    static const int variant = getenv("QSIMPLEX") ? atoi(getenv("QSIMPLEX")) : 0;
     Vec6 mean = Vec6::Zero();
     for (int i = 0; i < n; ++i) mean += points[i];
     mean /= static_cast<double>(n);
-    if (variant == 3 && cheat_valid) {
-      // the 6 points supporting the known witness + the point minimising <a, w>
-      std::array<int, 7> cand;
-      std::vector<std::pair<double, int>> order;
-      for (int i = 0; i < n; ++i) order.push_back({-cheat.dot(points[i]), i});
-      std::sort(order.begin(), order.end());
-      for (int d = 0; d < 6; ++d) cand[static_cast<size_t>(d)] = order[static_cast<size_t>(d)].second;
-      cand[6] = order.back().second;
-      *simplex = cand;
-      return true;
-    }
-    if (variant == 1 || variant == 2) {
-      // supports along 7 directions
-      Vec6 dirs[7];
-      for (int d = 0; d < 6; ++d) dirs[d] = Vec6::Unit(d);
-      dirs[6] = -Vec6::Ones() / std::sqrt(6.0);
-      if (variant == 2) {
-        for (int d = 0; d < 7; ++d) dirs[d] -= Vec6::Ones() * (dirs[d].sum() / 6.0) * 0;
-      }
-      std::array<int, 7> cand;
-      for (int d = 0; d < 7; ++d) {
-        double best = -1e300;
-        for (int i = 0; i < n; ++i) {
-          const double v = dirs[d].dot(points[i] - (variant == 2 ? mean : Vec6::Zero()));
-          if (v > best) { best = v; cand[static_cast<size_t>(d)] = i; }
-        }
-      }
-      Eigen::Matrix<double, 6, 6> m;
-      for (int d = 0; d < 6; ++d) m.col(d) = points[cand[static_cast<size_t>(d) + 1]] - points[cand[0]];
-      Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(m);
-      lu.setThreshold(1e-6);
-      if (lu.rank() == 6) { *simplex = cand; return true; }
-    }
     int first = 0;
     double far = -1.0;
     for (int i = 0; i < n; ++i) {
@@ -462,6 +433,8 @@ struct QualityEvaluator::Workspace {
 
   Outcome Run(absl::Span<const Vec6> wrenches, double visible_rel, QualityResult* result) {
     *result = QualityResult();
+    polytope_valid = false;
+    witness_facet = -1;
     if (!Prepare(wrenches, visible_rel)) return Outcome::kDone;  // flat
     facets.clear();
     free_facets.clear();
@@ -486,6 +459,7 @@ struct QualityEvaluator::Workspace {
       if (!ComputePlane(&facet)) return Outcome::kFailed;
     }
     for (const int i : simplex) in_hull[static_cast<size_t>(i)] = 1;
+    polytope_valid = true;
 
     for (int iteration = 0, recomputed = 0; iteration <= n; ++iteration) {
       int nearest = -1;
@@ -516,6 +490,7 @@ struct QualityEvaluator::Workspace {
       if (h <= kForceClosureMargin) {
         // A separating (or touching) direction: the origin is not strictly inside.
         result->witness = a;
+        witness_facet = nearest;
         return Outcome::kDone;
       }
       if (h <= nearest_b + eps) {
@@ -523,6 +498,7 @@ struct QualityEvaluator::Workspace {
         // hull, so nearest_b <= Q <= h <= nearest_b + eps. Q is reported as h, so that the
         // witness's support value is exactly q.
         result->witness = a;
+        witness_facet = nearest;
         if (nearest_b > kForceClosureMargin) {
           result->q = h;
           result->force_closed = true;
@@ -536,25 +512,47 @@ struct QualityEvaluator::Workspace {
   }
 };
 
+// (Defined out of line to keep Workspace's main loop above readable.)
+void QualityEvaluator::AppendNearestFacetNormals(std::vector<Vec6>* out, int max_count) {
+  Workspace& ws = *workspace_;
+  if (out == nullptr || max_count <= 0 || !ws.polytope_valid) return;
+  ws.ranked.clear();
+  for (size_t id = 0; id < ws.facets.size(); ++id) {
+    const Facet& f = ws.facets[id];
+    if (f.alive && static_cast<int>(id) != ws.witness_facet) {
+      ws.ranked.emplace_back(f.b, static_cast<int>(id));
+    }
+  }
+  const size_t k = std::min(ws.ranked.size(), static_cast<size_t>(max_count));
+  std::partial_sort(ws.ranked.begin(), ws.ranked.begin() + static_cast<std::ptrdiff_t>(k),
+                    ws.ranked.end());
+  for (size_t i = 0; i < k; ++i) {
+    // Derived planes are unit up to rounding; renormalise so that callers get unit vectors.
+    out->push_back(ws.facets[static_cast<size_t>(ws.ranked[i].second)].a.normalized());
+  }
+}
+
 QualityEvaluator::QualityEvaluator() : workspace_(std::make_unique<Workspace>()) {}
 QualityEvaluator::~QualityEvaluator() = default;
 QualityEvaluator::QualityEvaluator(QualityEvaluator&&) noexcept = default;
 QualityEvaluator& QualityEvaluator::operator=(QualityEvaluator&&) noexcept = default;
 
 QualityResult QualityEvaluator::Evaluate(absl::Span<const Vec6> wrenches) {
+  return Evaluate(wrenches, nullptr, 0);
+}
+
+QualityResult QualityEvaluator::Evaluate(absl::Span<const Vec6> wrenches,
+                                         std::vector<Vec6>* extra_directions, int max_extra) {
   ++stats_.evaluations;
   QualityResult result;
   for (const double visible_rel : kRetryVisibleRel) {
     if (workspace_->Run(wrenches, visible_rel, &result) == Workspace::Outcome::kDone) {
-      if (getenv("QSIMPLEX") && atoi(getenv("QSIMPLEX")) == 3 && result.force_closed) {
-        workspace_->cheat = result.witness; workspace_->cheat_valid = true;
-        workspace_->Run(wrenches, visible_rel, &result);
-        workspace_->cheat_valid = false;
-      }
+      AppendNearestFacetNormals(extra_directions, max_extra);
       return result;
     }
     ++stats_.retries;
   }
+  workspace_->polytope_valid = false;
   ++stats_.fallbacks;
   if (std::optional<QualityResult> exact = EvaluateExhaustive(wrenches)) return *exact;
   // Not expected to happen: report the grasp as not force-closed (conservative for a search

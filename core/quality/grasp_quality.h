@@ -46,6 +46,19 @@ class QualityEvaluator {
   // @pre wrenches.size() >= 1, every entry finite.
   QualityResult Evaluate(absl::Span<const Vec6> wrenches);
 
+  // As above, and also appends to *extra_directions (if not null) up to max_extra more unit
+  // bound directions: the outward unit normals of the final inner polytope's facets nearest the
+  // origin (smallest plane offset first), the witness's own facet left out. Any unit u gives
+  // Q <= h(u) = SupportValue(wrenches, u) (QualityUpperBound), and these are the ones whose
+  // h(u) tends to be closest to Q, so they sharpen bounds on neighbouring grasps. They are
+  // by-products of the evaluation (no extra hull work; the cost is a partial sort of the
+  // polytope's ~100 facets). For a force-closed grasp each offset is >= Q and h(u) >= Q; for a
+  // grasp that is not force-closed they are the facets the origin is furthest beyond first.
+  // Nothing is appended for a flat hull (n < 7 or dimension < 6), nor in the rare case that
+  // the exhaustive fallback answered. Existing entries are left alone.
+  QualityResult Evaluate(absl::Span<const Vec6> wrenches, std::vector<Vec6>* extra_directions,
+                         int max_extra);
+
   // The slow exact fallback Evaluate uses if the fast path ever fails (exposed for tests):
   // enumerates all 6-subsets, so it is only run for at most 28 wrenches; for more it returns
   // nullopt.
@@ -57,13 +70,15 @@ class QualityEvaluator {
     long long evaluations = 0;
     long long retries = 0;
     long long fallbacks = 0;
-    long long points_added = 0;    // beyond the initial simplices
-    long long facets_created = 0;  // including the initial simplices'
+    long long points_added = 0;     // beyond the initial simplices
+    long long facets_created = 0;   // including the initial simplices'
     long long planes_computed = 0;  // hyperplanes solved from 6 vertices (not derived)
   };
   const Stats& stats() const;
 
  private:
+  void AppendNearestFacetNormals(std::vector<Vec6>* out, int max_count);
+
   struct Workspace;
   std::unique_ptr<Workspace> workspace_;
   mutable Stats stats_;

@@ -226,6 +226,75 @@ TEST(QualityProperties, UpperBoundAndWitness) {
   EXPECT_GT(open, trials / 10);
 }
 
+// Evaluate's extra bound directions: unit, valid bounds (Q <= h(u)), appended after what the
+// vector held, at most max_extra of them, and they leave the answer itself unchanged.
+TEST(QualityProperties, ExtraDirectionsAreUnitBounds) {
+  RandomGraspGenerator gen(31);
+  QualityEvaluator evaluator;
+  QualityEvaluator plain;
+  constexpr int kMaxExtra = 8;
+  int closed = 0;
+  int closed_with_extras = 0;
+  int open_with_extras = 0;
+  const int trials = Scaled(2000);
+  for (int t = 0; t < trials; ++t) {
+    const int m = gen.UniformInt(2, 4);
+    const RandomGrasp g = t % 2 == 0
+                              ? gen.Next(m, gen.UniformInt(4, 8))
+                              : SphereGrasp(&gen, m, gen.UniformInt(4, 8), gen.Uniform(0.3, 1.2));
+    const std::vector<Vec6> w = GraspWrenches(g.contacts, g.normals, g.model);
+    const Vec6 sentinel = Vec6::Constant(7.0);
+    std::vector<Vec6> extra = {sentinel};
+    const int max_extra = t % 5 == 0 ? 1 : kMaxExtra;
+    const QualityResult q = evaluator.Evaluate(w, &extra, max_extra);
+    const QualityResult reference = plain.Evaluate(w);
+    ASSERT_FALSE(extra.empty());
+    EXPECT_EQ(extra.front(), sentinel) << "trial " << t;
+    extra.erase(extra.begin());
+    EXPECT_LE(static_cast<int>(extra.size()), max_extra) << "trial " << t;
+    EXPECT_EQ(q.q, reference.q) << "trial " << t;
+    EXPECT_EQ(q.force_closed, reference.force_closed) << "trial " << t;
+    EXPECT_EQ(q.witness, reference.witness) << "trial " << t;
+    if (q.witness.isZero()) {
+      EXPECT_TRUE(extra.empty()) << "trial " << t;  // flat: no polytope, no directions
+      continue;
+    }
+    // Q <= h(u) for every unit u when force-closed; a bound <= the margin proves Q == 0 (when
+    // the origin is outside, h(u) may be negative).
+    for (const Vec6& u : extra) {
+      EXPECT_NEAR(u.norm(), 1.0, kRoundingTolerance) << "trial " << t;
+      if (q.force_closed) {
+        EXPECT_GE(SupportValue(w, u), q.q - kRoundingTolerance) << "trial " << t;
+      }
+    }
+    if (!extra.empty() && q.force_closed) {
+      EXPECT_GE(QualityUpperBound(w, extra), q.q - kRoundingTolerance) << "trial " << t;
+    }
+    if (!extra.empty() && QualityUpperBound(w, extra) <= kForceClosureMargin) {
+      EXPECT_FALSE(q.force_closed) << "trial " << t;
+    }
+    if (q.force_closed) {
+      ++closed;
+      closed_with_extras += !extra.empty();
+      // With the witness added the bound is tight.
+      extra.push_back(q.witness);
+      EXPECT_NEAR(QualityUpperBound(w, extra), q.q, kRoundingTolerance) << "trial " << t;
+    } else {
+      open_with_extras += !extra.empty();
+    }
+  }
+  EXPECT_GT(closed, trials / 10);
+  EXPECT_EQ(closed_with_extras, closed);  // a 6-D inner polytope has >= 7 facets
+  EXPECT_GT(open_with_extras, 0);
+  // Without an output vector or with max_extra <= 0 nothing happens.
+  const RandomGrasp g = SphereGrasp(&gen, 3, 8, 1.0);
+  const std::vector<Vec6> w = GraspWrenches(g.contacts, g.normals, g.model);
+  std::vector<Vec6> none;
+  evaluator.Evaluate(w, &none, 0);
+  EXPECT_TRUE(none.empty());
+  evaluator.Evaluate(w, nullptr, kMaxExtra);
+}
+
 TEST(QualityProperties, FewWrenchesAreFlat) {
   QualityEvaluator evaluator;
   std::vector<Vec6> w;
