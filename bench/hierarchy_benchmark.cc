@@ -22,9 +22,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "bench/bench_meshes.h"
 #include "core/cgal/quadric_simplification.h"
 #include "core/hierarchy/mesh_hierarchy.h"
-#include "bench/bench_meshes.h"
 #include "core/mesh/mesh_loader.h"
 
 namespace {
@@ -35,8 +35,8 @@ using graspd::TriangleMesh;
 using Clock = std::chrono::steady_clock;
 using graspd::bench::LoadOrDie;
 using graspd::bench::Median;
-using graspd::bench::SubdivideMidpoint;
 using graspd::bench::Subdivided;
+using graspd::bench::SubdivideMidpoint;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/baselines/random_sampling.h"
 #include "bench/bench_meshes.h"
+#include "core/baselines/random_sampling.h"
 #include "core/search/multilevel_solver.h"
 
 namespace {
@@ -57,11 +57,12 @@ int main(int argc, char** argv) {
   std::printf("mesh %s: %d faces, %d levels, hierarchy built in %.3f s\n", mesh_path.c_str(),
               hierarchy->level(0).contacts.num_faces(), hierarchy->num_levels(),
               Seconds(build_start));
-  std::printf("parameters: m=3 mu=1 k=8 alpha=4 u=4 o=100 adaptive r=%.3f; %d seeds; sampling "
-              "baseline: best of %lld reachable grasps\n",
-              r, seeds, static_cast<long long>(samples));
-  std::printf("%4s | %9s %9s %8s %7s | %9s %9s %8s %10s\n", "seed", "solve_s", "solve_Q",
-              "evals", "fc", "sample_s", "sample_Q", "evals", "draws");
+  std::printf(
+      "parameters: m=3 mu=1 k=8 alpha=4 u=4 o=100 adaptive r=%.3f; %d seeds; sampling "
+      "baseline: best of %lld reachable grasps\n",
+      r, seeds, static_cast<long long>(samples));
+  std::printf("%4s | %9s %9s %8s %7s | %9s %9s %8s %10s\n", "seed", "solve_s", "solve_Q", "evals",
+              "fc", "sample_s", "sample_Q", "evals", "draws");
 
   std::vector<double> solve_s, solve_q, solve_evals, sample_s, sample_q;
   int solver_wins = 0;
@@ -88,9 +89,10 @@ int main(int argc, char** argv) {
                 static_cast<long long>(base->counters.full_evaluations),
                 static_cast<long long>(base->draws));
   }
-  std::printf("median solve %.4f s (max %.4f), median Q %.5f, median full evaluations %.0f (max %.0f)\n",
-              Median(solve_s), *std::max_element(solve_s.begin(), solve_s.end()), Median(solve_q),
-              Median(solve_evals), *std::max_element(solve_evals.begin(), solve_evals.end()));
+  std::printf(
+      "median solve %.4f s (max %.4f), median Q %.5f, median full evaluations %.0f (max %.0f)\n",
+      Median(solve_s), *std::max_element(solve_s.begin(), solve_s.end()), Median(solve_q),
+      Median(solve_evals), *std::max_element(solve_evals.begin(), solve_evals.end()));
   std::printf("median sampling %.4f s, median Q %.5f\n", Median(sample_s), Median(sample_q));
   std::printf("solver higher Q than sampling in %d of %d seeds; time ratio sampling/solver %.1fx\n",
               solver_wins, seeds, Median(sample_s) / Median(solve_s));

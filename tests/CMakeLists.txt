@@ -21,3 +21,14 @@ graspd_set_warnings(graspd_test_support)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+
+# Style: every C++ file is formatted with the checked-in .clang-format.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE GRASPD_CXX_SOURCES CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cc
+    ${PROJECT_SOURCE_DIR}/client/*.h ${PROJECT_SOURCE_DIR}/client/*.cc
+    ${PROJECT_SOURCE_DIR}/tests/*.h ${PROJECT_SOURCE_DIR}/tests/*.cc
+    ${PROJECT_SOURCE_DIR}/bench/*.h ${PROJECT_SOURCE_DIR}/bench/*.cc)
+  add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${GRASPD_CXX_SOURCES})
+endif()

@@ -11,7 +11,9 @@
 namespace graspd::testing {
 namespace {
 
-Vec3 ToVec3(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+Vec3 ToVec3(const nlohmann::json& j) {
+  return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
 
 nlohmann::json LoadVectorsJson() {
   return nlohmann::json::parse(ReadFileOrDie(TestDataPath("quality_vectors.json")));

@@ -17,8 +17,8 @@ std::string ReadFileOrDie(const std::string& path);
 // One record of tests/data/quality_vectors.json (fields as in tests/data/README.md).
 struct QualityVector {
   int id = -1;
-  std::string mesh;       // relative to tests/data, e.g. "meshes/stanford-bunny.obj"
-  std::vector<int> faces; // 0-based, file order after fan triangulation
+  std::string mesh;            // relative to tests/data, e.g. "meshes/stanford-bunny.obj"
+  std::vector<int> faces;      // 0-based, file order after fan triangulation
   std::vector<Vec3> contacts;  // normalised frame
   std::vector<Vec3> normals;   // inward, unit
   double mu = 1.0;

@@ -23,7 +23,8 @@ absl::StatusOr<CommandLine> CommandLine::Parse(const std::vector<std::string>& a
       name = name.substr(0, eq);
     }
     if (switches.count(name)) {
-      if (inline_value) return absl::InvalidArgumentError(absl::StrCat("--", name, " takes no value"));
+      if (inline_value)
+        return absl::InvalidArgumentError(absl::StrCat("--", name, " takes no value"));
       cl.switches_.insert(name);
     } else if (value_flags.count(name)) {
       if (!inline_value) {

@@ -7,7 +7,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
+constexpr const char* kUsage =
+    R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
 
 usage:
   graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans] [--json OUT]

@@ -72,9 +72,8 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   auto loaded = LoadHierarchy(mesh_file, cl->GetString("format", ""), *params);
   if (!loaded.ok()) return Fail("plan", loaded.status());
   const MeshHierarchy& hierarchy = loaded->hierarchy;
-  std::cout << "mesh " << mesh_file << ": " << hierarchy.level(0).contacts.num_faces()
-            << " faces, " << hierarchy.num_levels() << " levels, built in "
-            << loaded->build_seconds << " s\n";
+  std::cout << "mesh " << mesh_file << ": " << hierarchy.level(0).contacts.num_faces() << " faces, "
+            << hierarchy.num_levels() << " levels, built in " << loaded->build_seconds << " s\n";
 
   std::mutex print_mutex;
   auto on_level = [&](const LevelReport& level) {

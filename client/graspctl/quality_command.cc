@@ -31,10 +31,10 @@ nlohmann::json ScoreOne(const nlohmann::json& v) {
   if (model.cone_edges < 3 || model.cone_edges > 1024 || model.mu < 0 || model.torque_scale <= 0) {
     throw std::invalid_argument("need k >= 3, mu >= 0 and rho > 0");
   }
-  const GraspMetrics m = EvaluateGraspMetrics(contacts, normals, model, v.value("r", 0.5),
-                                              v.value("alpha", 4.0));
-  nlohmann::json out = {{"Q", m.q}, {"R", m.reachability}, {"theta", m.theta},
-                        {"force_closed", m.force_closed}};
+  const GraspMetrics m =
+      EvaluateGraspMetrics(contacts, normals, model, v.value("r", 0.5), v.value("alpha", 4.0));
+  nlohmann::json out = {
+      {"Q", m.q}, {"R", m.reachability}, {"theta", m.theta}, {"force_closed", m.force_closed}};
   if (v.contains("id")) out["id"] = v["id"];
   return out;
 }

@@ -16,12 +16,17 @@ nlohmann::json Points(const std::vector<Vec3>& points) {
 
 nlohmann::json ParametersJson(const SolverParameters& p) {
   const Vec3& z = p.friction.center_of_mass;
-  return {{"contacts", p.contacts},     {"mu", p.friction.mu},
+  return {{"contacts", p.contacts},
+          {"mu", p.friction.mu},
           {"cone_edges", p.friction.cone_edges},
-          {"com", {z.x(), z.y(), z.z()}}, {"rho", p.friction.torque_scale},
-          {"r", p.reach_bound},           {"alpha", p.alpha},
-          {"levels", p.coarsening_steps}, {"top_faces", p.top_faces},
-          {"eta", p.eta},                 {"adaptive", p.adaptive}};
+          {"com", {z.x(), z.y(), z.z()}},
+          {"rho", p.friction.torque_scale},
+          {"r", p.reach_bound},
+          {"alpha", p.alpha},
+          {"levels", p.coarsening_steps},
+          {"top_faces", p.top_faces},
+          {"eta", p.eta},
+          {"adaptive", p.adaptive}};
 }
 
 nlohmann::json HierarchyJson(const MeshHierarchy& h, double build_seconds) {
@@ -75,9 +80,14 @@ nlohmann::json RunJson(const RunResult& run) {
   nlohmann::json final_grasp = GraspJson(run.final_grasp);
   final_grasp["evaluations"] = run.counters.full_evaluations;
   final_grasp["seconds"] = run.seconds;
-  return {{"run", run.run},         {"seed", run.seed},     {"initial_top_faces", run.initial_top},
-          {"levels", levels},       {"final", final_grasp}, {"stopped", run.stopped},
-          {"lut_hits", run.counters.lut_hits}, {"bounded", run.counters.bounded}};
+  return {{"run", run.run},
+          {"seed", run.seed},
+          {"initial_top_faces", run.initial_top},
+          {"levels", levels},
+          {"final", final_grasp},
+          {"stopped", run.stopped},
+          {"lut_hits", run.counters.lut_hits},
+          {"bounded", run.counters.bounded}};
 }
 
 nlohmann::json PlanJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
@@ -88,10 +98,10 @@ nlohmann::json PlanJson(const std::string& mesh_file, const MeshHierarchy& hiera
   const nlohmann::json& best = runs[result.best_run];
   nlohmann::json mesh = HierarchyJson(hierarchy, build_seconds);
   mesh["file"] = mesh_file;
-  return {{"mesh", mesh},           {"parameters", ParametersJson(params)},
-          {"levels", best["levels"]}, {"final", best["final"]},
-          {"best_run", result.best_run}, {"runs", runs},
-          {"seconds", seconds}};
+  return {
+      {"mesh", mesh},           {"parameters", ParametersJson(params)}, {"levels", best["levels"]},
+      {"final", best["final"]}, {"best_run", result.best_run},          {"runs", runs},
+      {"seconds", seconds}};
 }
 
 nlohmann::json SampleJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
@@ -115,10 +125,9 @@ std::string LevelLine(const LevelReport& l) {
   return absl::StrFormat(
       "run %d level %d/%d  faces %7d  grasp [%s]  Q %.6f  R %.4f  theta %+.6f  %s  steps %d  "
       "evals %lld  %.3fs",
-      l.run, l.level, l.num_levels - 1, l.level_faces, absl::StrJoin(l.grasp.faces, " "),
-      l.grasp.q, l.grasp.reachability, l.grasp.theta,
-      l.grasp.force_closed ? "force-closed" : "not-closed", l.steps,
-      static_cast<long long>(l.counters.full_evaluations), l.elapsed_seconds);
+      l.run, l.level, l.num_levels - 1, l.level_faces, absl::StrJoin(l.grasp.faces, " "), l.grasp.q,
+      l.grasp.reachability, l.grasp.theta, l.grasp.force_closed ? "force-closed" : "not-closed",
+      l.steps, static_cast<long long>(l.counters.full_evaluations), l.elapsed_seconds);
 }
 
 }  // namespace graspd::cli

@@ -14,8 +14,8 @@
 namespace graspd::cli {
 
 std::set<std::string> SolverValueFlags() {
-  return {"contacts", "mu", "r", "alpha", "cone-edges", "levels", "top-faces", "eta",
-          "rho", "com", "format", "json", "seed", "threads"};
+  return {"contacts", "mu",  "r",   "alpha",  "cone-edges", "levels", "top-faces",
+          "eta",      "rho", "com", "format", "json",       "seed",   "threads"};
 }
 std::set<std::string> SolverSwitches() { return {"no-adaptive"}; }
 

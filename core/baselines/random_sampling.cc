@@ -29,9 +29,8 @@ absl::StatusOr<SamplingResult> SampleBestReachable(const MeshHierarchy& hierarch
   const ContactSurface& surface = hierarchy.level(0).contacts;
   const int m = params.contacts;
   if (surface.num_usable() < m) {
-    return absl::FailedPreconditionError(absl::StrCat("the mesh has ", surface.num_usable(),
-                                                      " usable faces, fewer than ", m,
-                                                      " contacts."));
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the mesh has ", surface.num_usable(), " usable faces, fewer than ", m, " contacts."));
   }
   const int64_t max_draws = options.max_draws > 0 ? options.max_draws : 10'000 * options.samples;
 
@@ -89,14 +88,13 @@ absl::StatusOr<SamplingResult> SampleBestReachable(const MeshHierarchy& hierarch
     }
   }
   if (best.empty()) {
-    return absl::NotFoundError(absl::StrCat(
-        "no reachable grasp (R <= r = ", params.reach_bound, ") in ", result.draws,
-        " random draws; raise r or max_draws."));
+    return absl::NotFoundError(absl::StrCat("no reachable grasp (R <= r = ", params.reach_bound,
+                                            ") in ", result.draws,
+                                            " random draws; raise r or max_draws."));
   }
   result.best = MakeGraspReport(hierarchy, 0, best, best_value);
   result.counters = objective.counters();
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

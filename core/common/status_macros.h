@@ -8,10 +8,10 @@
 #define GRASPD_CONCAT_(a, b) GRASPD_CONCAT_INNER_(a, b)
 
 // Returns from the enclosing function if `expr` (an absl::Status) is not OK.
-#define RETURN_IF_ERROR(expr)                  \
-  do {                                         \
-    const ::absl::Status _graspd_st = (expr);  \
-    if (!_graspd_st.ok()) return _graspd_st;   \
+#define RETURN_IF_ERROR(expr)                 \
+  do {                                        \
+    const ::absl::Status _graspd_st = (expr); \
+    if (!_graspd_st.ok()) return _graspd_st;  \
   } while (false)
 
 // `ASSIGN_OR_RETURN(auto x, MakeX());` declares x from an absl::StatusOr or returns its error.

@@ -604,10 +604,34 @@ absl::Status CheckOffHeader(absl::string_view bytes) {
                           pos < bytes.size() ? bytes.size() - pos : 0);
 }
 
-// Inputs known to hang assimp 5.2 or make it allocate far more than the file could hold
-// (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
+// assimp 5.2's ASCII STL reader leaks the mesh it was filling when the text ends inside a
+// facet (seen with LeakSanitizer), so an incomplete ASCII STL never reaches it.
+absl::Status CheckAsciiStl(absl::string_view bytes) {
+  size_t facets = 0, ends = 0;
+  for (size_t p = bytes.find("facet"); p != absl::string_view::npos;
+       p = bytes.find("facet", p + 5)) {
+    const bool is_end = p >= 3 && bytes.substr(p - 3, 3) == "end";
+    (is_end ? ends : facets)++;
+  }
+  const absl::string_view tail = absl::StripTrailingAsciiWhitespace(bytes);
+  const size_t last_line = tail.rfind('\n');
+  const absl::string_view last = absl::StripLeadingAsciiWhitespace(
+      last_line == absl::string_view::npos ? tail : tail.substr(last_line + 1));
+  if (facets != ends || !absl::StartsWith(last, "endsolid")) {
+    return absl::InvalidArgumentError(
+        "the ASCII STL file is incomplete (a facet is not closed or there is no final "
+        "\"endsolid\" line); upload the whole file");
+  }
+  return absl::OkStatus();
+}
+
+// Inputs known to hang assimp 5.2, leak inside it, or make it allocate far more than the file
+// could hold (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
 absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
   const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 64));
+  if (absl::StartsWith(head, "solid") && !IsBinaryStl(bytes)) {
+    RETURN_IF_ERROR(CheckAsciiStl(bytes));
+  }
   if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
     RETURN_IF_ERROR(CheckPlyHeader(bytes));
   }

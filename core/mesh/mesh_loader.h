@@ -20,19 +20,20 @@ struct LoadMeshOptions {
 
 // What the loader changed or found, so callers can tell users.
 struct MeshLoadReport {
-  int64_t input_vertices = 0;     // before joining: OBJ `v` records, else importer vertices
-  int64_t joined_vertices = 0;    // vertices removed by joining identical positions
-  int64_t unused_vertices = 0;    // vertices no face references (kept, ignored)
-  int64_t degenerate_faces = 0;   // zero-area faces (kept for indexing, never contacts)
-  int64_t reoriented_faces = 0;   // faces flipped to make the orientation consistent
+  int64_t input_vertices = 0;       // before joining: OBJ `v` records, else importer vertices
+  int64_t joined_vertices = 0;      // vertices removed by joining identical positions
+  int64_t unused_vertices = 0;      // vertices no face references (kept, ignored)
+  int64_t degenerate_faces = 0;     // zero-area faces (kept for indexing, never contacts)
+  int64_t reoriented_faces = 0;     // faces flipped to make the orientation consistent
   bool flipped_inside_out = false;  // all faces flipped so the mesh bounds a positive volume
-  int64_t boundary_edges = 0;     // edges with one face: 0 for a closed mesh
-  int64_t non_manifold_edges = 0; // edges with more than two faces
+  int64_t boundary_edges = 0;       // edges with one face: 0 for a closed mesh
+  int64_t non_manifold_edges = 0;   // edges with more than two faces
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
 };
 
 struct LoadedMesh {
-  TriangleMesh mesh;  // caller's frame; face i = i-th triangle in file order after fan triangulation
+  TriangleMesh
+      mesh;  // caller's frame; face i = i-th triangle in file order after fan triangulation
   MeshLoadReport report;
 };
 

@@ -68,7 +68,8 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
     std::sort(union_faces.begin(), union_faces.end());
     union_faces.erase(std::unique(union_faces.begin(), union_faces.end()), union_faces.end());
     table.Reset(union_faces);
-    for (auto it = recent_witnesses.rbegin(); it != recent_witnesses.rend() && !table.full(); ++it) {
+    for (auto it = recent_witnesses.rbegin(); it != recent_witnesses.rend() && !table.full();
+         ++it) {
       table.AddDirection(*it, objective);
     }
     std::vector<std::vector<int>> hood_local(m);
@@ -84,7 +85,8 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
     // The product is processed in chunks so memory stays bounded for huge neighbourhoods.
     std::array<int64_t, kMaxContacts> stride{};
     stride[m - 1] = 1;
-    for (int i = m - 2; i >= 0; --i) stride[i] = stride[i + 1] * static_cast<int64_t>(hoods[i + 1].size());
+    for (int i = m - 2; i >= 0; --i)
+      stride[i] = stride[i + 1] * static_cast<int64_t>(hoods[i + 1].size());
     int64_t best_index = -1;
     ObjectiveValue best_value = result.value;
     std::array<int32_t, kMaxContacts> candidate{};
@@ -152,9 +154,9 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
           // Directions were added since this bound was computed: tighten it and requeue.
           if (bound <= kForceClosureMargin) {
             ++objective.mutable_counters().bounded;
-            offer(ObjectiveValue{-top.penalty, 0.0, objective.SortedReachability(sorted_span),
-                                 false},
-                  top.index);
+            offer(
+                ObjectiveValue{-top.penalty, 0.0, objective.SortedReachability(sorted_span), false},
+                top.index);
             continue;
           }
           top.ub_theta = bound - top.penalty;
@@ -167,8 +169,7 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
         const int64_t before = objective.counters().full_evaluations;
         objective.EvaluateIfAbove(sorted_span, bound, -std::numeric_limits<double>::infinity(),
                                   &value);
-        if (objective.counters().full_evaluations != before &&
-            is_unit(objective.last_witness())) {
+        if (objective.counters().full_evaluations != before && is_unit(objective.last_witness())) {
           // A fresh hull: its witness sharpens the bounds of the rest of the scan.
           table.AddDirection(objective.last_witness(), objective);
           recent_witnesses.push_back(objective.last_witness());
@@ -183,8 +184,7 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
       best.assign(candidate.begin(), candidate.begin() + m);
     }
     if (recent_witnesses.size() > 4 * kMaxDirections) {
-      recent_witnesses.erase(recent_witnesses.begin(),
-                             recent_witnesses.end() - kMaxDirections);
+      recent_witnesses.erase(recent_witnesses.begin(), recent_witnesses.end() - kMaxDirections);
     }
     if (best == result.grasp) break;  // converged: nothing strictly better
     result.grasp = best;

@@ -36,9 +36,9 @@ GraspFaces MatchGrasp(const HierarchyLevel& from, const HierarchyLevel& to,
 
 absl::StatusOr<GraspFaces> RandomGrasp(const ContactSurface& surface, int m, SeededRandom& random) {
   if (surface.num_usable() < m) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "the mesh level has ", surface.num_usable(), " usable faces, fewer than the ", m,
-        " contacts asked for; use fewer contacts or fewer coarsening steps."));
+    return absl::FailedPreconditionError(
+        absl::StrCat("the mesh level has ", surface.num_usable(), " usable faces, fewer than the ",
+                     m, " contacts asked for; use fewer contacts or fewer coarsening steps."));
   }
   GraspFaces grasp;
   while (static_cast<int>(grasp.size()) < m) {
@@ -63,9 +63,10 @@ absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level
     keys.push_back(MatchingKey(surface, level.matching_frame, f));
   }
   if (static_cast<int>(faces.size()) < clusters) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "k-means initialisation needs at least ", clusters, " usable faces on the top level; it has ",
-        faces.size(), ". Use random initialisation or fewer coarsening steps."));
+    return absl::FailedPreconditionError(
+        absl::StrCat("k-means initialisation needs at least ", clusters,
+                     " usable faces on the top level; it has ", faces.size(),
+                     ". Use random initialisation or fewer coarsening steps."));
   }
   const std::vector<int> label = KMeansClusters(keys, clusters, seed);
   std::vector<std::vector<int32_t>> members(clusters);
@@ -131,8 +132,8 @@ absl::StatusOr<GraspFaces> LiftGrasp(const MeshHierarchy& hierarchy, const Grasp
                                                      surface.num_faces(), " faces, 0-based."));
     }
     if (!surface.usable(f)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "initial face ", f, " (contact ", i, ") has zero area and cannot be a contact."));
+      return absl::InvalidArgumentError(absl::StrCat("initial face ", f, " (contact ", i,
+                                                     ") has zero area and cannot be a contact."));
     }
     if (std::count(faces.begin(), faces.end(), f) > 1) {
       return absl::InvalidArgumentError(
@@ -140,7 +141,8 @@ absl::StatusOr<GraspFaces> LiftGrasp(const MeshHierarchy& hierarchy, const Grasp
     }
   }
   GraspFaces grasp = faces;
-  for (int l = from; l < to; ++l) grasp = MatchGrasp(hierarchy.level(l), hierarchy.level(l + 1), grasp);
+  for (int l = from; l < to; ++l)
+    grasp = MatchGrasp(hierarchy.level(l), hierarchy.level(l + 1), grasp);
   return grasp;
 }
 

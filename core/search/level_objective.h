@@ -86,7 +86,7 @@ class LevelObjective {
   QualityEvaluator* evaluator_;
   std::vector<int32_t> wrench_slot_;  // per face: index into wrench_pool_ / k, or -1
   std::vector<Vec6> wrench_pool_;
-  std::vector<Vec6> gathered_;        // scratch: the m*k wrenches of one grasp
+  std::vector<Vec6> gathered_;                      // scratch: the m*k wrenches of one grasp
   absl::flat_hash_map<Key, ObjectiveValue> table_;  // the paper's look-up table
   Vec6 last_witness_ = Vec6::Zero();
   EvaluationCounters counters_;

@@ -114,11 +114,10 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
       LevelObjective objective(top_level.contacts, params, &evaluator);
       ASSIGN_OR_RETURN(std::vector<GraspFaces> starts,
                        KMeansStarts(top_level, objective, options.seed));
-      initial = *std::max_element(starts.begin(), starts.end(),
-                                  [&](const GraspFaces& a, const GraspFaces& b) {
-                                    return objective.Evaluate(a).theta <
-                                           objective.Evaluate(b).theta;
-                                  });
+      initial = *std::max_element(
+          starts.begin(), starts.end(), [&](const GraspFaces& a, const GraspFaces& b) {
+            return objective.Evaluate(a).theta < objective.Evaluate(b).theta;
+          });
       break;
     }
   }

@@ -26,26 +26,26 @@ enum class InitMethod { kRandom, kKMeans, kGiven };
 // A grasp with everything a caller needs, in both frames.
 struct GraspReport {
   int level = 0;
-  GraspFaces faces;               // face indices of `level`
-  std::vector<Vec3> contacts_N;   // midpoints, level 0's normalised frame
-  std::vector<Vec3> contacts_O;   // the same points in the caller's frame
-  std::vector<Vec3> normals;      // inward unit normals (identical in both frames)
+  GraspFaces faces;              // face indices of `level`
+  std::vector<Vec3> contacts_N;  // midpoints, level 0's normalised frame
+  std::vector<Vec3> contacts_O;  // the same points in the caller's frame
+  std::vector<Vec3> normals;     // inward unit normals (identical in both frames)
   double q = 0.0;
-  double reachability = 0.0;      // normalised units
+  double reachability = 0.0;  // normalised units
   double theta = 0.0;
   bool force_closed = false;
 };
 
 // Sent through the callback after every level is refined.
 struct LevelReport {
-  int run = 0;                    // restart index
-  int level = 0;                  // 0 = input mesh
+  int run = 0;    // restart index
+  int level = 0;  // 0 = input mesh
   int num_levels = 0;
   int level_faces = 0;
   GraspReport grasp;
-  int steps = 0;                  // hill-climbing scans on this level (Alg. 2 iterations)
-  int moves = 0;                  // accepted moves on this level
-  std::vector<GraspFaces> path;   // grasp on this level before refinement and after each move
+  int steps = 0;                      // hill-climbing scans on this level (Alg. 2 iterations)
+  int moves = 0;                      // accepted moves on this level
+  std::vector<GraspFaces> path;       // grasp on this level before refinement and after each move
   EvaluationCounters level_counters;  // this level only
   EvaluationCounters counters;        // cumulative over the run
   double elapsed_seconds = 0.0;       // since the run started
@@ -56,20 +56,20 @@ using LevelCallback = std::function<void(const LevelReport&)>;
 struct SolveOptions {
   InitMethod init = InitMethod::kRandom;
   uint64_t seed = 0;
-  GraspFaces initial_faces;       // kGiven: faces of level 0 (the input mesh)
-  int run = 0;                    // copied into reports
+  GraspFaces initial_faces;  // kGiven: faces of level 0 (the input mesh)
+  int run = 0;               // copied into reports
   const StopToken* stop = nullptr;
 };
 
 struct RunResult {
   int run = 0;
   uint64_t seed = 0;
-  GraspFaces initial_top;          // the initial grasp on the top level
-  std::vector<LevelReport> levels; // top level first, level 0 last
-  GraspReport final_grasp;         // on level 0
+  GraspFaces initial_top;           // the initial grasp on the top level
+  std::vector<LevelReport> levels;  // top level first, level 0 last
+  GraspReport final_grasp;          // on level 0
   EvaluationCounters counters;
   double seconds = 0.0;
-  bool stopped = false;            // the stop token fired: final_grasp is the best so far
+  bool stopped = false;  // the stop token fired: final_grasp is the best so far
 };
 
 // One run from one initial grasp. InvalidArgument for bad parameters or initial faces,

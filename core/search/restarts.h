@@ -12,8 +12,8 @@ namespace graspd {
 
 struct RestartOptions {
   InitMethod init = InitMethod::kRandom;
-  uint64_t seed = 0;     // run i uses RestartSeed(seed, i)
-  int restarts = 1;      // random: this many runs; k-means: one run per start; given: 1 run
+  uint64_t seed = 0;         // run i uses RestartSeed(seed, i)
+  int restarts = 1;          // random: this many runs; k-means: one run per start; given: 1 run
   GraspFaces initial_faces;  // kGiven: faces of level 0
   const StopToken* stop = nullptr;
 };

@@ -32,9 +32,7 @@ Output RunGraspctl(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
 }
 
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "/" + name;
-}
+std::string TempPath(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
 TEST(GraspctlQuality, ReproducesEveryReferenceVector) {
   const Output out = RunGraspctl("quality " + TestDataPath("quality_vectors.json"));
@@ -74,20 +72,21 @@ TEST(GraspctlQuality, BadInputIsAClearError) {
 TEST(GraspctlPlan, PrintsEveryLevelAndWritesTheDocumentedJson) {
   const std::string json_path = TempPath("plan.json");
   const Output out = RunGraspctl("plan " + TestDataPath("meshes/spot.obj") +
-                         " --r 0.3 --seed 2 --restarts 2 --json " + json_path);
+                                 " --r 0.3 --seed 2 --restarts 2 --json " + json_path);
   ASSERT_EQ(out.exit_code, 0) << out.text;
   std::ifstream in(json_path);
   const nlohmann::json plan = nlohmann::json::parse(in);
   const int levels = static_cast<int>(plan["mesh"]["level_faces"].size());
   EXPECT_GE(levels, 2);
   for (int l = 0; l < levels; ++l) {
-    EXPECT_THAT(out.text, HasSubstr("level " + std::to_string(l) + "/" + std::to_string(levels - 1)));
+    EXPECT_THAT(out.text,
+                HasSubstr("level " + std::to_string(l) + "/" + std::to_string(levels - 1)));
   }
   ASSERT_EQ(plan["levels"].size(), static_cast<size_t>(levels));
   EXPECT_EQ(plan["levels"][0]["level"], levels - 1);
   for (const auto& level : plan["levels"]) {
-    for (const char* key : {"faces", "grasp_faces", "Q", "R", "theta", "steps", "evaluations",
-                            "seconds", "path"}) {
+    for (const char* key :
+         {"faces", "grasp_faces", "Q", "R", "theta", "steps", "evaluations", "seconds", "path"}) {
       EXPECT_TRUE(level.contains(key)) << key;
     }
   }
@@ -125,7 +124,7 @@ TEST(GraspctlPlan, RejectsBadParametersWithTheirNames) {
 TEST(GraspctlSample, WritesTheFinalGraspShape) {
   const std::string json_path = TempPath("sample.json");
   const Output out = RunGraspctl("sample " + TestDataPath("meshes/spot.obj") +
-                         " --samples 500 --r 0.4 --json " + json_path);
+                                 " --samples 500 --r 0.4 --json " + json_path);
   ASSERT_EQ(out.exit_code, 0) << out.text;
   std::ifstream in(json_path);
   const nlohmann::json sample = nlohmann::json::parse(in);

@@ -243,3 +243,23 @@ TEST(MeshLoaderErrorsTest, ExternalFilesAreNeverOpened) {
 
 }  // namespace
 }  // namespace graspd
+
+namespace graspd {
+namespace {
+
+// assimp 5.2 leaks when an ASCII STL ends inside a facet (LeakSanitizer in the asan preset
+// caught it through TruncatedFilesFailCleanly); the loader now refuses such files first.
+TEST(MeshLoaderErrorsTest, Issue2AsciiStlCutInsideAFacetIsRefusedBeforeAssimp) {
+  const std::string stl =
+      "solid cut\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n";
+  const auto loaded = LoadMeshFromBytes(stl, {.format = MeshFormat::kStl});
+  EXPECT_EQ(loaded.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(loaded.status().message()), ::testing::HasSubstr("incomplete"));
+  const std::string whole = stl + "   vertex 0 1 0\n  endloop\n endfacet\nendsolid cut\n";
+  const auto ok = LoadMeshFromBytes(whole, {.format = MeshFormat::kStl});
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_EQ(ok->mesh.num_faces(), 1);
+}
+
+}  // namespace
+}  // namespace graspd

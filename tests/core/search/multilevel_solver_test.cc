@@ -21,8 +21,8 @@ TEST(MultilevelSolver, ReportsEveryLevelTopDownEndingOnTheInputMesh) {
   SolverParameters params;
   params.reach_bound = 0.133;
   std::vector<LevelReport> seen;
-  auto run = SolveMultilevel(h, params, {.seed = 11},
-                             [&](const LevelReport& r) { seen.push_back(r); });
+  auto run =
+      SolveMultilevel(h, params, {.seed = 11}, [&](const LevelReport& r) { seen.push_back(r); });
   ASSERT_TRUE(run.ok()) << run.status();
   ASSERT_EQ(static_cast<int>(seen.size()), h.num_levels());
   for (int i = 0; i < h.num_levels(); ++i) {
@@ -62,17 +62,21 @@ TEST(MultilevelSolver, SameSeedSameGraspOtherSeedOtherStart) {
 TEST(MultilevelSolver, GivenFacesAreLiftedToTheTopAndValidated) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   SolverParameters params;
-  auto run = SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {10, 2000, 4000}});
+  auto run =
+      SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {10, 2000, 4000}});
   ASSERT_TRUE(run.ok()) << run.status();
   EXPECT_EQ(run->initial_top.size(), 3u);
   for (int32_t f : run->initial_top) EXPECT_LT(f, h.level(h.num_levels() - 1).contacts.num_faces());
 
-  auto out_of_range = SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 2, 999999}});
+  auto out_of_range =
+      SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 2, 999999}});
   EXPECT_EQ(out_of_range.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(out_of_range.status().message()), HasSubstr("out of range"));
-  auto repeated = SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 1, 2}});
+  auto repeated =
+      SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 1, 2}});
   EXPECT_THAT(std::string(repeated.status().message()), HasSubstr("twice"));
-  auto wrong_count = SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 2}});
+  auto wrong_count =
+      SolveMultilevel(h, params, {.init = InitMethod::kGiven, .initial_faces = {1, 2}});
   EXPECT_THAT(std::string(wrong_count.status().message()), HasSubstr("contacts = 3"));
 }
 
@@ -111,7 +115,8 @@ TEST(KMeansInitialisation, GivesTwentyStartsOneFacePerClusterTriple) {
   std::vector<int32_t> faces;
   std::vector<Vec6> keys;
   for (int32_t f = 0; f < top.contacts.num_faces(); ++f) {
-    if (top.contacts.usable(f)) faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
+    if (top.contacts.usable(f))
+      faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
   }
   const std::vector<int> label = KMeansClusters(keys, 6, 42);
   std::set<std::set<int>> combos;
@@ -139,20 +144,26 @@ TEST(KMeansInitialisation, StartIsTheBestGraspOfItsClusterTriple) {
   std::vector<int32_t> faces;
   std::vector<Vec6> keys;
   for (int32_t f = 0; f < top.contacts.num_faces(); ++f) {
-    if (top.contacts.usable(f)) faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
+    if (top.contacts.usable(f))
+      faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
   }
   const std::vector<int> label = KMeansClusters(keys, 6, 9);
-  auto cluster_of = [&](int32_t f) { return label[std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()]; };
+  auto cluster_of = [&](int32_t f) {
+    return label[std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()];
+  };
   // Exhaustively re-check the first start's triple.
   const GraspFaces& g = starts->front();
   const double theta = objective.Evaluate(g).theta;
   std::vector<std::vector<int32_t>> members(3);
   for (int32_t f : faces) {
-    for (int i = 0; i < 3; ++i) if (cluster_of(f) == cluster_of(g[i])) members[i].push_back(f);
+    for (int i = 0; i < 3; ++i)
+      if (cluster_of(f) == cluster_of(g[i])) members[i].push_back(f);
   }
-  for (int32_t a : members[0]) for (int32_t b : members[1]) for (int32_t c : members[2]) {
-    EXPECT_LE(objective.Evaluate(GraspFaces{a, b, c}).theta, theta);
-  }
+  for (int32_t a : members[0])
+    for (int32_t b : members[1])
+      for (int32_t c : members[2]) {
+        EXPECT_LE(objective.Evaluate(GraspFaces{a, b, c}).theta, theta);
+      }
 }
 
 TEST(Restarts, RunsEveryStartAndPicksTheBestInlineOrThreaded) {
