@@ -4,14 +4,13 @@
 #include <string>
 #include <vector>
 
+#include "core/mesh/midpoint_subdivision.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace graspd::bench {
 
 // tests/data/meshes/NAME, or a path if NAME contains a '/'; exits with a message on failure.
 TriangleMesh LoadOrDie(const std::string& name);
-// Every triangle split into four at its edge midpoints (shared between neighbours).
-TriangleMesh SubdivideMidpoint(const TriangleMesh& mesh);
 // LoadOrDie(name) subdivided `times` times (x4 faces each).
 TriangleMesh Subdivided(const std::string& name, int times);
 

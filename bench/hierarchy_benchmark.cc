@@ -33,10 +33,10 @@ using graspd::HierarchyOptions;
 using graspd::MeshHierarchy;
 using graspd::TriangleMesh;
 using Clock = std::chrono::steady_clock;
+using graspd::SubdivideMidpoint;
 using graspd::bench::LoadOrDie;
 using graspd::bench::Median;
 using graspd::bench::Subdivided;
-using graspd::bench::SubdivideMidpoint;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();

@@ -146,6 +146,16 @@ absl::StatusOr<GraspFaces> LiftGrasp(const MeshHierarchy& hierarchy, const Grasp
   return grasp;
 }
 
+absl::StatusOr<GraspFaces> GivenInitialGrasp(const MeshHierarchy& hierarchy, int contacts,
+                                             const GraspFaces& faces) {
+  if (static_cast<int>(faces.size()) != contacts) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("initial_faces has ", faces.size(), " faces but contacts = ", contacts,
+                     "; give one face of the input mesh per contact."));
+  }
+  return LiftGrasp(hierarchy, faces, 0, hierarchy.num_levels() - 1);
+}
+
 GraspFaces ExtendGrasp(const MeshHierarchy& hierarchy, const GraspFaces& coarse, int fine) {
   return MatchGrasp(hierarchy.level(fine + 1), hierarchy.level(fine), coarse);
 }

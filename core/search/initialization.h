@@ -32,6 +32,11 @@ absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level
 absl::StatusOr<GraspFaces> LiftGrasp(const MeshHierarchy& hierarchy, const GraspFaces& faces,
                                      int from, int to);
 
+// The caller's initial faces (of level 0, one per contact) lifted to the top level.
+// InvalidArgument for the wrong number of faces or any error of LiftGrasp.
+absl::StatusOr<GraspFaces> GivenInitialGrasp(const MeshHierarchy& hierarchy, int contacts,
+                                             const GraspFaces& faces);
+
 // Eq. 5 for a whole grasp: each face of level `fine + 1` to the matching face of level `fine`,
 // resolving collisions between contacts like LiftGrasp.
 GraspFaces ExtendGrasp(const MeshHierarchy& hierarchy, const GraspFaces& coarse, int fine);

@@ -101,12 +101,8 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
       break;
     }
     case InitMethod::kGiven: {
-      if (static_cast<int>(options.initial_faces.size()) != params.contacts) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "initial_faces has ", options.initial_faces.size(), " faces but contacts = ",
-            params.contacts, "; give one face of the input mesh per contact."));
-      }
-      ASSIGN_OR_RETURN(initial, LiftGrasp(hierarchy, options.initial_faces, 0, top));
+      ASSIGN_OR_RETURN(initial,
+                       GivenInitialGrasp(hierarchy, params.contacts, options.initial_faces));
       break;
     }
     case InitMethod::kKMeans: {

@@ -41,12 +41,8 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
       break;
     }
     case InitMethod::kGiven: {
-      if (static_cast<int>(options.initial_faces.size()) != params.contacts) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "initial_faces has ", options.initial_faces.size(), " faces but contacts = ",
-            params.contacts, "; give one face of the input mesh per contact."));
-      }
-      ASSIGN_OR_RETURN(GraspFaces g, LiftGrasp(hierarchy, options.initial_faces, 0, top));
+      ASSIGN_OR_RETURN(GraspFaces g,
+                       GivenInitialGrasp(hierarchy, params.contacts, options.initial_faces));
       starts.push_back(std::move(g));
       seeds.push_back(options.seed);
       break;

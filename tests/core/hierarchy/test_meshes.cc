@@ -22,10 +22,6 @@ namespace {
   std::abort();
 }
 
-uint64_t EdgeKey(int32_t a, int32_t b) {
-  return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b);
-}
-
 }  // namespace
 
 TriangleMesh ParseObjForTest(const std::string& text) {
@@ -71,33 +67,6 @@ TriangleMesh Octahedron() {
   m.faces = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
              {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   return m;
-}
-
-TriangleMesh SubdivideMidpoint(const TriangleMesh& mesh) {
-  TriangleMesh out;
-  out.vertices = mesh.vertices;
-  out.faces.reserve(mesh.faces.size() * 4);
-  std::unordered_map<uint64_t, int32_t> mid;
-  mid.reserve(mesh.faces.size() * 2);
-  auto midpoint = [&](int32_t a, int32_t b) {
-    const uint64_t key = a < b ? EdgeKey(a, b) : EdgeKey(b, a);
-    auto [it, inserted] = mid.emplace(key, 0);
-    if (inserted) {
-      it->second = static_cast<int32_t>(out.vertices.size());
-      out.vertices.push_back(0.5 * (mesh.vertices[a] + mesh.vertices[b]));
-    }
-    return it->second;
-  };
-  for (const auto& f : mesh.faces) {
-    const int32_t ab = midpoint(f[0], f[1]);
-    const int32_t bc = midpoint(f[1], f[2]);
-    const int32_t ca = midpoint(f[2], f[0]);
-    out.faces.push_back({f[0], ab, ca});
-    out.faces.push_back({ab, f[1], bc});
-    out.faces.push_back({ca, bc, f[2]});
-    out.faces.push_back({ab, bc, ca});
-  }
-  return out;
 }
 
 TriangleMesh Icosphere(int levels, double radius) {

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "core/mesh/midpoint_subdivision.h"
 #include "core/mesh/triangle_mesh.h"
 
 namespace graspd::testing {
@@ -22,9 +23,6 @@ TriangleMesh Octahedron();
 TriangleMesh Icosphere(int levels, double radius = 1.0);
 // A torus with `nu` x `nv` quads split into 2 triangles each. Outward CCW.
 TriangleMesh Torus(int nu, int nv, double major = 1.0, double minor = 0.35);
-// Midpoint (1 -> 4) subdivision: every triangle split into four; shared edge midpoints are
-// shared vertices, so a closed manifold stays one.
-TriangleMesh SubdivideMidpoint(const TriangleMesh& mesh);
 
 // 6 x signed volume against the origin; positive for a closed outward-oriented mesh.
 double SignedVolume6(const TriangleMesh& mesh);

@@ -101,6 +101,24 @@ TEST(MultilevelSolver, RejectsBadParameters) {
   EXPECT_THAT(std::string(run.status().message()), HasSubstr("contacts"));
 }
 
+// The clusters KMeansStarts forms (same keys, same seed), recomputed independently of it.
+struct TopLevelClusters {
+  TopLevelClusters(const HierarchyLevel& top, uint64_t seed) {
+    std::vector<Vec6> keys;
+    for (int32_t f = 0; f < top.contacts.num_faces(); ++f) {
+      if (!top.contacts.usable(f)) continue;
+      faces.push_back(f);
+      keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
+    }
+    label = KMeansClusters(keys, 6, seed);
+  }
+  int operator()(int32_t face) const {
+    return label[std::lower_bound(faces.begin(), faces.end(), face) - faces.begin()];
+  }
+  std::vector<int32_t> faces;  // usable faces, ascending
+  std::vector<int> label;
+};
+
 TEST(KMeansInitialisation, GivesTwentyStartsOneFacePerClusterTriple) {
   const MeshHierarchy& h = BundledHierarchy("stanford-bunny.obj");
   const HierarchyLevel& top = h.level(h.num_levels() - 1);
@@ -112,21 +130,12 @@ TEST(KMeansInitialisation, GivesTwentyStartsOneFacePerClusterTriple) {
   ASSERT_TRUE(starts.ok()) << starts.status();
   EXPECT_EQ(starts->size(), 20u);
 
-  std::vector<int32_t> faces;
-  std::vector<Vec6> keys;
-  for (int32_t f = 0; f < top.contacts.num_faces(); ++f) {
-    if (top.contacts.usable(f))
-      faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
-  }
-  const std::vector<int> label = KMeansClusters(keys, 6, 42);
+  const TopLevelClusters clusters_of(top, 42);
   std::set<std::set<int>> combos;
   for (const GraspFaces& g : *starts) {
     ASSERT_EQ(g.size(), 3u);
     std::set<int> clusters;
-    for (int32_t f : g) {
-      const auto it = std::lower_bound(faces.begin(), faces.end(), f);
-      clusters.insert(label[it - faces.begin()]);
-    }
+    for (int32_t f : g) clusters.insert(clusters_of(f));
     EXPECT_EQ(clusters.size(), 3u);
     combos.insert(clusters);
   }
@@ -141,16 +150,8 @@ TEST(KMeansInitialisation, StartIsTheBestGraspOfItsClusterTriple) {
   LevelObjective objective(top.contacts, params, &evaluator);
   auto starts = KMeansStarts(top, objective, 9);
   ASSERT_TRUE(starts.ok());
-  std::vector<int32_t> faces;
-  std::vector<Vec6> keys;
-  for (int32_t f = 0; f < top.contacts.num_faces(); ++f) {
-    if (top.contacts.usable(f))
-      faces.push_back(f), keys.push_back(MatchingKey(top.contacts, top.matching_frame, f));
-  }
-  const std::vector<int> label = KMeansClusters(keys, 6, 9);
-  auto cluster_of = [&](int32_t f) {
-    return label[std::lower_bound(faces.begin(), faces.end(), f) - faces.begin()];
-  };
+  const TopLevelClusters cluster_of(top, 9);
+  const std::vector<int32_t>& faces = cluster_of.faces;
   // Exhaustively re-check the first start's triple.
   const GraspFaces& g = starts->front();
   const double theta = objective.Evaluate(g).theta;
