@@ -41,6 +41,7 @@ find_package(Threads REQUIRED)
 include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(core)
+add_subdirectory(proto)
 add_subdirectory(client)
 
 if(GRASPD_BUILD_TESTS)

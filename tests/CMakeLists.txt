@@ -21,6 +21,7 @@ graspd_set_warnings(graspd_test_support)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(proto)
 
 # Style: every C++ file is formatted with the checked-in .clang-format.
 find_program(CLANG_FORMAT clang-format)
