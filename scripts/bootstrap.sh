@@ -6,7 +6,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git time clang-format
   libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
 )
 
 missing=()
@@ -19,4 +19,11 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "bootstrap: all ${#PACKAGES[@]} packages present"
+# npm (for buf, which lints proto/): this machine kind ships Node.js; elsewhere Debian's.
+if ! command -v npm >/dev/null 2>&1; then
+  SUDO=""
+  [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+echo "bootstrap: all ${#PACKAGES[@]} packages present, npm $(npm --version)"
