@@ -43,6 +43,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(core)
 add_subdirectory(proto)
 add_subdirectory(client)
+add_subdirectory(server)
 
 if(GRASPD_BUILD_TESTS)
   find_package(GTest REQUIRED CONFIG)

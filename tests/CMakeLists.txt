@@ -22,6 +22,7 @@ graspd_set_warnings(graspd_test_support)
 add_subdirectory(core)
 add_subdirectory(cli)
 add_subdirectory(proto)
+add_subdirectory(server)
 
 # Style: every C++ file is formatted with the checked-in .clang-format.
 find_program(CLANG_FORMAT clang-format)
@@ -30,6 +31,8 @@ if(CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cc
     ${PROJECT_SOURCE_DIR}/client/*.h ${PROJECT_SOURCE_DIR}/client/*.cc
     ${PROJECT_SOURCE_DIR}/tests/*.h ${PROJECT_SOURCE_DIR}/tests/*.cc
-    ${PROJECT_SOURCE_DIR}/bench/*.h ${PROJECT_SOURCE_DIR}/bench/*.cc)
+    ${PROJECT_SOURCE_DIR}/bench/*.h ${PROJECT_SOURCE_DIR}/bench/*.cc
+    ${PROJECT_SOURCE_DIR}/proto/*.h ${PROJECT_SOURCE_DIR}/proto/*.cc
+    ${PROJECT_SOURCE_DIR}/server/*.h ${PROJECT_SOURCE_DIR}/server/*.cc)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run -Werror ${GRASPD_CXX_SOURCES})
 endif()

@@ -1,0 +1,91 @@
+// Uploaded meshes by content hash: validated once, kept decoded, bounded by bytes (LRU).
+//
+//   MeshStore store({.capacity_bytes = 256 << 20});
+//   ASSIGN_OR_RETURN(MeshPutResult put, store.Put(upload_bytes, MeshFormat::kObj));
+//   // put.record->id is the mesh id (SHA-256 of the bytes) clients plan with later:
+//   std::shared_ptr<const MeshRecord> mesh = store.Get(put.record->id);  // null if evicted
+//
+// What is kept: the *decoded* mesh (LoadedMesh: TriangleMesh + load report) and its stats,
+// not the raw upload bytes. Put has to load the bytes anyway to validate them, so keeping the
+// result is free, and every hierarchy build (one per new (u, o) and after each cache eviction)
+// needs the TriangleMesh: re-parsing would repeat assimp's import on the request path. The
+// decoded form is also the smaller one for text formats (the bunny's OBJ is ~3 MB, its
+// vertices + faces ~1.7 MB). The raw bytes are only needed to hand a mesh to another replica;
+// the shared (Redis) store of a later issue can keep them under the same id at upload time.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "core/mesh/mesh_format.h"
+#include "core/mesh/mesh_loader.h"
+#include "server/single_flight_cache.h"
+
+namespace graspd::server {
+
+// What clients are told about a mesh.
+struct MeshStats {
+  int64_t vertices = 0;  // after joining identical positions (unused ones included)
+  int64_t faces = 0;     // triangles, file order after fan triangulation
+  // Distance from the centre of the distinct used vertices to the farthest of them, in the
+  // caller's units (the scale of the normalised frame).
+  double bounding_radius = 0.0;
+  bool closed = false;  // no boundary and no non-manifold edges
+};
+
+// One stored mesh. Immutable once stored; shared by the requests using it.
+struct MeshRecord {
+  std::string id;                         // Sha256Hex of the uploaded bytes
+  MeshFormat format = MeshFormat::kAuto;  // the hint it was first stored with
+  size_t upload_bytes = 0;                // size of the uploaded bytes
+  LoadedMesh loaded;                      // loaded.mesh is in the caller's frame
+  MeshStats stats;
+
+  // Approximate heap footprint, charged against the store's capacity.
+  size_t ByteSize() const;
+};
+
+struct MeshPutResult {
+  std::shared_ptr<const MeshRecord> record;
+  bool already_present = false;  // the bytes were stored before (nothing was loaded)
+};
+
+struct MeshStoreOptions {
+  size_t capacity_bytes = size_t{256} << 20;        // decoded meshes kept (MeshRecord::ByteSize)
+  int64_t max_faces = LoadMeshOptions{}.max_faces;  // larger uploads are rejected by the loader
+};
+
+using MeshStoreStats = SingleFlightCacheStats;
+
+// Thread-safe. Concurrent Puts of the same bytes load them once (the others wait for it).
+class MeshStore {
+ public:
+  explicit MeshStore(const MeshStoreOptions& options = {});
+
+  // Stores the mesh in `bytes` (format a hint, kAuto to sniff) under Sha256Hex(bytes).
+  // Bytes already stored return the existing record without loading them again, whatever
+  // `format` says (the id depends on the bytes only). Errors (nothing is stored):
+  // - the loader's: InvalidArgument for bytes that are not a usable mesh (the message says
+  //   why), ResourceExhausted for more than options.max_faces triangles;
+  // - InvalidArgument if the decoded mesh alone is larger than the whole store.
+  // `stop` (optional) lets a caller waiting for a concurrent identical upload give up.
+  absl::StatusOr<MeshPutResult> Put(absl::string_view bytes, MeshFormat format,
+                                    const StopToken* stop = nullptr);
+
+  // The mesh stored under `id` (marked recently used), or nullptr if it was never uploaded
+  // or has been evicted: the caller should ask the client to upload it again.
+  std::shared_ptr<const MeshRecord> Get(absl::string_view id);
+
+  MeshStoreStats stats() const { return cache_.stats(); }
+  const MeshStoreOptions& options() const { return options_; }
+
+ private:
+  const MeshStoreOptions options_;
+  SingleFlightCache<std::string, MeshRecord> cache_;
+};
+
+}  // namespace graspd::server

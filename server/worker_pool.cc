@@ -1,0 +1,156 @@
+#include "server/worker_pool.h"
+
+#include <atomic>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace graspd::server {
+namespace {
+
+void LogToStderr(absl::string_view message) {
+  std::fprintf(stderr, "graspd: %.*s\n", static_cast<int>(message.size()), message.data());
+}
+
+// Runs `task`; an exception (which tasks must not throw) is reported, never propagated.
+// Returns false if the task threw.
+bool RunGuarded(const std::function<void()>& task,
+                const std::function<void(absl::string_view)>& report) {
+  try {
+    task();
+    return true;
+  } catch (const std::exception& e) {
+    report(
+        absl::StrCat("worker task threw an exception (a bug; tasks must not throw): ", e.what()));
+  } catch (...) {
+    report("worker task threw a non-standard exception (a bug; tasks must not throw)");
+  }
+  return false;
+}
+
+}  // namespace
+
+WorkerPool::WorkerPool(WorkerPoolOptions options)
+    : queue_capacity_(options.queue_capacity),
+      on_task_exception_(options.on_task_exception
+                             ? std::move(options.on_task_exception)
+                             : std::function<void(absl::string_view)>(LogToStderr)),
+      threads_(options.threads < 1 ? 1 : options.threads) {
+  workers_.reserve(threads_);
+  for (int i = 0; i < threads_; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+}
+
+WorkerPool::~WorkerPool() { Shutdown(); }
+
+bool WorkerPool::HasIdleWorkerLocked() const {
+  return queue_.size() + static_cast<size_t>(active_) < static_cast<size_t>(threads_);
+}
+
+absl::Status WorkerPool::TrySubmit(std::function<void()> task) {
+  absl::MutexLock lock(&mu_);
+  if (shutting_down_) {
+    return absl::UnavailableError(
+        "the server is shutting down and accepts no new work; retry against another server");
+  }
+  if (queue_.size() + static_cast<size_t>(active_) >= threads_ + queue_capacity_) {
+    ++rejected_;
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the worker queue is full (all ", threads_, " workers busy, ", queue_capacity_,
+        " requests waiting, its capacity); retry after a short delay (e.g. 100 ms, with "
+        "backoff)"));
+  }
+  queue_.push_back(std::move(task));
+  return absl::OkStatus();
+}
+
+bool WorkerPool::TrySubmitIfIdle(std::function<void()> task) {
+  absl::MutexLock lock(&mu_);
+  if (shutting_down_ || !HasIdleWorkerLocked()) return false;
+  queue_.push_back(std::move(task));
+  return true;
+}
+
+void WorkerPool::Shutdown() {
+  {
+    absl::MutexLock lock(&mu_);
+    shutting_down_ = true;
+  }
+  absl::MutexLock join_lock(&join_mu_);
+  for (std::thread& worker : workers_) {
+    if (worker.joinable()) worker.join();
+  }
+}
+
+WorkerPoolStats WorkerPool::stats() const {
+  absl::MutexLock lock(&mu_);
+  return {.threads = threads_,
+          .queue_capacity = queue_capacity_,
+          .queued = queue_.size(),
+          .active = active_,
+          .completed = completed_,
+          .rejected = rejected_,
+          .exceptions = exceptions_,
+          .shutting_down = shutting_down_};
+}
+
+void WorkerPool::WorkerLoop() {
+  auto has_work_or_stopping = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return !queue_.empty() || shutting_down_;
+  };
+  for (;;) {
+    std::function<void()> task;
+    {
+      absl::MutexLock lock(&mu_);
+      mu_.Await(absl::Condition(&has_work_or_stopping));
+      if (queue_.empty()) return;  // shutting down and drained
+      task = std::move(queue_.front());
+      queue_.pop_front();
+      ++active_;
+    }
+    const bool ok = RunGuarded(task, on_task_exception_);
+    task = nullptr;  // release what it captured before counting it finished
+    absl::MutexLock lock(&mu_);
+    --active_;
+    ++completed_;
+    if (!ok) ++exceptions_;
+  }
+}
+
+void PoolExecutor::RunAll(std::vector<std::function<void()>> tasks) {
+  struct State {
+    std::vector<std::function<void()>> tasks;
+    size_t n = 0;
+    std::atomic<size_t> next{0};
+    absl::Mutex mu;
+    size_t finished ABSL_GUARDED_BY(mu) = 0;
+  };
+  auto state = std::make_shared<State>();
+  state->n = tasks.size();
+  state->tasks = std::move(tasks);
+  // Claims tasks until none is left; a helper that starts after the caller took them all
+  // returns at once without touching them.
+  auto work = [](State& s) {
+    for (size_t i = s.next.fetch_add(1); i < s.n; i = s.next.fetch_add(1)) {
+      RunGuarded(s.tasks[i], LogToStderr);
+      absl::MutexLock lock(&s.mu);
+      ++s.finished;
+    }
+  };
+  for (size_t helper = 1; helper < state->n; ++helper) {
+    if (!pool_->TrySubmitIfIdle([state, work] { work(*state); })) break;
+  }
+  work(*state);
+  {
+    // Every task is claimed; wait for the ones helpers are running (never for queued ones).
+    absl::MutexLock lock(&state->mu);
+    state->mu.Await(absl::Condition(
+        +[](State* s) ABSL_EXCLUSIVE_LOCKS_REQUIRED(s->mu) { return s->finished == s->n; },
+        state.get()));
+  }
+  state->tasks.clear();  // no one reads them any more; release captures on this thread
+}
+
+}  // namespace graspd::server

@@ -1,0 +1,231 @@
+// WorkerPool (bounded queue, shutdown drains) and PoolExecutor (finishes on a full pool).
+#include "server/worker_pool.h"
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
+#include "absl/time/time.h"
+#include "gtest/gtest.h"
+#include "tests/server/wait_util.h"
+
+namespace graspd::server {
+namespace {
+
+using testing::WaitUntil;
+
+// A latch the blocked tasks wait on; bounded so a broken pool fails instead of hanging.
+struct Gate {
+  absl::Notification open;
+  void Wait() { open.WaitForNotificationWithTimeout(absl::Seconds(20)); }
+};
+
+// Occupies every worker of `pool` until `gate` opens.
+void BlockAllWorkers(WorkerPool& pool, Gate& gate) {
+  for (int i = 0; i < pool.threads(); ++i)
+    ASSERT_TRUE(pool.TrySubmit([&gate] { gate.Wait(); }).ok());
+  ASSERT_TRUE(WaitUntil([&] { return pool.stats().active == pool.threads(); }));
+}
+
+TEST(WorkerPoolTest, RunsEveryTask) {
+  WorkerPool pool({.threads = 3, .queue_capacity = 100});
+  std::atomic<int> ran{0};
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(pool.TrySubmit([&ran] { ++ran; }).ok());
+  ASSERT_TRUE(WaitUntil([&] { return ran.load() == 100; }));
+  pool.Shutdown();
+  EXPECT_EQ(pool.stats().completed, 100);
+}
+
+TEST(WorkerPoolTest, RunsTasksConcurrentlyOnAllWorkers) {
+  constexpr int kThreads = 3;
+  WorkerPool pool({.threads = kThreads, .queue_capacity = 0});
+  std::atomic<int> arrived{0};
+  std::atomic<int> saw_everyone{0};
+  for (int i = 0; i < kThreads; ++i) {
+    ASSERT_TRUE(pool.TrySubmit([&] {
+                      ++arrived;
+                      if (WaitUntil([&] { return arrived.load() == kThreads; })) ++saw_everyone;
+                    })
+                    .ok());
+  }
+  pool.Shutdown();
+  EXPECT_EQ(saw_everyone.load(), kThreads);
+}
+
+TEST(WorkerPoolTest, FullQueueIsResourceExhaustedAtOnce) {
+  WorkerPool pool({.threads = 2, .queue_capacity = 3});
+  Gate gate;
+  BlockAllWorkers(pool, gate);
+  std::atomic<int> ran{0};
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(pool.TrySubmit([&ran] { ++ran; }).ok()) << i;
+  EXPECT_EQ(pool.stats().queued, 3u);
+
+  const auto start = std::chrono::steady_clock::now();
+  const absl::Status full = pool.TrySubmit([&ran] { ++ran; });
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(full.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(full.message().find("full"), absl::string_view::npos) << full;
+  EXPECT_NE(full.message().find("3"), absl::string_view::npos) << full;
+  EXPECT_NE(full.message().find("retry"), absl::string_view::npos) << full;
+  EXPECT_LT(elapsed, std::chrono::seconds(1)) << "must answer at once, not wait for room";
+  EXPECT_FALSE(pool.TrySubmitIfIdle([&ran] { ++ran; })) << "no worker is idle";
+  EXPECT_EQ(pool.stats().rejected, 1);
+
+  gate.open.Notify();
+  pool.Shutdown();
+  EXPECT_EQ(ran.load(), 3) << "only the accepted tasks ran";
+}
+
+TEST(WorkerPoolTest, ZeroCapacityStillAcceptsWorkForIdleWorkers) {
+  WorkerPool pool({.threads = 1, .queue_capacity = 0});
+  Gate gate;
+  ASSERT_TRUE(pool.TrySubmit([&gate] { gate.Wait(); }).ok());
+  EXPECT_EQ(pool.TrySubmit([] {}).code(), absl::StatusCode::kResourceExhausted);
+  gate.open.Notify();
+  pool.Shutdown();
+}
+
+TEST(WorkerPoolTest, ShutdownRejectsNewTasksAndDrainsQueuedOnes) {
+  WorkerPool pool({.threads = 1, .queue_capacity = 10});
+  Gate gate;
+  BlockAllWorkers(pool, gate);
+  std::atomic<int> ran{0};
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(pool.TrySubmit([&ran] { ++ran; }).ok());
+
+  std::thread shutdown([&pool] { pool.Shutdown(); });
+  ASSERT_TRUE(WaitUntil([&] { return pool.stats().shutting_down; }));
+  const absl::Status late = pool.TrySubmit([&ran] { ran += 100; });
+  EXPECT_EQ(late.code(), absl::StatusCode::kUnavailable) << late;
+  EXPECT_FALSE(pool.TrySubmitIfIdle([&ran] { ran += 100; }));
+  EXPECT_EQ(ran.load(), 0) << "queued tasks wait for the blocked worker";
+
+  gate.open.Notify();
+  shutdown.join();
+  EXPECT_EQ(ran.load(), 5) << "every accepted task ran before Shutdown returned";
+  EXPECT_EQ(pool.stats().completed, 6);
+  pool.Shutdown();  // idempotent
+}
+
+TEST(WorkerPoolTest, ThrowingTaskIsCaughtAndReported) {
+  absl::Mutex mu;
+  std::vector<std::string> reports;
+  WorkerPool pool(
+      {.threads = 1, .queue_capacity = 10, .on_task_exception = [&](absl::string_view what) {
+         absl::MutexLock lock(&mu);
+         reports.emplace_back(what);
+       }});
+  std::atomic<int> ran{0};
+  ASSERT_TRUE(pool.TrySubmit([] { throw std::runtime_error("kaboom"); }).ok());
+  ASSERT_TRUE(pool.TrySubmit([&ran] { ++ran; }).ok());
+  pool.Shutdown();
+  EXPECT_EQ(ran.load(), 1) << "the worker survived the exception";
+  EXPECT_EQ(pool.stats().exceptions, 1);
+  absl::MutexLock lock(&mu);
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_NE(reports[0].find("kaboom"), std::string::npos);
+}
+
+std::vector<std::function<void()>> CountingTasks(int n, std::atomic<int>& ran,
+                                                 std::vector<std::thread::id>& ran_on) {
+  ran_on.assign(n, std::thread::id());
+  std::vector<std::function<void()>> tasks;
+  for (int i = 0; i < n; ++i) {
+    tasks.push_back([&ran, &ran_on, i] {
+      ran_on[i] = std::this_thread::get_id();
+      ++ran;
+    });
+  }
+  return tasks;
+}
+
+TEST(PoolExecutorTest, RunsAllTasksOnTheCallerWhenThePoolIsSaturated) {
+  WorkerPool pool({.threads = 2, .queue_capacity = 4});
+  Gate gate;
+  BlockAllWorkers(pool, gate);
+  PoolExecutor executor(&pool);
+  std::atomic<int> ran{0};
+  std::vector<std::thread::id> ran_on;
+  executor.RunAll(CountingTasks(8, ran, ran_on));  // must return although no worker is free
+  EXPECT_EQ(ran.load(), 8);
+  for (const std::thread::id id : ran_on) EXPECT_EQ(id, std::this_thread::get_id());
+  EXPECT_EQ(pool.stats().queued, 0u) << "helpers must not take queue slots from requests";
+  gate.open.Notify();
+  pool.Shutdown();
+}
+
+TEST(PoolExecutorTest, UsesIdleWorkersInParallel) {
+  constexpr int kTasks = 3;
+  WorkerPool pool({.threads = kTasks - 1, .queue_capacity = 0});
+  PoolExecutor executor(&pool);
+  std::atomic<int> arrived{0};
+  std::atomic<int> saw_everyone{0};
+  std::vector<std::function<void()>> tasks;
+  for (int i = 0; i < kTasks; ++i) {
+    // Each task waits for all others: only possible if they run at the same time (the caller
+    // plus both workers).
+    tasks.push_back([&] {
+      ++arrived;
+      if (WaitUntil([&] { return arrived.load() == kTasks; })) ++saw_everyone;
+    });
+  }
+  executor.RunAll(std::move(tasks));
+  EXPECT_EQ(saw_everyone.load(), kTasks);
+  pool.Shutdown();
+}
+
+TEST(PoolExecutorTest, NestedRunAllFromEveryWorkerFinishes) {
+  // Every worker runs a request whose RunAll wants the pool: no deadlock, everything runs.
+  constexpr int kWorkers = 2;
+  constexpr int kTasksPerRequest = 16;
+  WorkerPool pool({.threads = kWorkers, .queue_capacity = 8});
+  PoolExecutor executor(&pool);
+  std::atomic<int> ran{0};
+  std::atomic<int> requests_done{0};
+  for (int r = 0; r < kWorkers + 2; ++r) {
+    ASSERT_TRUE(pool.TrySubmit([&] {
+                      std::vector<std::function<void()>> tasks;
+                      for (int i = 0; i < kTasksPerRequest; ++i) {
+                        tasks.push_back([&ran] {
+                          std::this_thread::sleep_for(std::chrono::microseconds(200));
+                          ++ran;
+                        });
+                      }
+                      executor.RunAll(std::move(tasks));
+                      ++requests_done;
+                    })
+                    .ok());
+  }
+  EXPECT_TRUE(WaitUntil([&] { return requests_done.load() == kWorkers + 2; }));
+  pool.Shutdown();
+  EXPECT_EQ(ran.load(), (kWorkers + 2) * kTasksPerRequest);
+}
+
+TEST(PoolExecutorTest, EmptyAndThrowingTasks) {
+  WorkerPool pool({.threads = 2, .queue_capacity = 0});
+  PoolExecutor executor(&pool);
+  executor.RunAll({});
+  std::atomic<int> ran{0};
+  executor.RunAll(
+      {[] { throw std::runtime_error("task bug"); }, [&ran] { ++ran; }, [&ran] { ++ran; }});
+  EXPECT_EQ(ran.load(), 2) << "a throwing task must not stop the others";
+  pool.Shutdown();
+}
+
+TEST(PoolExecutorTest, RunsInlineAfterShutdown) {
+  WorkerPool pool({.threads = 2, .queue_capacity = 0});
+  pool.Shutdown();
+  PoolExecutor executor(&pool);
+  std::atomic<int> ran{0};
+  std::vector<std::thread::id> ran_on;
+  executor.RunAll(CountingTasks(4, ran, ran_on));
+  EXPECT_EQ(ran.load(), 4);
+  for (const std::thread::id id : ran_on) EXPECT_EQ(id, std::this_thread::get_id());
+}
+
+}  // namespace
+}  // namespace graspd::server
