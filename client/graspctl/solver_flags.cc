@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "absl/strings/numbers.h"
@@ -67,8 +68,18 @@ absl::StatusOr<LoadedHierarchy> LoadHierarchy(const std::string& path, const std
   ASSIGN_OR_RETURN(MeshHierarchy hierarchy,
                    MeshHierarchy::Build(loaded.mesh, {.coarsening_steps = params.coarsening_steps,
                                                       .top_faces = params.top_faces}));
+  const MeshLoadReport& r = loaded.report;
+  if (r.reoriented_faces > 0 || r.flipped_inside_out) {
+    std::cerr << "note: " << path << ": " << r.reoriented_faces
+              << " faces were re-oriented to agree with their neighbours"
+              << (r.flipped_inside_out ? "; the mesh was inside out and was flipped" : "") << "\n";
+  }
+  if (r.degenerate_faces > 0) {
+    std::cerr << "note: " << path << ": " << r.degenerate_faces
+              << " zero-area faces keep their index but are never contacts\n";
+  }
   return LoadedHierarchy{
-      std::move(hierarchy),
+      std::move(hierarchy), r,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
 }
 

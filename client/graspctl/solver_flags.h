@@ -7,6 +7,7 @@
 #include "absl/status/statusor.h"
 #include "client/graspctl/command_line.h"
 #include "core/hierarchy/mesh_hierarchy.h"
+#include "core/mesh/mesh_loader.h"
 #include "core/search/solver_parameters.h"
 
 namespace graspd::cli {
@@ -20,9 +21,11 @@ absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl);
 
 struct LoadedHierarchy {
   MeshHierarchy hierarchy;
+  MeshLoadReport report;       // what the loader repaired or found
   double build_seconds = 0.0;  // load + validate + coarsen
 };
 // Reads a mesh file (format from --format or the extension) and builds its hierarchy.
+// Repairs the loader made (re-oriented faces, an inside-out mesh) are reported on stderr.
 absl::StatusOr<LoadedHierarchy> LoadHierarchy(const std::string& path, const std::string& format,
                                               const SolverParameters& params);
 

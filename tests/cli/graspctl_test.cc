@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -119,6 +120,26 @@ TEST(GraspctlPlan, RejectsBadParametersWithTheirNames) {
   out = RunGraspctl("plan /nonexistent.obj");
   EXPECT_NE(out.exit_code, 0);
   EXPECT_THAT(out.text, HasSubstr("cannot open"));
+}
+
+TEST(GraspctlPlan, SaysWhenTheMeshWasRepaired) {
+  // The bundled cube with every face's winding reversed: inside out.
+  std::ifstream in(TestDataPath("meshes/cube.obj"));
+  const std::string path = TempPath("inside_out_cube.obj");
+  std::ofstream out(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("f ", 0) == 0) {
+      std::istringstream fields(line.substr(2));
+      std::string a, b, c;
+      fields >> a >> b >> c;
+      line = "f " + a + " " + c + " " + b;
+    }
+    out << line << "\n";
+  }
+  out.close();
+  const Output result = RunGraspctl("plan " + path + " --seed 1");
+  EXPECT_EQ(result.exit_code, 0) << result.text;
+  EXPECT_THAT(result.text, HasSubstr("inside out"));
 }
 
 TEST(GraspctlSample, WritesTheFinalGraspShape) {
