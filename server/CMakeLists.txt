@@ -11,3 +11,17 @@ target_link_libraries(graspd_server_core
   PRIVATE OpenSSL::Crypto)
 graspd_set_warnings(graspd_server_core)
 add_library(graspd::server_core ALIAS graspd_server_core)
+
+# The gRPC shell: message conversions and the GraspPlanner service (callback API).
+find_package(gRPC CONFIG REQUIRED)
+add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc)
+target_link_libraries(graspd_service
+  PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format)
+graspd_set_warnings(graspd_service)
+add_library(graspd::service ALIAS graspd_service)
+
+# graspd: the server binary.
+add_executable(graspd main.cc)
+target_link_libraries(graspd PRIVATE graspd_service gRPC::grpc++_reflection absl::flags
+  absl::flags_parse)
+graspd_set_warnings(graspd)

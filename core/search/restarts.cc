@@ -53,6 +53,8 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
   std::vector<std::function<void()>> tasks;
   for (size_t i = 0; i < starts.size(); ++i) {
     tasks.push_back([&, i] {
+      // Once stopped, runs that have not started are skipped: they would only be cut short.
+      if (options.stop != nullptr && options.stop->StopRequested()) return;
       SolveOptions solve;
       solve.init = options.init;
       solve.seed = seeds[i];
@@ -65,9 +67,15 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
 
   RestartsResult out;
   for (auto& r : results) {
-    if (!r.has_value()) return absl::InternalError("the executor skipped a run");
+    if (!r.has_value()) {
+      ++out.skipped_runs;
+      continue;
+    }
     if (!r->ok()) return r->status();
     out.runs.push_back(std::move(**r));
+  }
+  if (out.runs.empty()) {
+    return absl::CancelledError("the plan was stopped before any run started");
   }
   for (size_t i = 1; i < out.runs.size(); ++i) {
     if (out.runs[i].final_grasp.theta > out.runs[out.best_run].final_grasp.theta) {

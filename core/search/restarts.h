@@ -19,14 +19,16 @@ struct RestartOptions {
 };
 
 struct RestartsResult {
-  std::vector<RunResult> runs;  // in run order
+  std::vector<RunResult> runs;  // in run order (RunResult::run is the run's index)
+  int skipped_runs = 0;         // runs not started because the stop token had fired
   int best_run = 0;             // highest final theta, lowest index on ties
   const RunResult& best() const { return runs[best_run]; }
 };
 
 // Runs on `executor`. `on_level` may be called concurrently from several runs (it must be
 // thread-safe); each report carries its run index. InvalidArgument for restarts outside
-// 1..10,000, otherwise the errors of SolveMultilevel (the first run's error wins).
+// 1..10,000, otherwise the errors of SolveMultilevel (the first run's error wins). Once the
+// stop token fires, runs that have not started are skipped (skipped_runs); Cancelled if none ran.
 absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
                                            const SolverParameters& params,
                                            const RestartOptions& options, Executor& executor,

@@ -195,6 +195,24 @@ TEST(Restarts, RunsEveryStartAndPicksTheBestInlineOrThreaded) {
             absl::StatusCode::kInvalidArgument);
 }
 
+TEST(Restarts, StopSkipsRunsThatHaveNotStarted) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  RestartOptions options;
+  options.restarts = 200;
+  StopToken stop;
+  options.stop = &stop;
+  InlineExecutor executor;
+  auto result = RunRestarts(h, SolverParameters{}, options, executor,
+                            [&](const LevelReport&) { stop.RequestStop(); });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->runs.size(), 1u);  // the first run was cut short, the other 199 skipped
+  EXPECT_TRUE(result->runs[0].stopped);
+  EXPECT_EQ(result->skipped_runs, 199);
+
+  auto none = RunRestarts(h, SolverParameters{}, options, executor);  // already stopped
+  EXPECT_EQ(none.status().code(), absl::StatusCode::kCancelled);
+}
+
 TEST(Restarts, KMeansRunsOnePerStart) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   RestartOptions options;

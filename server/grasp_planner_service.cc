@@ -1,0 +1,687 @@
+#include "server/grasp_planner_service.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/mesh/contact_surface.h"
+#include "core/mesh/normalizing_frame.h"
+#include "core/quality/objective.h"
+#include "core/search/restarts.h"
+#include "server/proto_conversions.h"
+
+namespace graspd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string CodeName(grpc::StatusCode code) {
+  return absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
+}
+
+void LogRequest(const GraspPlannerService& service, absl::string_view rpc,
+                absl::string_view mesh_id, const grpc::Status& status, Clock::time_point start,
+                absl::string_view detail = "") {
+  std::string line = absl::StrFormat("graspd rpc=%s mesh=%s status=%s ms=%.1f", rpc,
+                                     mesh_id.empty() ? "-" : mesh_id, CodeName(status.error_code()),
+                                     1e3 * SecondsSince(start));
+  if (!detail.empty()) absl::StrAppend(&line, " ", detail);
+  if (!status.ok()) absl::StrAppend(&line, " error=\"", status.error_message(), "\"");
+  service.Log(line);
+}
+
+// Runs `body`, turning any exception into INTERNAL: no exception may reach gRPC.
+template <typename Body>
+grpc::Status Guarded(Body&& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat("internal error: ", e.what()));
+  } catch (...) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, "internal error: unknown exception");
+  }
+}
+
+grpc::Status StoppedStatus(const StopToken& stop) {
+  return stop.DeadlinePassed()
+             ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded")
+             : grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
+}
+
+// A deadline that the solver can poll (gRPC's is on the system clock).
+void CopyDeadline(const grpc::CallbackServerContext& context, StopToken* stop) {
+  const auto deadline = context.deadline();
+  const auto now = std::chrono::system_clock::now();
+  if (deadline >= now + std::chrono::hours(24 * 365)) return;  // effectively none
+  stop->SetDeadline(Clock::now() + std::chrono::duration_cast<Clock::duration>(deadline - now));
+}
+
+// ------------------------------------------------------------------------------------------
+// UploadMesh
+// ------------------------------------------------------------------------------------------
+
+class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest> {
+ public:
+  UploadReactor(GraspPlannerService* service, v1::UploadMeshResponse* response)
+      : service_(service), response_(response), start_(Clock::now()) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    const grpc::Status status = Guarded([&] { return HandleRead(ok); });
+    if (!status.ok()) FinishWith(status);
+  }
+  void OnCancel() override { stop_.RequestStop(); }
+  void OnDone() override { delete this; }
+
+ private:
+  // OK: the call continues (a read was started or the work was handed to the pool).
+  grpc::Status HandleRead(bool ok) {
+    const size_t limit = service_->options().max_upload_bytes;
+    if (!ok) return EndOfStream();
+    switch (request_.payload_case()) {
+      case v1::UploadMeshRequest::kMetadata:
+        if (has_metadata_) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  "UploadMeshMetadata was sent twice: send it once, as the first message"};
+        }
+        has_metadata_ = true;
+        metadata_ = request_.metadata();
+        if (metadata_.has_total_bytes()) {
+          if (metadata_.total_bytes() < 0) {
+            return {grpc::StatusCode::INVALID_ARGUMENT,
+                    absl::StrCat("total_bytes = ", metadata_.total_bytes(), " is negative")};
+          }
+          if (static_cast<uint64_t>(metadata_.total_bytes()) > limit) {
+            return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+                    absl::StrCat("the upload declares ", metadata_.total_bytes(),
+                                 " bytes, more than this server's limit of ", limit,
+                                 " bytes: send a smaller mesh")};
+          }
+        }
+        break;
+      case v1::UploadMeshRequest::kChunk:
+        if (!has_metadata_) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  "the first UploadMeshRequest must carry metadata, not a chunk"};
+        }
+        if (bytes_.size() + request_.chunk().size() > limit) {
+          return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+                  absl::StrCat("the upload is larger than this server's limit of ", limit,
+                               " bytes: send a smaller mesh")};
+        }
+        bytes_.append(request_.chunk());
+        break;
+      default:
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                "an UploadMeshRequest carried neither metadata nor a chunk"};
+    }
+    StartRead(&request_);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status EndOfStream() {
+    if (stop_.StopRequested()) return {grpc::StatusCode::CANCELLED, "cancelled by the client"};
+    if (!has_metadata_) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "the upload stream was empty: send UploadMeshMetadata, then the file's bytes"};
+    }
+    if (metadata_.has_total_bytes() &&
+        static_cast<uint64_t>(metadata_.total_bytes()) != bytes_.size()) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              absl::StrCat("the upload declared ", metadata_.total_bytes(), " bytes but sent ",
+                           bytes_.size())};
+    }
+    const absl::Status submitted = service_->pool().TrySubmit([this] { Work(); });
+    return ToGrpcStatus(submitted);
+  }
+
+  // On a pool worker. The reactor lives until Finish (its last action) has been called.
+  void Work() {
+    const grpc::Status status = Guarded([&]() -> grpc::Status {
+      const MeshFormat format = MeshFormatFromProto(metadata_.format(), metadata_.file_name());
+      absl::StatusOr<MeshPutResult> put = service_->meshes().Put(bytes_, format, &stop_);
+      if (!put.ok()) return ToGrpcStatus(put.status());
+      const MeshRecord& record = *put->record;
+      mesh_id_ = record.id;
+      response_->set_mesh_id(record.id);
+      response_->set_already_present(put->already_present);
+      MeshStatsToProto(record, ComputeNormalizingFrame(record.loaded.mesh).center,
+                       response_->mutable_stats());
+      already_present_ = put->already_present;
+      return grpc::Status::OK;
+    });
+    FinishWith(status);
+  }
+
+  void FinishWith(const grpc::Status& status) {
+    LogRequest(*service_, "UploadMesh", mesh_id_, status, start_,
+               absl::StrCat("bytes=", bytes_.size(), " already_present=", already_present_));
+    Finish(status);
+  }
+
+  GraspPlannerService* const service_;
+  v1::UploadMeshResponse* const response_;
+  const Clock::time_point start_;
+  StopToken stop_;
+  v1::UploadMeshRequest request_;
+  bool has_metadata_ = false;
+  v1::UploadMeshMetadata metadata_;
+  std::string bytes_;
+  std::string mesh_id_;
+  bool already_present_ = false;
+};
+
+// ------------------------------------------------------------------------------------------
+// Plan
+// ------------------------------------------------------------------------------------------
+
+class PlanReactor;
+
+// What a Plan's reactor (gRPC threads) and its worker share. The reactor may be deleted
+// (OnDone) while the worker still runs; the worker only ever talks to this object, which
+// forwards to the reactor while it exists. Thread-safe.
+class PlanStream {
+ public:
+  PlanStream(PlanReactor* reactor, GraspPlannerService* service)
+      : service_(service), start_(Clock::now()), reactor_(reactor) {}
+
+  StopToken& stop() { return stop_; }
+  GraspPlannerService& service() { return *service_; }
+
+  // Worker side: queues one LevelUpdate, waiting while the queue is full (backpressure).
+  // False if the stream is gone or cancelled (the message is dropped).
+  bool PushUpdate(v1::PlanResponse message) {
+    const size_t capacity = std::max<size_t>(1, service_->options().stream_queue);
+    {
+      absl::MutexLock lock(&mu_);
+      auto can_push = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+        return cancelled_ || reactor_ == nullptr || queue_.size() < capacity;
+      };
+      mu_.Await(absl::Condition(&can_push));
+      if (cancelled_ || reactor_ == nullptr) return false;
+      queue_.push_back(std::move(message));
+    }
+    Pump();
+    return true;
+  }
+
+  // Worker (or constructor) side, exactly once: the outcome. With OK, `last` is sent after
+  // every queued update; otherwise queued updates are dropped and `status` ends the call.
+  void Complete(const grpc::Status& status, std::optional<v1::PlanResponse> last,
+                std::string detail = "") {
+    {
+      absl::MutexLock lock(&mu_);
+      if (status.ok() && last.has_value()) {
+        queue_.push_back(std::move(*last));
+      } else if (!status.ok()) {
+        queue_.clear();
+      }
+      final_status_ = status;
+      detail_ = std::move(detail);
+      worker_done_ = true;
+    }
+    Pump();
+  }
+
+  void SetMeshId(const std::string& id) {
+    absl::MutexLock lock(&mu_);
+    mesh_id_ = id;
+  }
+
+  // Reactor side.
+  void OnWriteDone(bool ok) {
+    {
+      absl::MutexLock lock(&mu_);
+      writing_ = false;
+      if (!ok) {  // the stream broke: nobody is reading any more
+        cancelled_ = true;
+        stop_.RequestStop();
+      }
+    }
+    Pump();
+  }
+  void OnCancel() {
+    {
+      absl::MutexLock lock(&mu_);
+      cancelled_ = true;
+      stop_.RequestStop();
+    }
+    Pump();
+  }
+  void OnDone() {
+    absl::MutexLock lock(&mu_);
+    reactor_ = nullptr;
+    cancelled_ = true;
+    stop_.RequestStop();
+  }
+
+ private:
+  // Starts the next write, or Finish, if nothing is in flight. Never holds mu_ while calling
+  // into gRPC. The reactor cannot be deleted while a write is in flight or before Finish.
+  void Pump();
+
+  GraspPlannerService* const service_;
+  const Clock::time_point start_;
+  StopToken stop_;
+
+  absl::Mutex mu_;
+  PlanReactor* reactor_ ABSL_GUARDED_BY(mu_);
+  std::deque<v1::PlanResponse> queue_ ABSL_GUARDED_BY(mu_);
+  v1::PlanResponse in_flight_;  // owned by the write in flight (writing_)
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+  bool worker_done_ ABSL_GUARDED_BY(mu_) = false;
+  grpc::Status final_status_ ABSL_GUARDED_BY(mu_);
+  std::string mesh_id_ ABSL_GUARDED_BY(mu_);
+  std::string detail_ ABSL_GUARDED_BY(mu_);
+};
+
+// Everything the worker needs, copied out of the request (which gRPC frees after OnDone).
+struct PlanJob {
+  std::shared_ptr<PlanStream> stream;
+  std::shared_ptr<const MeshRecord> record;  // null for an inline mesh
+  std::string inline_data;
+  MeshFormat inline_format = MeshFormat::kAuto;
+  SolverParameters params;
+  RestartOptions restart_options;
+  Clock::time_point submitted;
+};
+
+void RunPlan(PlanJob& job);
+
+class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
+ public:
+  PlanReactor(GraspPlannerService* service, grpc::CallbackServerContext* context,
+              const v1::PlanRequest& request)
+      : stream_(std::make_shared<PlanStream>(this, service)) {
+    const grpc::Status status = Guarded([&] { return Start(*service, *context, request); });
+    if (!status.ok()) stream_->Complete(status, std::nullopt);
+  }
+
+  void OnWriteDone(bool ok) override { stream_->OnWriteDone(ok); }
+  void OnCancel() override { stream_->OnCancel(); }
+  void OnDone() override {
+    stream_->OnDone();
+    delete this;
+  }
+
+ private:
+  grpc::Status Start(GraspPlannerService& service, const grpc::CallbackServerContext& context,
+                     const v1::PlanRequest& request) {
+    PlanJob job;
+    job.stream = stream_;
+    switch (request.mesh_case()) {
+      case v1::PlanRequest::kMeshId:
+        stream_->SetMeshId(request.mesh_id());
+        job.record = service.meshes().Get(request.mesh_id());
+        if (job.record == nullptr) {
+          return {grpc::StatusCode::NOT_FOUND,
+                  absl::StrCat("mesh ", request.mesh_id(),
+                               " is not known to this server; upload it with UploadMesh first")};
+        }
+        break;
+      case v1::PlanRequest::kInlineMesh:
+        if (request.inline_mesh().data().size() > service.options().max_inline_bytes) {
+          return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+                  absl::StrCat("the inline mesh has ", request.inline_mesh().data().size(),
+                               " bytes, more than this server's inline limit of ",
+                               service.options().max_inline_bytes,
+                               " bytes: upload it with UploadMesh and plan by mesh_id")};
+        }
+        job.inline_data = request.inline_mesh().data();
+        job.inline_format =
+            MeshFormatFromProto(request.inline_mesh().format(), request.inline_mesh().file_name());
+        break;
+      default:
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                "PlanRequest names no mesh: set mesh_id or inline_mesh"};
+    }
+    absl::StatusOr<SolverParameters> params = SolverParametersFromProto(request.parameters());
+    if (!params.ok()) return ToGrpcStatus(params.status());
+    job.params = *params;
+    const int restarts = request.has_restarts() ? request.restarts() : 1;
+    if (restarts < 1 || restarts > service.options().max_restarts) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              absl::StrCat("restarts = ", restarts, " is out of range: it must be from 1 to ",
+                           service.options().max_restarts)};
+    }
+    job.restart_options.init =
+        InitMethodFromProto(request.init_method(), request.initial_faces_size() > 0);
+    job.restart_options.seed = request.seed();
+    job.restart_options.restarts = restarts;
+    job.restart_options.initial_faces.assign(request.initial_faces().begin(),
+                                             request.initial_faces().end());
+    job.restart_options.stop = &stream_->stop();
+    CopyDeadline(context, &stream_->stop());
+    job.submitted = Clock::now();
+    auto shared_job = std::make_shared<PlanJob>(std::move(job));
+    return ToGrpcStatus(service.pool().TrySubmit([shared_job] { RunPlan(*shared_job); }));
+  }
+
+  friend class PlanStream;
+  std::shared_ptr<PlanStream> stream_;
+};
+
+void PlanStream::Pump() {
+  enum class Action { kNone, kWrite, kFinish } action = Action::kNone;
+  PlanReactor* reactor = nullptr;
+  grpc::Status status;
+  std::string mesh_id;
+  std::string detail;
+  {
+    absl::MutexLock lock(&mu_);
+    if (reactor_ == nullptr || finish_called_ || writing_) return;
+    reactor = reactor_;
+    if (cancelled_) {
+      finish_called_ = true;
+      status = StoppedStatus(stop_);
+      action = Action::kFinish;
+    } else if (!queue_.empty()) {
+      in_flight_ = std::move(queue_.front());
+      queue_.pop_front();
+      writing_ = true;
+      action = Action::kWrite;
+    } else if (worker_done_) {
+      finish_called_ = true;
+      status = final_status_;
+      action = Action::kFinish;
+    }
+    mesh_id = mesh_id_;
+    detail = detail_;
+  }
+  if (action == Action::kWrite) {
+    reactor->StartWrite(&in_flight_);
+  } else if (action == Action::kFinish) {
+    LogRequest(*service_, "Plan", mesh_id, status, start_, detail);
+    reactor->Finish(status);
+  }
+}
+
+void RunPlan(PlanJob& job) {
+  PlanStream& stream = *job.stream;
+  GraspPlannerService& service = stream.service();
+  StopToken& stop = stream.stop();
+  const double queue_seconds = SecondsSince(job.submitted);
+  std::string detail;
+  const grpc::Status status = Guarded([&]() -> grpc::Status {
+    if (stop.StopRequested()) return StoppedStatus(stop);
+    if (job.record == nullptr) {
+      absl::StatusOr<MeshPutResult> put =
+          service.meshes().Put(job.inline_data, job.inline_format, &stop);
+      if (!put.ok()) return ToGrpcStatus(put.status());
+      job.record = put->record;
+      stream.SetMeshId(job.record->id);
+    }
+    const MeshRecord& record = *job.record;
+    const HierarchyKey key{.mesh_id = record.id,
+                           .coarsening_steps = job.params.coarsening_steps,
+                           .top_faces = job.params.top_faces};
+    service.NoteHierarchy(key.mesh_id, key.coarsening_steps, key.top_faces);
+    const Clock::time_point build_start = Clock::now();
+    bool from_cache = false;
+    absl::StatusOr<HierarchyCache::Ptr> hierarchy = service.hierarchies().GetOrBuild(
+        key, [&] { return HierarchyCache::Build(record.loaded.mesh, key.options()); }, &from_cache,
+        &stop);
+    const double build_seconds = SecondsSince(build_start);
+    if (!hierarchy.ok()) return ToGrpcStatus(hierarchy.status());
+
+    // Called from the runs (possibly concurrently); blocks while the stream's queue is full.
+    std::atomic<bool> callback_failed{false};
+    auto on_level = [&](const LevelReport& report) {
+      try {
+        v1::PlanResponse message;
+        LevelUpdateToProto(report, message.mutable_level_update());
+        stream.PushUpdate(std::move(message));
+      } catch (...) {
+        callback_failed = true;
+        stop.RequestStop();
+      }
+    };
+    const Clock::time_point solve_start = Clock::now();
+    PoolExecutor executor(&service.pool());
+    absl::StatusOr<RestartsResult> result =
+        RunRestarts(**hierarchy, job.params, job.restart_options, executor, on_level);
+    const double solve_seconds = SecondsSince(solve_start);
+    detail = absl::StrFormat("cache_hit=%d queue_ms=%.1f build_ms=%.1f solve_ms=%.1f",
+                             from_cache ? 1 : 0, 1e3 * queue_seconds, 1e3 * build_seconds,
+                             1e3 * solve_seconds);
+    if (callback_failed) {
+      return {grpc::StatusCode::INTERNAL, "internal error while streaming a level update"};
+    }
+    if (stop.StopRequested()) return StoppedStatus(stop);
+    if (!result.ok()) return ToGrpcStatus(result.status());
+
+    v1::PlanResponse message;
+    v1::PlanResult& out = *message.mutable_result();
+    out.set_mesh_id(record.id);
+    GraspToProto(result->best().final_grasp, out.mutable_best());
+    out.set_best_run(result->best_run);
+    for (const RunResult& run : result->runs) RunResultToProto(run, out.add_runs());
+    out.set_hierarchy_from_cache(from_cache);
+    out.set_queue_seconds(queue_seconds);
+    out.set_build_seconds(build_seconds);
+    out.set_solve_seconds(solve_seconds);
+    for (int l = 0; l < (*hierarchy)->num_levels(); ++l) {
+      out.add_level_faces((*hierarchy)->level(l).mesh_N.num_faces());
+    }
+    stream.Complete(grpc::Status::OK, std::move(message), detail);
+    return grpc::Status::OK;
+  });
+  if (!status.ok()) stream.Complete(status, std::nullopt, detail);
+}
+
+// ------------------------------------------------------------------------------------------
+// EvaluateGrasp
+// ------------------------------------------------------------------------------------------
+
+constexpr double kUnitTolerance = 1e-3;
+
+grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspRequest& request,
+                      v1::EvaluateGraspResponse* response, std::string* mesh_id) {
+  absl::StatusOr<QualityParameters> params = QualityParametersFromProto(request.parameters());
+  if (!params.ok()) return ToGrpcStatus(params.status());
+  std::vector<Vec3> contacts_N;
+  std::vector<Vec3> normals;
+  v1::Grasp& grasp = *response->mutable_grasp();
+  grasp.set_level(0);
+  auto count_ok = [](int n) { return n >= 2 && n <= 8; };
+  switch (request.contacts_case()) {
+    case v1::EvaluateGraspRequest::kFaces: {
+      const v1::FaceContacts& faces = request.faces();
+      *mesh_id = faces.mesh_id();
+      std::shared_ptr<const MeshRecord> record = service.meshes().Get(faces.mesh_id());
+      if (record == nullptr) {
+        return {grpc::StatusCode::NOT_FOUND,
+                absl::StrCat("mesh ", faces.mesh_id(),
+                             " is not known to this server; upload it with UploadMesh first")};
+      }
+      if (!count_ok(faces.faces_size())) {
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                absl::StrCat("faces has ", faces.faces_size(), " entries: give 2 to 8 faces")};
+      }
+      const TriangleMesh& mesh_O = record->loaded.mesh;
+      const NormalizingFrame frame = ComputeNormalizingFrame(mesh_O);
+      // The chosen faces alone, in the normalised frame: ContactSurface gives the same
+      // midpoints and normals as on the whole level 0.
+      TriangleMesh chosen_N;
+      for (int i = 0; i < faces.faces_size(); ++i) {
+        const int32_t face = faces.faces(i);
+        if (face < 0 || face >= mesh_O.num_faces()) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  absl::StrCat("face ", face, " does not exist: the mesh has faces 0..",
+                               mesh_O.num_faces() - 1)};
+        }
+        for (int j = 0; j < i; ++j) {
+          if (faces.faces(j) == face) {
+            return {grpc::StatusCode::INVALID_ARGUMENT,
+                    absl::StrCat("face ", face, " is repeated: give distinct faces")};
+          }
+        }
+        const int32_t base = static_cast<int32_t>(chosen_N.vertices.size());
+        for (int32_t v : mesh_O.faces[face]) {
+          chosen_N.vertices.push_back(frame.ToNormalized(mesh_O.vertices[v]));
+        }
+        chosen_N.faces.push_back({base, base + 1, base + 2});
+        grasp.add_faces(face);
+      }
+      const ContactSurface surface(chosen_N);
+      for (int i = 0; i < surface.num_faces(); ++i) {
+        if (!surface.usable(i)) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  absl::StrCat("face ", faces.faces(i), " has zero area and cannot be a contact")};
+        }
+        contacts_N.push_back(surface.midpoint(i));
+        normals.push_back(surface.inward_normal(i));
+        Vec3ToProto(frame.ToSource(surface.midpoint(i)), grasp.add_contacts_original());
+      }
+      break;
+    }
+    case v1::EvaluateGraspRequest::kPoints: {
+      const v1::PointContacts& points = request.points();
+      if (!count_ok(points.positions_size())) {
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                absl::StrCat("positions has ", points.positions_size(),
+                             " entries: give 2 to 8 contacts")};
+      }
+      if (points.normals_size() != points.positions_size()) {
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                absl::StrCat("normals has ", points.normals_size(), " entries but positions has ",
+                             points.positions_size(), ": give one normal per contact")};
+      }
+      for (int i = 0; i < points.positions_size(); ++i) {
+        const Vec3 p = Vec3FromProto(points.positions(i));
+        const Vec3 n = Vec3FromProto(points.normals(i));
+        if (!p.allFinite() || !n.allFinite()) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  absl::StrCat("contact ", i, " has a non-finite position or normal")};
+        }
+        if (std::abs(n.norm() - 1.0) > kUnitTolerance) {
+          return {grpc::StatusCode::INVALID_ARGUMENT,
+                  absl::StrCat("normal ", i, " has length ", n.norm(),
+                               ": give unit vectors (within ", kUnitTolerance, ")")};
+        }
+        contacts_N.push_back(p);
+        normals.push_back(n.normalized());
+      }
+      break;
+    }
+    default:
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "EvaluateGraspRequest has no contacts: set faces or points"};
+  }
+  const GraspMetrics metrics = EvaluateGraspMetrics(contacts_N, normals, params->friction,
+                                                    params->reach_bound, params->alpha);
+  for (const Vec3& p_N : contacts_N) Vec3ToProto(p_N, grasp.add_contacts_normalized());
+  for (const Vec3& n : normals) Vec3ToProto(n, grasp.add_normals());
+  grasp.set_q(metrics.q);
+  grasp.set_reachability(metrics.reachability);
+  grasp.set_theta(metrics.theta);
+  grasp.set_force_closed(metrics.force_closed);
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+GraspPlannerService::GraspPlannerService(MeshStore* meshes, HierarchyCache* hierarchies,
+                                         WorkerPool* pool, GraspPlannerServiceOptions options)
+    : meshes_(meshes), hierarchies_(hierarchies), pool_(pool), options_(std::move(options)) {
+  if (!options_.log) {
+    options_.log = [](absl::string_view line) { std::cerr << line << std::endl; };
+  }
+}
+
+void GraspPlannerService::NoteHierarchy(const std::string& mesh_id, int coarsening_steps,
+                                        int64_t top_faces) {
+  constexpr size_t kMaxKeysPerMesh = 64;
+  absl::MutexLock lock(&keys_mu_);
+  auto& keys = hierarchy_keys_[mesh_id];
+  if (keys.size() < kMaxKeysPerMesh) keys.emplace(coarsening_steps, top_faces);
+}
+
+grpc::ServerReadReactor<v1::UploadMeshRequest>* GraspPlannerService::UploadMesh(
+    grpc::CallbackServerContext* /*context*/, v1::UploadMeshResponse* response) {
+  return new UploadReactor(this, response);
+}
+
+grpc::ServerWriteReactor<v1::PlanResponse>* GraspPlannerService::Plan(
+    grpc::CallbackServerContext* context, const v1::PlanRequest* request) {
+  return new PlanReactor(this, context, *request);
+}
+
+grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
+    grpc::CallbackServerContext* context, const v1::EvaluateGraspRequest* request,
+    v1::EvaluateGraspResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const Clock::time_point start = Clock::now();
+  const absl::Status submitted = pool_->TrySubmit([this, reactor, request, response, start] {
+    std::string mesh_id;
+    const grpc::Status status =
+        Guarded([&] { return Evaluate(*this, *request, response, &mesh_id); });
+    LogRequest(*this, "EvaluateGrasp", mesh_id, status, start);
+    reactor->Finish(status);
+  });
+  if (!submitted.ok()) {
+    const grpc::Status status = ToGrpcStatus(submitted);
+    LogRequest(*this, "EvaluateGrasp", "", status, start);
+    reactor->Finish(status);
+  }
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerContext* context,
+                                                       const v1::GetMeshRequest* request,
+                                                       v1::GetMeshResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const Clock::time_point start = Clock::now();
+  const grpc::Status status = Guarded([&]() -> grpc::Status {
+    std::shared_ptr<const MeshRecord> record = meshes_->Get(request->mesh_id());
+    if (record == nullptr) {
+      return {grpc::StatusCode::NOT_FOUND,
+              absl::StrCat("mesh ", request->mesh_id(),
+                           " is not known to this server; upload it with UploadMesh first")};
+    }
+    response->set_mesh_id(record->id);
+    std::set<std::pair<int, int64_t>> keys;
+    {
+      absl::MutexLock lock(&keys_mu_);
+      auto it = hierarchy_keys_.find(record->id);
+      if (it != hierarchy_keys_.end()) keys = it->second;
+    }
+    std::optional<Vec3> center;
+    for (const auto& [steps, top_faces] : keys) {
+      HierarchyCache::Ptr hierarchy = hierarchies_->Peek(
+          {.mesh_id = record->id, .coarsening_steps = steps, .top_faces = top_faces});
+      if (hierarchy == nullptr) continue;
+      if (!center.has_value()) center = hierarchy->frame().center;
+      v1::HierarchyInfo* info = response->add_hierarchies();
+      info->set_coarsening_steps(steps);
+      info->set_top_faces(static_cast<int32_t>(top_faces));
+      for (int l = 0; l < hierarchy->num_levels(); ++l) {
+        info->add_level_faces(hierarchy->level(l).mesh_N.num_faces());
+      }
+    }
+    if (!center.has_value()) center = ComputeNormalizingFrame(record->loaded.mesh).center;
+    MeshStatsToProto(*record, *center, response->mutable_stats());
+    return grpc::Status::OK;
+  });
+  LogRequest(*this, "GetMesh", request->mesh_id(), status, start);
+  reactor->Finish(status);
+  return reactor;
+}
+
+}  // namespace graspd::server

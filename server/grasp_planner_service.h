@@ -1,0 +1,81 @@
+// The gRPC shell of graspd: the graspd.v1.GraspPlanner service on the callback API. Every call
+// that does real work (loading a mesh, building a hierarchy, solving, scoring) runs on the
+// service's own bounded WorkerPool, never on a gRPC thread; a full pool answers
+// RESOURCE_EXHAUSTED at once. Plan streams keep one write in flight and a bounded queue of
+// LevelUpdates: a slow reader blocks the solver (backpressure) instead of buffering without
+// bound. Client cancellation and deadlines stop the solver through a StopToken.
+//
+//   MeshStore meshes;
+//   HierarchyCache hierarchies(512 << 20);
+//   WorkerPool pool({.threads = 4, .queue_capacity = 16});
+//   GraspPlannerService service(&meshes, &hierarchies, &pool, {});
+//   grpc::ServerBuilder builder;
+//   builder.RegisterService(&service);
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_map.h"
+#include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
+#include "graspd/v1/graspd.grpc.pb.h"
+#include "server/hierarchy_cache.h"
+#include "server/mesh_store.h"
+#include "server/worker_pool.h"
+
+namespace graspd::server {
+
+struct GraspPlannerServiceOptions {
+  size_t max_upload_bytes = size_t{64} << 20;  // UploadMesh: larger uploads are refused
+  size_t max_inline_bytes = size_t{4} << 20;   // PlanRequest.inline_mesh.data
+  int max_restarts = 10'000;                   // PlanRequest.restarts
+  size_t stream_queue = 8;  // LevelUpdates buffered per Plan stream before the solver waits
+  // One line per finished request. Default: stderr.
+  std::function<void(absl::string_view)> log;
+};
+
+// Thread-safe. `meshes`, `hierarchies` and `pool` must outlive the service, and the pool must
+// be shut down (after the gRPC server) before they are destroyed.
+class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
+ public:
+  GraspPlannerService(MeshStore* meshes, HierarchyCache* hierarchies, WorkerPool* pool,
+                      GraspPlannerServiceOptions options);
+
+  grpc::ServerReadReactor<v1::UploadMeshRequest>* UploadMesh(
+      grpc::CallbackServerContext* context, v1::UploadMeshResponse* response) override;
+  grpc::ServerWriteReactor<v1::PlanResponse>* Plan(grpc::CallbackServerContext* context,
+                                                   const v1::PlanRequest* request) override;
+  grpc::ServerUnaryReactor* EvaluateGrasp(grpc::CallbackServerContext* context,
+                                          const v1::EvaluateGraspRequest* request,
+                                          v1::EvaluateGraspResponse* response) override;
+  grpc::ServerUnaryReactor* GetMesh(grpc::CallbackServerContext* context,
+                                    const v1::GetMeshRequest* request,
+                                    v1::GetMeshResponse* response) override;
+
+  // For the reactors (internal).
+  MeshStore& meshes() { return *meshes_; }
+  HierarchyCache& hierarchies() { return *hierarchies_; }
+  WorkerPool& pool() { return *pool_; }
+  const GraspPlannerServiceOptions& options() const { return options_; }
+  void Log(absl::string_view line) const { options_.log(line); }
+  // Remembers that a hierarchy (u, o) was asked for on `mesh_id`, for GetMesh.
+  void NoteHierarchy(const std::string& mesh_id, int coarsening_steps, int64_t top_faces);
+
+ private:
+  MeshStore* meshes_;
+  HierarchyCache* hierarchies_;
+  WorkerPool* pool_;
+  GraspPlannerServiceOptions options_;
+
+  absl::Mutex keys_mu_;
+  absl::flat_hash_map<std::string, std::set<std::pair<int, int64_t>>> hierarchy_keys_
+      ABSL_GUARDED_BY(keys_mu_);
+};
+
+}  // namespace graspd::server

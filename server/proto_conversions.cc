@@ -1,0 +1,144 @@
+#include "server/proto_conversions.h"
+
+#include <string>
+
+namespace graspd::server {
+
+absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParameters& proto) {
+  SolverParameters p;
+  if (proto.has_contacts()) p.contacts = proto.contacts();
+  if (proto.has_mu()) p.friction.mu = proto.mu();
+  if (proto.has_cone_edges()) p.friction.cone_edges = proto.cone_edges();
+  if (proto.has_center_of_mass()) p.friction.center_of_mass = Vec3FromProto(proto.center_of_mass());
+  if (proto.has_torque_scale()) p.friction.torque_scale = proto.torque_scale();
+  if (proto.has_alpha()) p.alpha = proto.alpha();
+  if (proto.has_reach_bound()) p.reach_bound = proto.reach_bound();
+  if (proto.has_coarsening_steps()) p.coarsening_steps = proto.coarsening_steps();
+  if (proto.has_top_faces()) p.top_faces = proto.top_faces();
+  if (proto.has_eta()) p.eta = proto.eta();
+  if (proto.has_adaptive()) p.adaptive = proto.adaptive();
+  const absl::Status status = ValidateSolverParameters(p);
+  if (!status.ok()) return status;
+  return p;
+}
+
+absl::StatusOr<QualityParameters> QualityParametersFromProto(
+    const v1::GraspQualityParameters& proto) {
+  // Validated through the solver's rules: the ranges are the same.
+  SolverParameters p;
+  if (proto.has_mu()) p.friction.mu = proto.mu();
+  if (proto.has_cone_edges()) p.friction.cone_edges = proto.cone_edges();
+  if (proto.has_center_of_mass()) p.friction.center_of_mass = Vec3FromProto(proto.center_of_mass());
+  if (proto.has_torque_scale()) p.friction.torque_scale = proto.torque_scale();
+  if (proto.has_alpha()) p.alpha = proto.alpha();
+  if (proto.has_reach_bound()) p.reach_bound = proto.reach_bound();
+  const absl::Status status = ValidateSolverParameters(p);
+  if (!status.ok()) return status;
+  return QualityParameters{.friction = p.friction, .alpha = p.alpha, .reach_bound = p.reach_bound};
+}
+
+InitMethod InitMethodFromProto(v1::InitMethod method, bool has_initial_faces) {
+  switch (method) {
+    case v1::INIT_METHOD_RANDOM:
+      return InitMethod::kRandom;
+    case v1::INIT_METHOD_KMEANS:
+      return InitMethod::kKMeans;
+    case v1::INIT_METHOD_GIVEN:
+      return InitMethod::kGiven;
+    default:
+      return has_initial_faces ? InitMethod::kGiven : InitMethod::kRandom;
+  }
+}
+
+MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name) {
+  switch (format) {
+    case v1::MESH_FORMAT_OBJ:
+      return MeshFormat::kObj;
+    case v1::MESH_FORMAT_PLY:
+      return MeshFormat::kPly;
+    case v1::MESH_FORMAT_STL:
+      return MeshFormat::kStl;
+    case v1::MESH_FORMAT_OFF:
+      return MeshFormat::kOff;
+    case v1::MESH_FORMAT_GLTF:
+      return MeshFormat::kGltf;
+    case v1::MESH_FORMAT_GLB:
+      return MeshFormat::kGlb;
+    default:
+      return MeshFormatFromFileName(file_name);
+  }
+}
+
+void Vec3ToProto(const Vec3& v, v1::Vec3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+Vec3 Vec3FromProto(const v1::Vec3& v) { return Vec3(v.x(), v.y(), v.z()); }
+
+void EvaluationsToProto(const EvaluationCounters& counters, v1::Evaluations* out) {
+  out->set_full_evaluations(counters.full_evaluations);
+  out->set_lut_hits(counters.lut_hits);
+  out->set_bounded(counters.bounded);
+}
+
+void GraspToProto(const GraspReport& grasp, v1::Grasp* out) {
+  out->set_level(grasp.level);
+  for (int32_t face : grasp.faces) out->add_faces(face);
+  for (const Vec3& p_N : grasp.contacts_N) Vec3ToProto(p_N, out->add_contacts_normalized());
+  for (const Vec3& p_O : grasp.contacts_O) Vec3ToProto(p_O, out->add_contacts_original());
+  for (const Vec3& n : grasp.normals) Vec3ToProto(n, out->add_normals());
+  out->set_q(grasp.q);
+  out->set_reachability(grasp.reachability);
+  out->set_theta(grasp.theta);
+  out->set_force_closed(grasp.force_closed);
+}
+
+void LevelUpdateToProto(const LevelReport& report, v1::LevelUpdate* out) {
+  out->set_run(report.run);
+  out->set_level(report.level);
+  out->set_num_levels(report.num_levels);
+  out->set_level_faces(report.level_faces);
+  GraspToProto(report.grasp, out->mutable_grasp());
+  out->set_steps(report.steps);
+  out->set_moves(report.moves);
+  EvaluationsToProto(report.level_counters, out->mutable_level_evaluations());
+  EvaluationsToProto(report.counters, out->mutable_evaluations());
+  out->set_elapsed_seconds(report.elapsed_seconds);
+  for (const GraspFaces& faces : report.path) {
+    v1::GraspFaces* step = out->add_path();
+    for (int32_t face : faces) step->add_faces(face);
+  }
+}
+
+void RunResultToProto(const RunResult& run, v1::RunResult* out) {
+  out->set_run(run.run);
+  out->set_seed(run.seed);
+  for (int32_t face : run.initial_top) out->mutable_initial_top()->add_faces(face);
+  GraspToProto(run.final_grasp, out->mutable_final_grasp());
+  EvaluationsToProto(run.counters, out->mutable_evaluations());
+  out->set_seconds(run.seconds);
+}
+
+void MeshStatsToProto(const MeshRecord& record, const Vec3& center_original, v1::MeshStats* out) {
+  const MeshLoadReport& report = record.loaded.report;
+  out->set_vertices(record.stats.vertices);
+  out->set_faces(record.stats.faces);
+  out->set_bounding_radius(record.stats.bounding_radius);
+  Vec3ToProto(center_original, out->mutable_center_original());
+  out->set_closed(record.stats.closed);
+  out->set_boundary_edges(report.boundary_edges);
+  out->set_non_manifold_edges(report.non_manifold_edges);
+  out->set_degenerate_faces(report.degenerate_faces);
+  out->set_reoriented_faces(report.reoriented_faces);
+  out->set_flipped_inside_out(report.flipped_inside_out);
+  out->set_bytes(static_cast<int64_t>(record.upload_bytes));
+}
+
+grpc::Status ToGrpcStatus(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+}  // namespace graspd::server

@@ -1,0 +1,58 @@
+// Translation between core types and graspd.v1 messages, at the service's edge (core/ never
+// sees protobuf). Parameters read from requests take the paper's defaults for unset fields and
+// are validated; everything else is a plain field-by-field copy.
+//
+//   ASSIGN_OR_RETURN(graspd::SolverParameters params,
+//   SolverParametersFromProto(request.parameters())); graspd::v1::LevelUpdate update;
+//   LevelUpdateToProto(report, &update);
+#pragma once
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/mesh/mesh_format.h"
+#include "core/quality/contact_wrenches.h"
+#include "core/search/multilevel_solver.h"
+#include "core/search/restarts.h"
+#include "core/search/solver_parameters.h"
+#include "graspd/v1/graspd.pb.h"
+#include "grpcpp/support/status.h"
+#include "server/mesh_store.h"
+
+namespace graspd::server {
+
+// The parameters of Q, R and theta (EvaluateGrasp).
+struct QualityParameters {
+  FrictionModel friction;
+  double alpha = 4.0;
+  double reach_bound = 0.5;
+};
+
+// Unset fields take SolverParameters' defaults (the paper's). InvalidArgument naming the field
+// and its allowed range for a value out of range (ValidateSolverParameters).
+absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParameters& proto);
+
+// The same for EvaluateGrasp's parameters.
+absl::StatusOr<QualityParameters> QualityParametersFromProto(
+    const v1::GraspQualityParameters& proto);
+
+// kRandom / kKMeans / kGiven; UNSPECIFIED means kGiven iff `has_initial_faces`.
+InitMethod InitMethodFromProto(v1::InitMethod method, bool has_initial_faces);
+
+// The format hint: `format` if given, else guessed from `file_name` (kAuto if unknown).
+MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name);
+
+void Vec3ToProto(const Vec3& v, v1::Vec3* out);
+Vec3 Vec3FromProto(const v1::Vec3& v);
+
+void EvaluationsToProto(const EvaluationCounters& counters, v1::Evaluations* out);
+void GraspToProto(const GraspReport& grasp, v1::Grasp* out);
+void LevelUpdateToProto(const LevelReport& report, v1::LevelUpdate* out);
+void RunResultToProto(const RunResult& run, v1::RunResult* out);
+
+// Stats of a stored mesh; `center_original` is the origin of its normalised frame.
+void MeshStatsToProto(const MeshRecord& record, const Vec3& center_original, v1::MeshStats* out);
+
+// absl and gRPC status codes are the same numbers; the message is kept.
+grpc::Status ToGrpcStatus(const absl::Status& status);
+
+}  // namespace graspd::server
