@@ -450,6 +450,34 @@ TEST(GrpcServiceLimitsTest, AnUploadOverTheByteLimitIsRefusedWithTheLimit) {
   EXPECT_NE(status.error_message().find("1000"), std::string::npos) << status.error_message();
 }
 
+TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({"--workers", "1", "--queue", "0"}));
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
+  v1::PlanRequest request;
+  request.set_mesh_id(uploaded.mesh_id());
+  request.set_restarts(10000);  // keeps the only worker busy
+  grpc::ClientContext busy_context;
+  SetDeadline(&busy_context);
+  auto busy = server.stub().Plan(&busy_context, request);
+  v1::PlanResponse message;
+  ASSERT_TRUE(busy->Read(&message));  // the worker is solving
+
+  request.set_restarts(1);
+  const auto start = Clock::now();
+  const PlanOutcome refused = Plan(server.stub(), request);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.status.error_message().find("retry"), std::string::npos)
+      << refused.status.error_message();
+  EXPECT_LT(Clock::now() - start, std::chrono::seconds(2));  // refused at once, not queued
+
+  busy_context.TryCancel();
+  while (busy->Read(&message)) {
+  }
+  EXPECT_EQ(busy->Finish().error_code(), grpc::StatusCode::CANCELLED);
+}
+
 TEST_F(GrpcServiceTest, SigtermStopsTheServerWithExitCodeZero) {
   {
     v1::GetMeshRequest request;
