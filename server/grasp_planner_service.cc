@@ -159,8 +159,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
       mesh_id_ = record.id;
       response_->set_mesh_id(record.id);
       response_->set_already_present(put->already_present);
-      MeshStatsToProto(record, ComputeNormalizingFrame(record.loaded.mesh).center,
-                       response_->mutable_stats());
+      MeshStatsToProto(record, response_->mutable_stats());
       already_present_ = put->already_present;
       return grpc::Status::OK;
     });
@@ -515,7 +514,7 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
                 absl::StrCat("faces has ", faces.faces_size(), " entries: give 2 to 8 faces")};
       }
       const TriangleMesh& mesh_O = record->loaded.mesh;
-      const NormalizingFrame frame = ComputeNormalizingFrame(mesh_O);
+      const NormalizingFrame frame = record->stats.frame();
       // The chosen faces alone, in the normalised frame: ContactSurface gives the same
       // midpoints and normals as on the whole level 0.
       TriangleMesh chosen_N;
@@ -662,12 +661,10 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
       auto it = hierarchy_keys_.find(record->id);
       if (it != hierarchy_keys_.end()) keys = it->second;
     }
-    std::optional<Vec3> center;
     for (const auto& [steps, top_faces] : keys) {
       HierarchyCache::Ptr hierarchy = hierarchies_->Peek(
           {.mesh_id = record->id, .coarsening_steps = steps, .top_faces = top_faces});
       if (hierarchy == nullptr) continue;
-      if (!center.has_value()) center = hierarchy->frame().center;
       v1::HierarchyInfo* info = response->add_hierarchies();
       info->set_coarsening_steps(steps);
       info->set_top_faces(static_cast<int32_t>(top_faces));
@@ -675,8 +672,7 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
         info->add_level_faces(hierarchy->level(l).mesh_N.num_faces());
       }
     }
-    if (!center.has_value()) center = ComputeNormalizingFrame(record->loaded.mesh).center;
-    MeshStatsToProto(*record, *center, response->mutable_stats());
+    MeshStatsToProto(*record, response->mutable_stats());
     return grpc::Status::OK;
   });
   LogRequest(*this, "GetMesh", request->mesh_id(), status, start);

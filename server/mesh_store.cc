@@ -33,9 +33,11 @@ absl::StatusOr<MeshPutResult> MeshStore::Put(absl::string_view bytes, MeshFormat
     record->upload_bytes = bytes.size();
     record->loaded = std::move(loaded);
     const TriangleMesh& mesh_O = record->loaded.mesh;
+    const NormalizingFrame frame = ComputeNormalizingFrame(mesh_O);  // once per mesh
     record->stats = {.vertices = mesh_O.num_vertices(),
                      .faces = mesh_O.num_faces(),
-                     .bounding_radius = ComputeNormalizingFrame(mesh_O).scale,
+                     .bounding_radius = frame.scale,
+                     .center = frame.center,
                      .closed = record->loaded.report.closed()};
     const size_t needed = record->ByteSize() + id.capacity();
     if (needed > options_.capacity_bytes) {

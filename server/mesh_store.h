@@ -23,6 +23,7 @@
 #include "absl/strings/string_view.h"
 #include "core/mesh/mesh_format.h"
 #include "core/mesh/mesh_loader.h"
+#include "core/mesh/normalizing_frame.h"
 #include "server/single_flight_cache.h"
 
 namespace graspd::server {
@@ -34,6 +35,9 @@ struct MeshStats {
   // Distance from the centre of the distinct used vertices to the farthest of them, in the
   // caller's units (the scale of the normalised frame).
   double bounding_radius = 0.0;
+  // That centre, in the caller's frame: with bounding_radius, the mesh's normalising frame.
+  Vec3 center = Vec3::Zero();
+  NormalizingFrame frame() const { return {center, bounding_radius}; }
   bool closed = false;  // no boundary and no non-manifold edges
 };
 

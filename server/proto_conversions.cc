@@ -121,12 +121,12 @@ void RunResultToProto(const RunResult& run, v1::RunResult* out) {
   out->set_seconds(run.seconds);
 }
 
-void MeshStatsToProto(const MeshRecord& record, const Vec3& center_original, v1::MeshStats* out) {
+void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out) {
   const MeshLoadReport& report = record.loaded.report;
   out->set_vertices(record.stats.vertices);
   out->set_faces(record.stats.faces);
   out->set_bounding_radius(record.stats.bounding_radius);
-  Vec3ToProto(center_original, out->mutable_center_original());
+  Vec3ToProto(record.stats.center, out->mutable_center_original());
   out->set_closed(record.stats.closed);
   out->set_boundary_edges(report.boundary_edges);
   out->set_non_manifold_edges(report.non_manifold_edges);

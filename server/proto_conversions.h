@@ -49,8 +49,8 @@ void GraspToProto(const GraspReport& grasp, v1::Grasp* out);
 void LevelUpdateToProto(const LevelReport& report, v1::LevelUpdate* out);
 void RunResultToProto(const RunResult& run, v1::RunResult* out);
 
-// Stats of a stored mesh; `center_original` is the origin of its normalised frame.
-void MeshStatsToProto(const MeshRecord& record, const Vec3& center_original, v1::MeshStats* out);
+// Stats of a stored mesh, its normalised frame's centre included.
+void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out);
 
 // absl and gRPC status codes are the same numbers; the message is kept.
 grpc::Status ToGrpcStatus(const absl::Status& status);

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/quality/grasp_quality.h"
 #include "core/search/initialization.h"
 #include "core/search/level_objective.h"
 #include "core/search/seeded_random.h"
@@ -66,9 +67,7 @@ absl::StatusOr<SamplingResult> SampleBestReachable(const MeshHierarchy& hierarch
     if (options.use_bounds) {
       for (auto u = directions.rbegin(); u != directions.rend() && bound > best_value.theta; ++u) {
         double h = -std::numeric_limits<double>::infinity();
-        for (int32_t f : s) {
-          for (const Vec6& w : objective.FaceWrenches(f)) h = std::max(h, u->dot(w));
-        }
+        for (int32_t f : s) h = std::max(h, SupportValue(objective.FaceWrenches(f), *u));
         bound = std::min(bound, h);
       }
     }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/quality/grasp_quality.h"
+
 namespace graspd {
 
 void SupportTable::Reset(const std::vector<int32_t>& faces) {
@@ -18,11 +20,7 @@ int SupportTable::LocalIndex(int32_t face) const {
 
 void SupportTable::AddDirection(const Vec6& u, LevelObjective& objective) {
   if (full() || std::abs(u.squaredNorm() - 1.0) > 1e-6) return;
-  for (size_t i = 0; i < faces_.size(); ++i) {
-    double best = -std::numeric_limits<double>::infinity();
-    for (const Vec6& w : objective.FaceWrenches(faces_[i])) best = std::max(best, u.dot(w));
-    values_.push_back(best);
-  }
+  for (int32_t face : faces_) values_.push_back(SupportValue(objective.FaceWrenches(face), u));
   ++num_dirs_;
 }
 
