@@ -3,18 +3,22 @@
 # the gRPC shell links this target.
 find_package(OpenSSL REQUIRED)
 
+# The mesh-id convention (SHA-256 of the bytes), on its own so clients can compute ids too.
+add_library(graspd_content_hash STATIC content_hash.cc)
+target_link_libraries(graspd_content_hash PUBLIC absl::strings PRIVATE OpenSSL::Crypto)
+graspd_set_warnings(graspd_content_hash)
+
 add_library(graspd_server_core STATIC
-  content_hash.cc memory_blob_store.cc hierarchy_cache.cc mesh_store.cc worker_pool.cc)
+  memory_blob_store.cc hierarchy_cache.cc mesh_store.cc worker_pool.cc)
 target_link_libraries(graspd_server_core
-  PUBLIC graspd_core absl::synchronization absl::flat_hash_map absl::status absl::statusor
-    absl::strings Threads::Threads
-  PRIVATE OpenSSL::Crypto)
+  PUBLIC graspd_core graspd_content_hash absl::synchronization absl::flat_hash_map absl::status
+    absl::statusor absl::strings Threads::Threads)
 graspd_set_warnings(graspd_server_core)
 add_library(graspd::server_core ALIAS graspd_server_core)
 
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
 find_package(gRPC CONFIG REQUIRED)
-add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc)
+add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc)
 target_link_libraries(graspd_service
   PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format)
 graspd_set_warnings(graspd_service)

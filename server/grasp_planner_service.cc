@@ -1,11 +1,13 @@
 #include "server/grasp_planner_service.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <exception>
-#include <iostream>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "core/quality/objective.h"
 #include "core/search/restarts.h"
 #include "server/proto_conversions.h"
+#include "server/request_log.h"
 
 namespace graspd::server {
 namespace {
@@ -28,19 +31,63 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::string CodeName(grpc::StatusCode code) {
-  return absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
+std::string Millis(double seconds) { return absl::StrFormat("%.1f", 1e3 * seconds); }
+
+absl::string_view SourceName(CacheSource source) {
+  switch (source) {
+    case CacheSource::kCache:
+      return "cached";
+    case CacheSource::kJoined:
+      return "joined";
+    case CacheSource::kBuilt:
+      return "built";
+  }
+  return "unknown";
 }
 
-void LogRequest(const GraspPlannerService& service, absl::string_view rpc,
-                absl::string_view mesh_id, const grpc::Status& status, Clock::time_point start,
-                absl::string_view detail = "") {
-  std::string line = absl::StrFormat("graspd rpc=%s mesh=%s status=%s ms=%.1f", rpc,
-                                     mesh_id.empty() ? "-" : mesh_id, CodeName(status.error_code()),
-                                     1e3 * SecondsSince(start));
-  if (!detail.empty()) absl::StrAppend(&line, " ", detail);
-  if (!status.ok()) absl::StrAppend(&line, " error=\"", status.error_message(), "\"");
-  service.Log(line);
+// Logs `entry` as the outcome of a request that started at `start`.
+void LogRequest(const GraspPlannerService& service, RequestLog entry, const grpc::Status& status,
+                Clock::time_point start) {
+  entry.code = static_cast<absl::StatusCode>(status.error_code());
+  entry.error = status.error_message();
+  entry.ms = 1e3 * SecondsSince(start);
+  service.Log(FormatRequestLog(entry));
+}
+
+// The call's request id (the client's x-request-id if sane, else a new one), sent back to the
+// client in the initial and the trailing metadata: the trailers reach it even when the call
+// fails before any message (gRPC then may send no separate initial metadata).
+std::string TakeRequestId(grpc::CallbackServerContext& context) {
+  std::optional<absl::string_view> client_id;
+  const auto& metadata = context.client_metadata();
+  if (auto it = metadata.find(kRequestIdKey); it != metadata.end()) {
+    client_id = absl::string_view(it->second.data(), it->second.size());
+  }
+  std::string id = ChooseRequestId(client_id);
+  // Initial metadata only: a call that fails before any message sends it in its trailers-only
+  // response, so adding it to the trailers too would send the header twice.
+  context.AddInitialMetadata(kRequestIdKey, id);
+  return id;
+}
+
+// INVALID_ARGUMENT unless `mesh_id` looks like an id UploadMesh returns (so a typo is not
+// answered with "upload it"); OK otherwise.
+grpc::Status CheckMeshId(absl::string_view field, absl::string_view mesh_id) {
+  const bool ok = mesh_id.size() == 64 && std::all_of(mesh_id.begin(), mesh_id.end(), [](char c) {
+                    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+                  });
+  if (ok) return grpc::Status::OK;
+  return {grpc::StatusCode::INVALID_ARGUMENT,
+          absl::StrCat(field,
+                       " must be the 64 lower-case hex digits (SHA-256) that UploadMesh "
+                       "returned; got ",
+                       mesh_id.size(), " characters")};
+}
+
+grpc::Status MeshNotFound(absl::string_view mesh_id) {
+  return {grpc::StatusCode::NOT_FOUND,
+          absl::StrCat("mesh ", mesh_id,
+                       " is not known to this server; upload it with UploadMesh first")};
 }
 
 // Runs `body`, turning any exception into INTERNAL: no exception may reach gRPC.
@@ -75,8 +122,11 @@ void CopyDeadline(const grpc::CallbackServerContext& context, StopToken* stop) {
 
 class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest> {
  public:
-  UploadReactor(GraspPlannerService* service, v1::UploadMeshResponse* response)
+  UploadReactor(GraspPlannerService* service, grpc::CallbackServerContext* context,
+                v1::UploadMeshResponse* response)
       : service_(service), response_(response), start_(Clock::now()) {
+    log_.rpc = "UploadMesh";
+    log_.request_id = TakeRequestId(*context);
     StartRead(&request_);
   }
 
@@ -156,19 +206,22 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
       absl::StatusOr<MeshPutResult> put = service_->meshes().Put(bytes_, format, &stop_);
       if (!put.ok()) return ToGrpcStatus(put.status());
       const MeshRecord& record = *put->record;
-      mesh_id_ = record.id;
+      log_.mesh_id = record.id;
       response_->set_mesh_id(record.id);
       response_->set_already_present(put->already_present);
       MeshStatsToProto(record, response_->mutable_stats());
       already_present_ = put->already_present;
+      load_ = std::string(SourceName(put->source));
       return grpc::Status::OK;
     });
     FinishWith(status);
   }
 
   void FinishWith(const grpc::Status& status) {
-    LogRequest(*service_, "UploadMesh", mesh_id_, status, start_,
-               absl::StrCat("bytes=", bytes_.size(), " already_present=", already_present_));
+    log_.fields = {{"bytes", absl::StrCat(bytes_.size())},
+                   {"already_present", already_present_ ? "1" : "0"},
+                   {"load", load_}};
+    LogRequest(*service_, std::move(log_), status, start_);
     Finish(status);
   }
 
@@ -180,8 +233,9 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
   bool has_metadata_ = false;
   v1::UploadMeshMetadata metadata_;
   std::string bytes_;
-  std::string mesh_id_;
+  RequestLog log_;
   bool already_present_ = false;
+  std::string load_ = "-";  // built / joined / cached once the mesh store answered
 };
 
 // ------------------------------------------------------------------------------------------
@@ -195,8 +249,11 @@ class PlanReactor;
 // forwards to the reactor while it exists. Thread-safe.
 class PlanStream {
  public:
-  PlanStream(PlanReactor* reactor, GraspPlannerService* service)
-      : service_(service), start_(Clock::now()), reactor_(reactor) {}
+  PlanStream(PlanReactor* reactor, GraspPlannerService* service, std::string request_id)
+      : service_(service), start_(Clock::now()), reactor_(reactor) {
+    log_.rpc = "Plan";
+    log_.request_id = std::move(request_id);
+  }
 
   StopToken& stop() { return stop_; }
   GraspPlannerService& service() { return *service_; }
@@ -220,8 +277,7 @@ class PlanStream {
 
   // Worker (or constructor) side, exactly once: the outcome. With OK, `last` is sent after
   // every queued update; otherwise queued updates are dropped and `status` ends the call.
-  void Complete(const grpc::Status& status, std::optional<v1::PlanResponse> last,
-                std::string detail = "") {
+  void Complete(const grpc::Status& status, std::optional<v1::PlanResponse> last) {
     {
       absl::MutexLock lock(&mu_);
       if (status.ok() && last.has_value()) {
@@ -230,15 +286,23 @@ class PlanStream {
         queue_.clear();
       }
       final_status_ = status;
-      detail_ = std::move(detail);
       worker_done_ = true;
     }
     Pump();
   }
 
+  // What the request's log line says, filled in as the request goes.
   void SetMeshId(const std::string& id) {
     absl::MutexLock lock(&mu_);
-    mesh_id_ = id;
+    log_.mesh_id = id;
+  }
+  void SetParamsDigest(std::string digest) {
+    absl::MutexLock lock(&mu_);
+    log_.params_digest = std::move(digest);
+  }
+  void AddLogField(std::string key, std::string value) {
+    absl::MutexLock lock(&mu_);
+    log_.fields.emplace_back(std::move(key), std::move(value));
   }
 
   // Reactor side.
@@ -285,9 +349,9 @@ class PlanStream {
   bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
   bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
   bool worker_done_ ABSL_GUARDED_BY(mu_) = false;
+  int64_t writes_ ABSL_GUARDED_BY(mu_) = 0;  // messages handed to gRPC
   grpc::Status final_status_ ABSL_GUARDED_BY(mu_);
-  std::string mesh_id_ ABSL_GUARDED_BY(mu_);
-  std::string detail_ ABSL_GUARDED_BY(mu_);
+  RequestLog log_ ABSL_GUARDED_BY(mu_);
 };
 
 // Everything the worker needs, copied out of the request (which gRPC frees after OnDone).
@@ -307,7 +371,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
  public:
   PlanReactor(GraspPlannerService* service, grpc::CallbackServerContext* context,
               const v1::PlanRequest& request)
-      : stream_(std::make_shared<PlanStream>(this, service)) {
+      : stream_(std::make_shared<PlanStream>(this, service, TakeRequestId(*context))) {
     const grpc::Status status = Guarded([&] { return Start(*service, *context, request); });
     if (!status.ok()) stream_->Complete(status, std::nullopt);
   }
@@ -324,16 +388,37 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
                      const v1::PlanRequest& request) {
     PlanJob job;
     job.stream = stream_;
+    // Everything checkable without the mesh first: a client must not upload a mesh only to
+    // be told that a parameter is wrong.
+    absl::StatusOr<SolverParameters> params = SolverParametersFromProto(request.parameters());
+    if (!params.ok()) return ToGrpcStatus(params.status());
+    job.params = *params;
+    const int restarts = request.has_restarts() ? request.restarts() : 1;
+    if (restarts < 1 || restarts > service.options().max_restarts) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              absl::StrCat("restarts = ", restarts, " is out of range: it must be from 1 to ",
+                           service.options().max_restarts)};
+    }
+    job.restart_options.init =
+        InitMethodFromProto(request.init_method(), request.initial_faces_size() > 0);
+    if (request.initial_faces_size() > 0 && job.restart_options.init != InitMethod::kGiven) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "initial_faces is only used with INIT_METHOD_GIVEN: leave init_method unset (or "
+              "GIVEN) to start from them, or send no initial_faces"};
+    }
+    job.restart_options.seed = request.seed();
+    job.restart_options.restarts = restarts;
+    job.restart_options.initial_faces.assign(request.initial_faces().begin(),
+                                             request.initial_faces().end());
     switch (request.mesh_case()) {
-      case v1::PlanRequest::kMeshId:
+      case v1::PlanRequest::kMeshId: {
         stream_->SetMeshId(request.mesh_id());
+        const grpc::Status id_status = CheckMeshId("mesh_id", request.mesh_id());
+        if (!id_status.ok()) return id_status;
         job.record = service.meshes().Get(request.mesh_id());
-        if (job.record == nullptr) {
-          return {grpc::StatusCode::NOT_FOUND,
-                  absl::StrCat("mesh ", request.mesh_id(),
-                               " is not known to this server; upload it with UploadMesh first")};
-        }
+        if (job.record == nullptr) return MeshNotFound(request.mesh_id());
         break;
+      }
       case v1::PlanRequest::kInlineMesh:
         if (request.inline_mesh().data().size() > service.options().max_inline_bytes) {
           return {grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -350,22 +435,9 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
         return {grpc::StatusCode::INVALID_ARGUMENT,
                 "PlanRequest names no mesh: set mesh_id or inline_mesh"};
     }
-    absl::StatusOr<SolverParameters> params = SolverParametersFromProto(request.parameters());
-    if (!params.ok()) return ToGrpcStatus(params.status());
-    job.params = *params;
-    const int restarts = request.has_restarts() ? request.restarts() : 1;
-    if (restarts < 1 || restarts > service.options().max_restarts) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              absl::StrCat("restarts = ", restarts, " is out of range: it must be from 1 to ",
-                           service.options().max_restarts)};
-    }
-    job.restart_options.init =
-        InitMethodFromProto(request.init_method(), request.initial_faces_size() > 0);
-    job.restart_options.seed = request.seed();
-    job.restart_options.restarts = restarts;
-    job.restart_options.initial_faces.assign(request.initial_faces().begin(),
-                                             request.initial_faces().end());
     job.restart_options.stop = &stream_->stop();
+    stream_->SetParamsDigest(PlanParamsDigest(job.params, job.restart_options));
+    stream_->AddLogField("restarts", absl::StrCat(restarts));
     CopyDeadline(context, &stream_->stop());
     job.submitted = Clock::now();
     auto shared_job = std::make_shared<PlanJob>(std::move(job));
@@ -380,8 +452,7 @@ void PlanStream::Pump() {
   enum class Action { kNone, kWrite, kFinish } action = Action::kNone;
   PlanReactor* reactor = nullptr;
   grpc::Status status;
-  std::string mesh_id;
-  std::string detail;
+  RequestLog log;
   {
     absl::MutexLock lock(&mu_);
     if (reactor_ == nullptr || finish_called_ || writing_) return;
@@ -394,19 +465,22 @@ void PlanStream::Pump() {
       in_flight_ = std::move(queue_.front());
       queue_.pop_front();
       writing_ = true;
+      ++writes_;
       action = Action::kWrite;
     } else if (worker_done_) {
       finish_called_ = true;
       status = final_status_;
       action = Action::kFinish;
     }
-    mesh_id = mesh_id_;
-    detail = detail_;
+    if (action == Action::kFinish) {
+      log = log_;
+      log.fields.emplace_back("messages", absl::StrCat(writes_));
+    }
   }
   if (action == Action::kWrite) {
     reactor->StartWrite(&in_flight_);
   } else if (action == Action::kFinish) {
-    LogRequest(*service_, "Plan", mesh_id, status, start_, detail);
+    LogRequest(*service_, std::move(log), status, start_);
     reactor->Finish(status);
   }
 }
@@ -416,7 +490,7 @@ void RunPlan(PlanJob& job) {
   GraspPlannerService& service = stream.service();
   StopToken& stop = stream.stop();
   const double queue_seconds = SecondsSince(job.submitted);
-  std::string detail;
+  stream.AddLogField("queue_ms", Millis(queue_seconds));
   const grpc::Status status = Guarded([&]() -> grpc::Status {
     if (stop.StopRequested()) return StoppedStatus(stop);
     if (job.record == nullptr) {
@@ -432,11 +506,17 @@ void RunPlan(PlanJob& job) {
                            .top_faces = job.params.top_faces};
     service.NoteHierarchy(key.mesh_id, key.coarsening_steps, key.top_faces);
     const Clock::time_point build_start = Clock::now();
-    bool from_cache = false;
-    absl::StatusOr<HierarchyCache::Ptr> hierarchy = service.hierarchies().GetOrBuild(
-        key, [&] { return HierarchyCache::Build(record.loaded.mesh, key.options()); }, &from_cache,
+    CacheSource source = CacheSource::kBuilt;
+    absl::StatusOr<HierarchyCache::Ptr> hierarchy = service.hierarchies().GetOrBuildWithSource(
+        key, [&] { return HierarchyCache::Build(record.loaded.mesh, key.options()); }, &source,
         &stop);
     const double build_seconds = SecondsSince(build_start);
+    // As PlanResult documents: a hierarchy another request was building counts as cached (so
+    // of concurrent identical Plans exactly one reports a build).
+    const bool from_cache = source != CacheSource::kBuilt;
+    stream.AddLogField("cache_hit", from_cache ? "1" : "0");
+    stream.AddLogField("hierarchy", std::string(SourceName(source)));
+    stream.AddLogField("build_ms", Millis(build_seconds));
     if (!hierarchy.ok()) return ToGrpcStatus(hierarchy.status());
 
     // Called from the runs (possibly concurrently); blocks while the stream's queue is full.
@@ -456,9 +536,7 @@ void RunPlan(PlanJob& job) {
     absl::StatusOr<RestartsResult> result =
         RunRestarts(**hierarchy, job.params, job.restart_options, executor, on_level);
     const double solve_seconds = SecondsSince(solve_start);
-    detail = absl::StrFormat("cache_hit=%d queue_ms=%.1f build_ms=%.1f solve_ms=%.1f",
-                             from_cache ? 1 : 0, 1e3 * queue_seconds, 1e3 * build_seconds,
-                             1e3 * solve_seconds);
+    stream.AddLogField("solve_ms", Millis(solve_seconds));
     if (callback_failed) {
       return {grpc::StatusCode::INTERNAL, "internal error while streaming a level update"};
     }
@@ -478,10 +556,10 @@ void RunPlan(PlanJob& job) {
     for (int l = 0; l < (*hierarchy)->num_levels(); ++l) {
       out.add_level_faces((*hierarchy)->level(l).mesh_N.num_faces());
     }
-    stream.Complete(grpc::Status::OK, std::move(message), detail);
+    stream.Complete(grpc::Status::OK, std::move(message));
     return grpc::Status::OK;
   });
-  if (!status.ok()) stream.Complete(status, std::nullopt, detail);
+  if (!status.ok()) stream.Complete(status, std::nullopt);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -491,9 +569,10 @@ void RunPlan(PlanJob& job) {
 constexpr double kUnitTolerance = 1e-3;
 
 grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspRequest& request,
-                      v1::EvaluateGraspResponse* response, std::string* mesh_id) {
+                      v1::EvaluateGraspResponse* response, RequestLog* log) {
   absl::StatusOr<QualityParameters> params = QualityParametersFromProto(request.parameters());
   if (!params.ok()) return ToGrpcStatus(params.status());
+  log->params_digest = QualityParamsDigest(params->friction, params->alpha, params->reach_bound);
   std::vector<Vec3> contacts_N;
   std::vector<Vec3> normals;
   v1::Grasp& grasp = *response->mutable_grasp();
@@ -502,17 +581,16 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
   switch (request.contacts_case()) {
     case v1::EvaluateGraspRequest::kFaces: {
       const v1::FaceContacts& faces = request.faces();
-      *mesh_id = faces.mesh_id();
-      std::shared_ptr<const MeshRecord> record = service.meshes().Get(faces.mesh_id());
-      if (record == nullptr) {
-        return {grpc::StatusCode::NOT_FOUND,
-                absl::StrCat("mesh ", faces.mesh_id(),
-                             " is not known to this server; upload it with UploadMesh first")};
-      }
+      log->mesh_id = faces.mesh_id();
+      log->fields.emplace_back("contacts", absl::StrCat("faces:", faces.faces_size()));
       if (!count_ok(faces.faces_size())) {
         return {grpc::StatusCode::INVALID_ARGUMENT,
                 absl::StrCat("faces has ", faces.faces_size(), " entries: give 2 to 8 faces")};
       }
+      const grpc::Status id_status = CheckMeshId("faces.mesh_id", faces.mesh_id());
+      if (!id_status.ok()) return id_status;
+      std::shared_ptr<const MeshRecord> record = service.meshes().Get(faces.mesh_id());
+      if (record == nullptr) return MeshNotFound(faces.mesh_id());
       const TriangleMesh& mesh_O = record->loaded.mesh;
       const NormalizingFrame frame = record->stats.frame();
       // The chosen faces alone, in the normalised frame: ContactSurface gives the same
@@ -552,6 +630,7 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
     }
     case v1::EvaluateGraspRequest::kPoints: {
       const v1::PointContacts& points = request.points();
+      log->fields.emplace_back("contacts", absl::StrCat("points:", points.positions_size()));
       if (!count_ok(points.positions_size())) {
         return {grpc::StatusCode::INVALID_ARGUMENT,
                 absl::StrCat("positions has ", points.positions_size(),
@@ -583,8 +662,22 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "EvaluateGraspRequest has no contacts: set faces or points"};
   }
-  const GraspMetrics metrics = EvaluateGraspMetrics(contacts_N, normals, params->friction,
-                                                    params->reach_bound, params->alpha);
+  // Scored in ascending face order, the order the planner scores grasps in, so a planned
+  // grasp's Q, R and theta come back bit for bit (floating-point sums depend on the order).
+  std::vector<int> order(contacts_N.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (request.contacts_case() == v1::EvaluateGraspRequest::kFaces) {
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return request.faces().faces(a) < request.faces().faces(b); });
+  }
+  std::vector<Vec3> sorted_contacts;
+  std::vector<Vec3> sorted_normals;
+  for (int i : order) {
+    sorted_contacts.push_back(contacts_N[i]);
+    sorted_normals.push_back(normals[i]);
+  }
+  const GraspMetrics metrics = EvaluateGraspMetrics(
+      sorted_contacts, sorted_normals, params->friction, params->reach_bound, params->alpha);
   for (const Vec3& p_N : contacts_N) Vec3ToProto(p_N, grasp.add_contacts_normalized());
   for (const Vec3& n : normals) Vec3ToProto(n, grasp.add_normals());
   grasp.set_q(metrics.q);
@@ -600,7 +693,13 @@ GraspPlannerService::GraspPlannerService(MeshStore* meshes, HierarchyCache* hier
                                          WorkerPool* pool, GraspPlannerServiceOptions options)
     : meshes_(meshes), hierarchies_(hierarchies), pool_(pool), options_(std::move(options)) {
   if (!options_.log) {
-    options_.log = [](absl::string_view line) { std::cerr << line << std::endl; };
+    // One fwrite per line: stdio locks the stream for it, so lines of concurrent requests
+    // never interleave (`std::cerr << line << std::endl` is two writes and can).
+    options_.log = [](absl::string_view line) {
+      const std::string text = absl::StrCat(line, "\n");
+      std::fwrite(text.data(), 1, text.size(), stderr);
+      std::fflush(stderr);
+    };
   }
 }
 
@@ -613,8 +712,8 @@ void GraspPlannerService::NoteHierarchy(const std::string& mesh_id, int coarseni
 }
 
 grpc::ServerReadReactor<v1::UploadMeshRequest>* GraspPlannerService::UploadMesh(
-    grpc::CallbackServerContext* /*context*/, v1::UploadMeshResponse* response) {
-  return new UploadReactor(this, response);
+    grpc::CallbackServerContext* context, v1::UploadMeshResponse* response) {
+  return new UploadReactor(this, context, response);
 }
 
 grpc::ServerWriteReactor<v1::PlanResponse>* GraspPlannerService::Plan(
@@ -627,17 +726,17 @@ grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
     v1::EvaluateGraspResponse* response) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   const Clock::time_point start = Clock::now();
-  const absl::Status submitted = pool_->TrySubmit([this, reactor, request, response, start] {
-    std::string mesh_id;
+  RequestLog log{.rpc = "EvaluateGrasp", .request_id = TakeRequestId(*context)};
+  const absl::Status submitted = pool_->TrySubmit([this, reactor, request, response, start, log] {
+    RequestLog entry = log;
     const grpc::Status status =
-        Guarded([&] { return Evaluate(*this, *request, response, &mesh_id); });
-    LogRequest(*this, "EvaluateGrasp", mesh_id, status, start);
+        Guarded([&] { return Evaluate(*this, *request, response, &entry); });
+    LogRequest(*this, std::move(entry), status, start);
     reactor->Finish(status);
   });
   if (!submitted.ok()) {
-    const grpc::Status status = ToGrpcStatus(submitted);
-    LogRequest(*this, "EvaluateGrasp", "", status, start);
-    reactor->Finish(status);
+    LogRequest(*this, std::move(log), ToGrpcStatus(submitted), start);
+    reactor->Finish(ToGrpcStatus(submitted));
   }
   return reactor;
 }
@@ -647,13 +746,13 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
                                                        v1::GetMeshResponse* response) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   const Clock::time_point start = Clock::now();
+  RequestLog log{
+      .rpc = "GetMesh", .request_id = TakeRequestId(*context), .mesh_id = request->mesh_id()};
   const grpc::Status status = Guarded([&]() -> grpc::Status {
+    const grpc::Status id_status = CheckMeshId("mesh_id", request->mesh_id());
+    if (!id_status.ok()) return id_status;
     std::shared_ptr<const MeshRecord> record = meshes_->Get(request->mesh_id());
-    if (record == nullptr) {
-      return {grpc::StatusCode::NOT_FOUND,
-              absl::StrCat("mesh ", request->mesh_id(),
-                           " is not known to this server; upload it with UploadMesh first")};
-    }
+    if (record == nullptr) return MeshNotFound(request->mesh_id());
     response->set_mesh_id(record->id);
     std::set<std::pair<int, int64_t>> keys;
     {
@@ -675,7 +774,7 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
     MeshStatsToProto(*record, response->mutable_stats());
     return grpc::Status::OK;
   });
-  LogRequest(*this, "GetMesh", request->mesh_id(), status, start);
+  LogRequest(*this, std::move(log), status, start);
   reactor->Finish(status);
   return reactor;
 }

@@ -3,7 +3,9 @@
 // service's own bounded WorkerPool, never on a gRPC thread; a full pool answers
 // RESOURCE_EXHAUSTED at once. Plan streams keep one write in flight and a bounded queue of
 // LevelUpdates: a slow reader blocks the solver (backpressure) instead of buffering without
-// bound. Client cancellation and deadlines stop the solver through a StopToken.
+// bound. Client cancellation and deadlines stop the solver through a StopToken. Every call
+// gets a request id (the client's x-request-id metadata if sane, else a new one), sent back as
+// x-request-id metadata and logged with the call's one line (server/request_log.h).
 //
 //   MeshStore meshes;
 //   HierarchyCache hierarchies(512 << 20);
@@ -36,7 +38,7 @@ struct GraspPlannerServiceOptions {
   size_t max_inline_bytes = size_t{4} << 20;   // PlanRequest.inline_mesh.data
   int max_restarts = 10'000;                   // PlanRequest.restarts
   size_t stream_queue = 8;  // LevelUpdates buffered per Plan stream before the solver waits
-  // One line per finished request. Default: stderr.
+  // One line per finished request (FormatRequestLog). Default: stderr.
   std::function<void(absl::string_view)> log;
 };
 

@@ -19,6 +19,13 @@ absl::StatusOr<HierarchyCache::Ptr> HierarchyCache::GetOrBuild(const HierarchyKe
   return result;
 }
 
+absl::StatusOr<HierarchyCache::Ptr> HierarchyCache::GetOrBuildWithSource(const HierarchyKey& key,
+                                                                         const Builder& build,
+                                                                         CacheSource* source,
+                                                                         const StopToken* stop) {
+  return cache_.GetOrBuild(key, build, source, stop);
+}
+
 absl::StatusOr<HierarchyCache::Ptr> HierarchyCache::Build(const TriangleMesh& mesh_O,
                                                           const HierarchyOptions& options) {
   ASSIGN_OR_RETURN(MeshHierarchy h, MeshHierarchy::Build(mesh_O, options));

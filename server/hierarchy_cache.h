@@ -59,6 +59,10 @@ class HierarchyCache {
   // Cancelled / DeadlineExceeded. See SingleFlightCache::GetOrBuild for the builder's rules.
   absl::StatusOr<Ptr> GetOrBuild(const HierarchyKey& key, const Builder& build,
                                  bool* from_cache = nullptr, const StopToken* stop = nullptr);
+  // The same, with where the value came from in `*source` (kJoined: this caller waited for
+  // another caller's build), for callers that count a join as a hit.
+  absl::StatusOr<Ptr> GetOrBuildWithSource(const HierarchyKey& key, const Builder& build,
+                                           CacheSource* source, const StopToken* stop = nullptr);
 
   // The hierarchy if it is cached, else nullptr; no build, no stats, no recency change.
   Ptr Peek(const HierarchyKey& key) const { return cache_.Peek(key); }

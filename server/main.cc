@@ -3,20 +3,26 @@
 //   graspd --address 127.0.0.1:50051 --workers 4 --queue 16
 //
 // SIGINT / SIGTERM drain the server: it stops accepting calls, lets in-flight ones finish
-// within --grace_seconds (then cancels them), and exits 0.
+// within --grace_seconds (then cancels them), and exits 0. Flags out of range are reported
+// and graspd exits 2 before listening.
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
@@ -28,7 +34,8 @@
 
 ABSL_FLAG(std::string, address, "127.0.0.1:50051",
           "host:port to listen on; port 0 picks a free port (see --port_file)");
-ABSL_FLAG(int, workers, static_cast<int>(std::thread::hardware_concurrency()),
+// hardware_concurrency() may be 0 (unknown); the default must still be valid.
+ABSL_FLAG(int, workers, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
           "worker threads that load meshes, build hierarchies and solve");
 ABSL_FLAG(int, queue, 16, "requests that may wait for a worker before RESOURCE_EXHAUSTED");
 ABSL_FLAG(int64_t, cache_bytes, int64_t{512} << 20, "bytes of built hierarchies kept (LRU)");
@@ -36,11 +43,53 @@ ABSL_FLAG(int64_t, mesh_bytes, int64_t{256} << 20, "bytes of decoded meshes kept
 ABSL_FLAG(int64_t, max_upload_bytes, int64_t{64} << 20, "largest accepted upload, bytes");
 ABSL_FLAG(int64_t, max_inline_bytes, int64_t{4} << 20,
           "largest mesh accepted inline in a PlanRequest, bytes");
+ABSL_FLAG(int64_t, max_faces, graspd::server::MeshStoreOptions{}.max_faces,
+          "largest mesh accepted (uploaded or inline), triangles after fan triangulation");
 ABSL_FLAG(std::string, port_file, "", "if set, the bound port is written to this file");
 ABSL_FLAG(double, grace_seconds, 10.0,
           "on SIGINT/SIGTERM, how long in-flight calls may run before they are cancelled");
 
 namespace {
+
+// Beyond these a value is a typo, not a configuration (and some would overflow below).
+constexpr int kMaxWorkers = 4096;
+constexpr int kMaxQueue = 1'000'000;
+constexpr int64_t kMaxInlineBytes = int64_t{1} << 30;  // gRPC messages are limited to 2 GiB
+constexpr int64_t kMaxFaces = INT32_MAX;               // face indices are int32
+constexpr double kMaxGraceSeconds = 24 * 3600;
+
+// Every flag out of its range, one message each (empty: all fine). Checked instead of clamped:
+// a server silently running with other limits than asked for is worse than one that refuses.
+std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
+  std::vector<std::string> errors;
+  for (size_t i = 1; i < positional.size(); ++i) {  // [0] is the program
+    errors.push_back(absl::StrCat("unexpected argument \"", positional[i],
+                                  "\": graspd takes flags only (see --help)"));
+  }
+  auto check_int = [&](absl::string_view name, int64_t value, int64_t min, int64_t max) {
+    if (value >= min && value <= max) return;
+    errors.push_back(absl::StrCat("--", name, " = ", value, " is out of range: it must be ",
+                                  max == INT64_MAX ? absl::StrCat("at least ", min)
+                                                   : absl::StrCat("from ", min, " to ", max)));
+  };
+  check_int("workers", absl::GetFlag(FLAGS_workers), 1, kMaxWorkers);
+  check_int("queue", absl::GetFlag(FLAGS_queue), 0, kMaxQueue);
+  // 0 is allowed where it means "none": no hierarchy kept, no inline meshes.
+  check_int("cache_bytes", absl::GetFlag(FLAGS_cache_bytes), 0, INT64_MAX);
+  check_int("mesh_bytes", absl::GetFlag(FLAGS_mesh_bytes), 1, INT64_MAX);
+  check_int("max_upload_bytes", absl::GetFlag(FLAGS_max_upload_bytes), 1, INT64_MAX);
+  check_int("max_inline_bytes", absl::GetFlag(FLAGS_max_inline_bytes), 0, kMaxInlineBytes);
+  check_int("max_faces", absl::GetFlag(FLAGS_max_faces), 1, kMaxFaces);
+  const double grace = absl::GetFlag(FLAGS_grace_seconds);
+  if (!(grace >= 0.0 && grace <= kMaxGraceSeconds)) {  // NaN fails too
+    errors.push_back(absl::StrCat("--grace_seconds = ", grace,
+                                  " is out of range: it must be from 0 to ", kMaxGraceSeconds));
+  }
+  if (absl::GetFlag(FLAGS_address).empty()) {
+    errors.push_back("--address is empty: give host:port, e.g. 127.0.0.1:50051");
+  }
+  return errors;
+}
 
 bool WritePortFile(const std::string& path, int port) {
   const std::string tmp = path + ".tmp";
@@ -55,7 +104,11 @@ bool WritePortFile(const std::string& path, int port) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::ParseCommandLine(argc, argv);
+  const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  if (const std::vector<std::string> errors = FlagErrors(positional); !errors.empty()) {
+    for (const std::string& error : errors) std::cerr << "graspd: " << error << "\n";
+    return 2;
+  }
 
   // Signals are taken by one thread with sigwait (Server::Shutdown must not run in a handler);
   // block them before any other thread starts so every thread inherits the mask.
@@ -66,19 +119,18 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   using graspd::server::GraspPlannerService;
+  // Every value below was range-checked by FlagErrors.
   graspd::server::WorkerPool pool(
-      {.threads = std::max(1, absl::GetFlag(FLAGS_workers)),
-       .queue_capacity = static_cast<size_t>(std::max(0, absl::GetFlag(FLAGS_queue)))});
-  graspd::server::MeshStore meshes({.capacity_bytes = static_cast<size_t>(
-                                        std::max<int64_t>(0, absl::GetFlag(FLAGS_mesh_bytes)))});
-  graspd::server::HierarchyCache hierarchies(
-      static_cast<size_t>(std::max<int64_t>(0, absl::GetFlag(FLAGS_cache_bytes))));
+      {.threads = absl::GetFlag(FLAGS_workers),
+       .queue_capacity = static_cast<size_t>(absl::GetFlag(FLAGS_queue))});
+  graspd::server::MeshStore meshes(
+      {.capacity_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_mesh_bytes)),
+       .max_faces = absl::GetFlag(FLAGS_max_faces)});
+  graspd::server::HierarchyCache hierarchies(static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)));
   GraspPlannerService service(
       &meshes, &hierarchies, &pool,
-      {.max_upload_bytes =
-           static_cast<size_t>(std::max<int64_t>(0, absl::GetFlag(FLAGS_max_upload_bytes))),
-       .max_inline_bytes =
-           static_cast<size_t>(std::max<int64_t>(0, absl::GetFlag(FLAGS_max_inline_bytes)))});
+      {.max_upload_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_upload_bytes)),
+       .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes))});
 
   // Keeps graspd.proto and health.proto linked in so reflection can describe both.
   for (const google::protobuf::FileDescriptor* file : graspd::proto::LinkedFileDescriptors()) {
@@ -90,8 +142,9 @@ int main(int argc, char** argv) {
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(absl::GetFlag(FLAGS_address), grpc::InsecureServerCredentials(), &port);
-  builder.SetMaxReceiveMessageSize(static_cast<int>(
-      std::min<int64_t>(absl::GetFlag(FLAGS_max_inline_bytes) + (1 << 20), int64_t{1} << 30)));
+  // An inline mesh plus the rest of its PlanRequest (and any upload chunk up to 1 MiB).
+  builder.SetMaxReceiveMessageSize(
+      static_cast<int>(absl::GetFlag(FLAGS_max_inline_bytes) + (int64_t{1} << 20)));
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
@@ -105,6 +158,10 @@ int main(int argc, char** argv) {
     server->Shutdown();
     pool.Shutdown();
     return 1;
+  }
+  // Probes may ask for the whole server ("") or for the service by name.
+  if (grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService()) {
+    health->SetServingStatus(graspd::v1::GraspPlanner::service_full_name(), true);
   }
   std::cerr << "graspd listening on port " << port << " (" << pool.threads() << " workers)"
             << std::endl;

@@ -51,8 +51,11 @@ absl::StatusOr<MeshPutResult> MeshStore::Put(absl::string_view bytes, MeshFormat
   CacheSource source = CacheSource::kBuilt;
   ASSIGN_OR_RETURN(std::shared_ptr<const MeshRecord> record,
                    cache_.GetOrBuild(id, load, &source, stop));
+  // A waiter for a concurrent load did not load either: the answer the client gets ("nothing
+  // was parsed again") is the same as for a stored mesh.
   return MeshPutResult{.record = std::move(record),
-                       .already_present = source == CacheSource::kCache};
+                       .already_present = source != CacheSource::kBuilt,
+                       .source = source};
 }
 
 std::shared_ptr<const MeshRecord> MeshStore::Get(absl::string_view id) {

@@ -55,7 +55,11 @@ struct MeshRecord {
 
 struct MeshPutResult {
   std::shared_ptr<const MeshRecord> record;
-  bool already_present = false;  // the bytes were stored before (nothing was loaded)
+  // This call loaded nothing: the bytes were stored before, or a concurrent Put of the same
+  // bytes was loading them and this one waited for it. Of any number of concurrent identical
+  // Puts into a store without them, exactly one reports false (the one that loaded).
+  bool already_present = false;
+  CacheSource source = CacheSource::kBuilt;  // which of those it was (kBuilt: loaded here)
 };
 
 struct MeshStoreOptions {
@@ -65,7 +69,8 @@ struct MeshStoreOptions {
 
 using MeshStoreStats = SingleFlightCacheStats;
 
-// Thread-safe. Concurrent Puts of the same bytes load them once (the others wait for it).
+// Thread-safe. Concurrent Puts of the same bytes load them once (the others wait for it and
+// report already_present).
 class MeshStore {
  public:
   explicit MeshStore(const MeshStoreOptions& options = {});

@@ -8,8 +8,9 @@ graspd_add_test(server_mesh_store_test SOURCES mesh_store_test.cc
   LIBS graspd_server_core graspd_test_support TIMEOUT 120)
 graspd_add_test(server_worker_pool_test SOURCES worker_pool_test.cc LIBS graspd_server_core
   TIMEOUT 120)
+graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
-  LIBS graspd_service graspd_test_support TIMEOUT 180)
+  LIBS graspd_service graspd_test_support graspd_mesh_test_util TIMEOUT 180)
 target_compile_definitions(server_grpc_service_test PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>")
 add_dependencies(server_grpc_service_test graspd)

@@ -1,21 +1,32 @@
 // Integration test of the graspd binary: starts the real server on a free 127.0.0.1 port and
 // talks to it through the generated C++ stub. Every wait is bounded; the child is killed when
 // a test ends without having stopped it.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
+#include <latch>
+#include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
 #include "core/search/executor.h"
@@ -24,6 +35,9 @@
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "server/content_hash.h"
+#include "server/request_log.h"
+#include "tests/core/mesh/mesh_test_util.h"
+#include "tests/server/wait_util.h"
 #include "tests/test_support.h"
 
 extern char** environ;
@@ -39,8 +53,25 @@ constexpr std::chrono::seconds kCallTimeout{60};
 constexpr size_t kChunkBytes = 64 << 10;
 constexpr int kSpotFaces = 5856;
 
-std::string SpotBytes() {
-  return graspd::testing::ReadFileOrDie(graspd::testing::TestDataPath("meshes/spot.obj"));
+std::string MeshBytes(const std::string& name) {
+  return graspd::testing::ReadFileOrDie(graspd::testing::TestDataPath("meshes/" + name));
+}
+std::string SpotBytes() { return MeshBytes("spot.obj"); }
+std::string BunnyBytes() { return MeshBytes("stanford-bunny.obj"); }
+
+// The value of `key` in call metadata, or "" if absent.
+std::string MetadataValue(const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
+                          const std::string& key) {
+  auto it = metadata.find(key);
+  return it == metadata.end() ? "" : std::string(it->second.data(), it->second.size());
+}
+
+// The value of `key` in one key=value log line, or nullopt.
+std::optional<std::string> LogField(const std::string& line, const std::string& key) {
+  for (absl::string_view token : absl::StrSplit(line, ' ')) {
+    if (absl::StartsWith(token, key + "=")) return std::string(token.substr(key.size() + 1));
+  }
+  return std::nullopt;
 }
 
 void SetDeadline(grpc::ClientContext* context) {
@@ -53,21 +84,37 @@ class ServerProcess {
   ServerProcess() = default;
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
-  ~ServerProcess() { Kill(); }
-
-  // Starts graspd and waits for its port file. False (with a message) on failure.
-  ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {}) {
-    static int counter = 0;
-    port_file_ = ::testing::TempDir() + "graspd_port_" + std::to_string(getpid()) + "_" +
-                 std::to_string(counter++);
+  ~ServerProcess() {
+    Kill();
     std::remove(port_file_.c_str());
+    if (!log_file_.empty()) std::remove(log_file_.c_str());
+  }
+
+  // Starts graspd and waits for its port file. False (with a message) on failure. With
+  // `capture_log` its stderr goes to a file that Log() reads, instead of the test's stderr.
+  ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {},
+                                   bool capture_log = false) {
+    static int counter = 0;
+    const std::string base = ::testing::TempDir() + "graspd_" + std::to_string(getpid()) + "_" +
+                             std::to_string(counter++);
+    port_file_ = base + ".port";
+    std::remove(port_file_.c_str());
+    log_file_ = capture_log ? base + ".log" : "";
     std::vector<std::string> args = {
         GRASPD_BINARY, "--address", "127.0.0.1:0", "--port_file", port_file_, "--workers", "2"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (std::string& arg : args) argv.push_back(arg.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (capture_log) {
+      posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_file_.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
+    const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawned != 0) {
       pid_ = -1;
       return ::testing::AssertionFailure() << "cannot start " << GRASPD_BINARY;
     }
@@ -94,7 +141,17 @@ class ServerProcess {
   int SignalAndWait(int signal) {
     if (pid_ <= 0) return -1;
     kill(pid_, signal);
-    const auto deadline = Clock::now() + kExitTimeout;
+    return WaitForExit(kExitTimeout);
+  }
+
+  void Signal(int signal) {
+    if (pid_ > 0) kill(pid_, signal);
+  }
+
+  // Waits at most `timeout` for the process to exit: its wait status, or -1.
+  int WaitForExit(std::chrono::milliseconds timeout) {
+    if (pid_ <= 0) return -1;
+    const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -116,24 +173,53 @@ class ServerProcess {
   }
 
   v1::GraspPlanner::Stub& stub() { return *stub_; }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+
+  // A stub on a channel of its own: its own connection (no subchannel shared with stub()'s),
+  // with `args` added.
+  std::unique_ptr<v1::GraspPlanner::Stub> NewStub(grpc::ChannelArguments args = {}) const {
+    args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+    return v1::GraspPlanner::NewStub(
+        grpc::CreateCustomChannel(target(), grpc::InsecureChannelCredentials(), args));
+  }
+
+  // What graspd wrote to stderr so far (Start with capture_log), and its request log lines of
+  // `rpc`. Every line of a request is written before the request's status is sent.
+  std::string Log() const {
+    std::ifstream in(log_file_);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+  std::vector<std::string> RequestLines(const std::string& rpc) const {
+    std::vector<std::string> lines;
+    for (absl::string_view line : absl::StrSplit(Log(), '\n')) {
+      if (absl::StartsWith(line, "graspd rpc=" + rpc + " ")) lines.emplace_back(line);
+    }
+    return lines;
+  }
 
  private:
   pid_t pid_ = -1;
   std::string port_file_;
+  std::string log_file_;
   int port_ = 0;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
 };
 
+// Uploads `bytes` in kChunkBytes chunks, declaring `total_bytes` (default: the real size).
 grpc::Status Upload(v1::GraspPlanner::Stub& stub, const std::string& bytes,
-                    const std::string& file_name, v1::UploadMeshResponse* response) {
+                    const std::string& file_name, v1::UploadMeshResponse* response,
+                    std::optional<int64_t> total_bytes = std::nullopt) {
   grpc::ClientContext context;
   SetDeadline(&context);
   std::unique_ptr<grpc::ClientWriter<v1::UploadMeshRequest>> writer =
       stub.UploadMesh(&context, response);
   v1::UploadMeshRequest request;
   request.mutable_metadata()->set_file_name(file_name);
-  request.mutable_metadata()->set_total_bytes(static_cast<int64_t>(bytes.size()));
+  request.mutable_metadata()->set_total_bytes(
+      total_bytes.value_or(static_cast<int64_t>(bytes.size())));
   bool ok = writer->Write(request);
   for (size_t offset = 0; ok && offset < bytes.size(); offset += kChunkBytes) {
     request.set_chunk(bytes.substr(offset, kChunkBytes));
@@ -146,17 +232,34 @@ grpc::Status Upload(v1::GraspPlanner::Stub& stub, const std::string& bytes,
 struct PlanOutcome {
   grpc::Status status;
   std::vector<v1::PlanResponse> messages;
+  // x-request-id of the server's initial and trailing metadata.
+  std::string initial_request_id;
+  std::string trailing_request_id;
 };
 
-PlanOutcome Plan(v1::GraspPlanner::Stub& stub, const v1::PlanRequest& request) {
+// `request_id` (if set) is sent as x-request-id metadata.
+PlanOutcome Plan(v1::GraspPlanner::Stub& stub, const v1::PlanRequest& request,
+                 const std::string& request_id = "") {
   grpc::ClientContext context;
   SetDeadline(&context);
+  if (!request_id.empty()) context.AddMetadata(kRequestIdKey, request_id);
   PlanOutcome outcome;
   std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> reader = stub.Plan(&context, request);
   v1::PlanResponse message;
   while (reader->Read(&message)) outcome.messages.push_back(message);
   outcome.status = reader->Finish();
+  outcome.initial_request_id = MetadataValue(context.GetServerInitialMetadata(), kRequestIdKey);
+  outcome.trailing_request_id = MetadataValue(context.GetServerTrailingMetadata(), kRequestIdKey);
   return outcome;
+}
+
+// The PlanResult of a successful Plan (or a default one after a test failure).
+v1::PlanResult ResultOf(const PlanOutcome& outcome) {
+  EXPECT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  EXPECT_FALSE(outcome.messages.empty());
+  if (outcome.messages.empty()) return {};
+  EXPECT_TRUE(outcome.messages.back().has_result());
+  return outcome.messages.back().result();
 }
 
 std::vector<int32_t> Faces(const v1::Grasp& grasp) {
@@ -263,6 +366,35 @@ TEST_F(GrpcServiceTest, PlanOnAnUnknownMeshIsNotFoundAndSaysToUpload) {
   EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::NOT_FOUND);
   EXPECT_NE(outcome.status.error_message().find("UploadMesh"), std::string::npos);
   EXPECT_TRUE(outcome.messages.empty());
+}
+
+TEST_F(GrpcServiceTest, WhatCanBeCheckedWithoutTheMeshIsCheckedFirst) {
+  // A bad parameter on an unknown mesh: fix the parameter, rather than upload for nothing.
+  v1::PlanRequest request;
+  request.set_mesh_id(std::string(64, 'a'));
+  request.mutable_parameters()->set_contacts(0);
+  PlanOutcome outcome = Plan(server_.stub(), request);
+  EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(outcome.status.error_message().find("contacts"), std::string::npos);
+
+  // Something that is no mesh id at all is a typo, not a mesh to upload.
+  request.clear_parameters();
+  request.set_mesh_id("spot.obj");
+  outcome = Plan(server_.stub(), request);
+  EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(outcome.status.error_message().find("64"), std::string::npos);
+  request.set_mesh_id(std::string(64, 'A'));  // upper case is not what UploadMesh returns
+  EXPECT_EQ(Plan(server_.stub(), request).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+
+  // Initial faces that the chosen initialisation would silently ignore.
+  request.set_mesh_id(std::string(64, 'a'));
+  request.set_init_method(v1::INIT_METHOD_RANDOM);
+  request.add_initial_faces(1);
+  request.add_initial_faces(2);
+  request.add_initial_faces(3);
+  outcome = Plan(server_.stub(), request);
+  EXPECT_EQ(outcome.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(outcome.status.error_message().find("INIT_METHOD_GIVEN"), std::string::npos);
 }
 
 TEST_F(GrpcServiceTest, PlanOnAnInlineMeshStoresItUnderItsSha256) {
@@ -481,7 +613,7 @@ TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
 TEST_F(GrpcServiceTest, SigtermStopsTheServerWithExitCodeZero) {
   {
     v1::GetMeshRequest request;
-    request.set_mesh_id("unknown");
+    request.set_mesh_id(std::string(64, 'd'));
     v1::GetMeshResponse response;
     grpc::ClientContext context;
     SetDeadline(&context);
@@ -494,6 +626,550 @@ TEST_F(GrpcServiceTest, SigtermStopsTheServerWithExitCodeZero) {
   ASSERT_NE(status, -1) << "graspd did not exit within " << kExitTimeout.count() << " s";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Concurrency: single flight as the client sees it
+// ---------------------------------------------------------------------------------------------
+
+constexpr int kConcurrentCalls = 8;
+
+// 8 workers, so that all the calls really run at the same time (their loads and builds overlap)
+// instead of queueing behind two workers and finding the result cached.
+TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalUploadsLoadTheMeshOnce) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({"--workers", std::to_string(kConcurrentCalls)}, true));
+  const std::string bytes = BunnyBytes();
+  std::vector<grpc::Status> statuses(kConcurrentCalls);
+  std::vector<v1::UploadMeshResponse> responses(kConcurrentCalls);
+  std::latch start(kConcurrentCalls);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kConcurrentCalls; ++t) {
+    threads.emplace_back([&, t] {
+      start.arrive_and_wait();
+      statuses[t] = Upload(server.stub(), bytes, "bunny.obj", &responses[t]);
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  int loaded = 0;
+  for (int t = 0; t < kConcurrentCalls; ++t) {
+    ASSERT_TRUE(statuses[t].ok()) << "upload " << t << ": " << statuses[t].error_message();
+    EXPECT_EQ(responses[t].mesh_id(), Sha256Hex(bytes)) << "upload " << t;
+    EXPECT_EQ(responses[t].stats().faces(), 69451) << "upload " << t;
+    if (!responses[t].already_present()) ++loaded;
+  }
+  // Waiters for the one load report already_present too: it means "nothing was parsed again".
+  EXPECT_EQ(loaded, 1);
+  const std::vector<std::string> lines = server.RequestLines("UploadMesh");
+  ASSERT_EQ(lines.size(), static_cast<size_t>(kConcurrentCalls)) << server.Log();
+  int built = 0;
+  int joined = 0;
+  for (const std::string& line : lines) {
+    built += LogField(line, "load") == "built";
+    joined += LogField(line, "load") == "joined";
+  }
+  EXPECT_EQ(built, 1) << server.Log();
+  // How much the uploads overlapped (not asserted: it depends on the scheduler).
+  std::cout << "concurrent uploads: 1 loaded, " << joined << " waited for that load, "
+            << kConcurrentCalls - 1 - joined << " found it stored" << std::endl;
+}
+
+TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalPlansBuildTheHierarchyOnce) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({"--workers", std::to_string(kConcurrentCalls)}, true));
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(Upload(server.stub(), BunnyBytes(), "bunny.obj", &uploaded).ok());
+
+  // Half the requests spell the defaults out: the same effective request, the same digest.
+  v1::PlanRequest implicit;
+  implicit.set_mesh_id(uploaded.mesh_id());
+  implicit.set_seed(5);
+  v1::PlanRequest explicit_defaults = implicit;
+  explicit_defaults.set_restarts(1);
+  explicit_defaults.set_init_method(v1::INIT_METHOD_RANDOM);
+  explicit_defaults.mutable_parameters()->set_contacts(3);
+  explicit_defaults.mutable_parameters()->set_mu(1.0);
+  explicit_defaults.mutable_parameters()->set_coarsening_steps(4);
+  explicit_defaults.mutable_parameters()->set_top_faces(100);
+
+  std::vector<PlanOutcome> outcomes(kConcurrentCalls);
+  std::latch start(kConcurrentCalls);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kConcurrentCalls; ++t) {
+    threads.emplace_back([&, t] {
+      start.arrive_and_wait();
+      outcomes[t] = Plan(server.stub(), t % 2 == 0 ? implicit : explicit_defaults);
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  int built = 0;
+  std::vector<v1::PlanResult> results;
+  for (int t = 0; t < kConcurrentCalls; ++t) {
+    ASSERT_TRUE(outcomes[t].status.ok())
+        << "plan " << t << ": " << outcomes[t].status.error_message();
+    results.push_back(ResultOf(outcomes[t]));
+    if (!results.back().hierarchy_from_cache()) ++built;
+  }
+  EXPECT_EQ(built, 1) << "exactly one Plan may report building the hierarchy";
+  for (int t = 1; t < kConcurrentCalls; ++t) {
+    EXPECT_EQ(Faces(results[t].best()), Faces(results[0].best())) << "plan " << t;
+    EXPECT_EQ(results[t].best().q(), results[0].best().q()) << "plan " << t;
+    EXPECT_EQ(results[t].best().theta(), results[0].best().theta()) << "plan " << t;
+  }
+
+  const std::vector<std::string> lines = server.RequestLines("Plan");
+  ASSERT_EQ(lines.size(), static_cast<size_t>(kConcurrentCalls)) << server.Log();
+  std::set<std::string> digests;
+  int built_lines = 0;
+  for (const std::string& line : lines) {
+    digests.insert(LogField(line, "params").value_or("missing"));
+    built_lines += LogField(line, "hierarchy") == "built";
+    EXPECT_EQ(LogField(line, "status"), "OK") << line;
+  }
+  EXPECT_EQ(digests.size(), 1u) << server.Log();
+  EXPECT_EQ(digests.begin()->size(), kParamsDigestLength) << *digests.begin();
+  EXPECT_EQ(built_lines, 1) << server.Log();
+
+  // Another seed is another request.
+  v1::PlanRequest other = implicit;
+  other.set_seed(6);
+  ASSERT_TRUE(Plan(server.stub(), other).status.ok());
+  const std::vector<std::string> after = server.RequestLines("Plan");
+  ASSERT_EQ(after.size(), static_cast<size_t>(kConcurrentCalls) + 1);
+  EXPECT_NE(LogField(after.back(), "params"), *digests.begin()) << after.back();
+
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::GetMeshRequest get;
+  get.set_mesh_id(uploaded.mesh_id());
+  v1::GetMeshResponse info;
+  ASSERT_TRUE(server.stub().GetMesh(&context, get, &info).ok());
+  EXPECT_EQ(info.hierarchies_size(), 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Backpressure
+// ---------------------------------------------------------------------------------------------
+
+// A client that stops reading makes the solver wait instead of the server buffering the whole
+// stream. The client's HTTP/2 window is kept small (no BDP growth): with gRPC's defaults the
+// transport alone takes this whole stream (~120 KB) while the client sleeps, and the test
+// could not tell a bounded server from one that buffers everything. Evidence that the solver
+// waited: LevelUpdate.elapsed_seconds counts from its run's start, so a run held inside the
+// stream while the client does not read carries the stall in its later levels' times, while
+// an unhindered run takes a fraction of it (a server with an unbounded queue fails here).
+TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverWaitsForIt) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start());
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
+  constexpr int kRestarts = 64;
+  v1::PlanRequest request;
+  request.set_mesh_id(uploaded.mesh_id());
+  request.set_restarts(kRestarts);
+  request.set_seed(11);
+
+  // The same request read at full speed: the expected result and how long a run takes.
+  const PlanOutcome fast = Plan(server.stub(), request);
+  const v1::PlanResult expected = ResultOf(fast);
+  ASSERT_EQ(expected.runs_size(), kRestarts);
+  const int num_levels = expected.level_faces_size();
+  ASSERT_GE(num_levels, 2);
+  double slowest_run = 0.0;
+  for (const v1::RunResult& run : expected.runs())
+    slowest_run = std::max(slowest_run, run.seconds());
+
+  constexpr std::chrono::milliseconds kStall{2000};
+  const double stall_seconds = std::chrono::duration<double>(kStall).count();
+  ASSERT_LT(slowest_run, 0.25 * stall_seconds)
+      << "runs are too slow on this machine for the stall to be told apart from the work";
+
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 10);
+  std::unique_ptr<v1::GraspPlanner::Stub> stub = server.NewStub(args);
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> reader = stub->Plan(&context, request);
+  std::vector<v1::PlanResponse> messages;
+  v1::PlanResponse message;
+  ASSERT_TRUE(reader->Read(&message));  // the solver is running
+  messages.push_back(message);
+  std::this_thread::sleep_for(kStall);
+  while (reader->Read(&message)) {
+    messages.push_back(message);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // and stays a slow reader
+  }
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+
+  // Every update, each run's levels top first, then the result (the same as read fast).
+  ASSERT_EQ(messages.size(), static_cast<size_t>(kRestarts * num_levels) + 1);
+  std::vector<int> next_level(kRestarts, num_levels - 1);
+  std::vector<double> last_elapsed(kRestarts, 0.0);
+  double longest_wait = 0.0;
+  for (size_t i = 0; i + 1 < messages.size(); ++i) {
+    ASSERT_TRUE(messages[i].has_level_update()) << "message " << i;
+    const v1::LevelUpdate& update = messages[i].level_update();
+    ASSERT_GE(update.run(), 0);
+    ASSERT_LT(update.run(), kRestarts);
+    EXPECT_EQ(update.level(), next_level[update.run()]) << "message " << i;
+    next_level[update.run()] = update.level() - 1;
+    EXPECT_GE(update.elapsed_seconds(), last_elapsed[update.run()]) << "message " << i;
+    last_elapsed[update.run()] = update.elapsed_seconds();
+    longest_wait = std::max(longest_wait, update.elapsed_seconds());
+  }
+  for (int run = 0; run < kRestarts; ++run) EXPECT_EQ(next_level[run], -1) << "run " << run;
+  ASSERT_TRUE(messages.back().has_result());
+  const v1::PlanResult& result = messages.back().result();
+  EXPECT_EQ(Faces(result.best()), Faces(expected.best()));
+  EXPECT_EQ(result.best().theta(), expected.best().theta());
+  ASSERT_EQ(result.runs_size(), kRestarts);
+  for (int run = 0; run < kRestarts; ++run) {
+    EXPECT_EQ(Faces(result.runs(run).final_grasp()), Faces(expected.runs(run).final_grasp()))
+        << "run " << run;
+  }
+
+  // The solver waited for the reader.
+  std::cout << "slow reader: slowest unhindered run " << slowest_run << " s, longest run "
+            << longest_wait << " s with a " << stall_seconds << " s stall; solve "
+            << result.solve_seconds() << " s (unhindered " << expected.solve_seconds() << " s)"
+            << std::endl;
+  // (solve_seconds is no evidence: on a busy machine the unhindered solve alone can take as
+  // long as the stall.)
+  EXPECT_GT(longest_wait, 0.5 * stall_seconds);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Draining
+// ---------------------------------------------------------------------------------------------
+
+TEST(GrpcServiceDrainTest, WhileDrainingNewCallsAreUnavailableAndTheInFlightPlanCompletes) {
+  constexpr int kGraceSeconds = 8;
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({"--grace_seconds", std::to_string(kGraceSeconds)}, true));
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
+  constexpr int kRestarts = 32;  // ~1-2 s of solving
+  v1::PlanRequest request;
+  request.set_mesh_id(uploaded.mesh_id());
+  request.set_restarts(kRestarts);
+
+  std::atomic<bool> plan_running{false};
+  std::atomic<bool> plan_done{false};
+  PlanOutcome long_plan;
+  std::thread plan_thread([&] {
+    std::unique_ptr<v1::GraspPlanner::Stub> stub = server.NewStub();
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> reader = stub->Plan(&context, request);
+    v1::PlanResponse message;
+    while (reader->Read(&message)) {
+      long_plan.messages.push_back(message);
+      plan_running = true;
+    }
+    long_plan.status = reader->Finish();
+    plan_done = true;
+  });
+  const bool started = graspd::server::testing::WaitUntil([&] { return plan_running.load(); });
+  if (!started) {
+    plan_thread.join();
+    FAIL() << "the long plan sent nothing";
+  }
+  const auto signalled = Clock::now();
+  server.Signal(SIGTERM);
+
+  // A new call on a new connection: refused once the server is draining (the listener is
+  // closed), while the long plan still runs.
+  grpc::Status refused;
+  bool refused_while_plan_ran = false;
+  while (Clock::now() < signalled + std::chrono::seconds(5)) {
+    std::unique_ptr<v1::GraspPlanner::Stub> stub = server.NewStub();
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+    v1::GetMeshRequest get;
+    get.set_mesh_id(uploaded.mesh_id());
+    v1::GetMeshResponse info;
+    refused = stub->GetMesh(&context, get, &info);
+    if (refused.error_code() == grpc::StatusCode::UNAVAILABLE) {
+      refused_while_plan_ran = !plan_done;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.error_message();
+  EXPECT_TRUE(refused_while_plan_ran) << "the plan ended before the server refused a call";
+
+  plan_thread.join();
+  EXPECT_TRUE(long_plan.status.ok()) << long_plan.status.error_message();
+  ASSERT_FALSE(long_plan.messages.empty());
+  ASSERT_TRUE(long_plan.messages.back().has_result());
+  EXPECT_EQ(long_plan.messages.back().result().runs_size(), kRestarts);
+
+  const int status = server.WaitForExit(std::chrono::seconds(kGraceSeconds + 2));
+  const double exit_seconds = std::chrono::duration<double>(Clock::now() - signalled).count();
+  ASSERT_NE(status, -1) << "graspd did not exit within the grace period\n" << server.Log();
+  ASSERT_TRUE(WIFEXITED(status)) << server.Log();
+  EXPECT_EQ(WEXITSTATUS(status), 0) << server.Log();
+  EXPECT_LE(exit_seconds, kGraceSeconds + 1.0) << server.Log();
+  std::cout << "drain: exited " << exit_seconds << " s after SIGTERM" << std::endl;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad uploads
+// ---------------------------------------------------------------------------------------------
+
+struct BadUpload {
+  std::string name;  // for messages
+  std::string bytes;
+  std::string file_name;
+  std::string expected_message;  // a substring of the error
+};
+
+::testing::AssertionResult RejectedWith(v1::GraspPlanner::Stub& stub, const BadUpload& upload,
+                                        grpc::StatusCode code) {
+  v1::UploadMeshResponse response;
+  const grpc::Status status = Upload(stub, upload.bytes, upload.file_name, &response);
+  if (status.error_code() != code ||
+      !absl::StrContains(status.error_message(), upload.expected_message)) {
+    return ::testing::AssertionFailure()
+           << upload.name << ": code " << status.error_code() << " message \""
+           << status.error_message() << "\"; expected code " << code << " and \""
+           << upload.expected_message << "\"";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// Half of `bytes`: cut in the middle of the data, as a broken transfer would.
+std::string Cut(const std::string& bytes) { return bytes.substr(0, bytes.size() / 2); }
+
+TEST_F(GrpcServiceTest, BadUploadsAreInvalidArgumentSayingWhyAndTheServerKeepsServing) {
+  const std::string spot = SpotBytes();
+  absl::StatusOr<LoadedMesh> loaded = LoadMeshFromBytes(spot, {.format = MeshFormat::kObj});
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const std::string cube = MeshBytes("cube.obj");
+  const std::vector<BadUpload> uploads = {
+      // spot.obj's vertex records fill its first half: a cut there leaves no faces. (A cut among
+      // the `f` lines leaves a smaller valid OBJ, which nothing in the format can tell apart.)
+      {"OBJ cut in the vertices", spot.substr(0, spot.size() / 3), "spot.obj", "no triangles"},
+      {"binary PLY cut", Cut(graspd::testing::WriteBinaryPly(loaded->mesh)), "spot.ply",
+       "element counts"},
+      {"binary STL cut", Cut(graspd::testing::ExportWithAssimp(spot, "stlb")), "spot.stl", "STL"},
+      {"ASCII STL cut", Cut(graspd::testing::ExportWithAssimp(spot, "stl")), "spot.stl",
+       "incomplete"},
+      {"OBJ with a NaN vertex", cube + "v nan 0 0\n", "nan.obj", "non-finite"},
+      {"OBJ with an overflowing vertex", cube + "v 1e400 0 0\n", "inf.obj", "non-finite"},
+  };
+  for (const BadUpload& upload : uploads) {
+    EXPECT_TRUE(RejectedWith(server_.stub(), upload, grpc::StatusCode::INVALID_ARGUMENT));
+  }
+
+  // Chunks that add up to less than the declared size.
+  {
+    v1::UploadMeshResponse response;
+    const grpc::Status short_upload =
+        Upload(server_.stub(), spot, "spot.obj", &response, static_cast<int64_t>(spot.size()) + 1);
+    EXPECT_EQ(short_upload.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_TRUE(absl::StrContains(short_upload.error_message(), "declared"))
+        << short_upload.error_message();
+  }
+
+  // The server still loads and plans.
+  v1::UploadMeshResponse good;
+  const grpc::Status status = Upload(server_.stub(), spot, "spot.obj", &good);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(good.stats().faces(), kSpotFaces);
+  v1::PlanRequest request;
+  request.set_mesh_id(good.mesh_id());
+  const v1::PlanResult result = ResultOf(Plan(server_.stub(), request));
+  EXPECT_EQ(result.best().faces_size(), 3);
+}
+
+// The loader reads a truncated ASCII PLY as the whole mesh (assimp fills in the missing faces):
+// a core/mesh bug, kept here as a reproducer. Enable once the loader checks element counts of
+// ASCII PLY as it does for binary PLY.
+TEST_F(GrpcServiceTest, DISABLED_ATruncatedAsciiPlyIsInvalidArgument) {
+  absl::StatusOr<LoadedMesh> loaded = LoadMeshFromBytes(SpotBytes(), {.format = MeshFormat::kObj});
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_TRUE(RejectedWith(
+      server_.stub(),
+      {"ASCII PLY cut", Cut(graspd::testing::WriteAsciiPly(loaded->mesh)), "spot.ply", "PLY"},
+      grpc::StatusCode::INVALID_ARGUMENT));
+}
+
+TEST(GrpcServiceLimitsTest, AMeshOverTheFaceLimitIsRefusedWithTheLimitAndSmallerOnesPlan) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({"--max_faces", "1000"}));
+  v1::UploadMeshResponse response;
+  const grpc::Status refused = Upload(server.stub(), SpotBytes(), "spot.obj", &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(absl::StrContains(refused.error_message(), "5856")) << refused.error_message();
+  EXPECT_TRUE(absl::StrContains(refused.error_message(), "1000")) << refused.error_message();
+  EXPECT_TRUE(absl::StrContains(refused.error_message(), "simplify")) << refused.error_message();
+
+  // Inline meshes are held to the same limit.
+  v1::PlanRequest inline_request;
+  inline_request.mutable_inline_mesh()->set_data(SpotBytes());
+  inline_request.mutable_inline_mesh()->set_file_name("spot.obj");
+  EXPECT_EQ(Plan(server.stub(), inline_request).status.error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+
+  v1::UploadMeshResponse cube;
+  const grpc::Status status = Upload(server.stub(), MeshBytes("cube.obj"), "cube.obj", &cube);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  v1::PlanRequest request;
+  request.set_mesh_id(cube.mesh_id());
+  EXPECT_TRUE(ResultOf(Plan(server.stub(), request)).best().force_closed());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Start-up flags
+// ---------------------------------------------------------------------------------------------
+
+// Runs graspd with `args` to its end (bounded): the wait status (-1 on timeout); its stderr in
+// `*err`.
+int RunGraspd(const std::vector<std::string>& extra_args, std::string* err) {
+  const std::string err_file = ::testing::TempDir() + "graspd_flags_" + std::to_string(getpid());
+  std::vector<std::string> args = {GRASPD_BINARY, "--address", "127.0.0.1:0"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
+  int status = -1;
+  const bool exited = graspd::server::testing::WaitUntil(
+      [&] { return waitpid(pid, &status, WNOHANG) == pid; }, kExitTimeout);
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    status = -1;
+  }
+  std::ifstream in(err_file);
+  std::stringstream text;
+  text << in.rdbuf();
+  *err = text.str();
+  std::remove(err_file.c_str());
+  return status;
+}
+
+TEST(GrpcServiceFlagsTest, OutOfRangeFlagsAreReportedAndExitTwoBeforeServing) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--workers", "0"}, "--workers"},
+      {{"--workers", "-3"}, "--workers"},
+      {{"--queue", "-1"}, "--queue"},
+      {{"--cache_bytes", "-1"}, "--cache_bytes"},
+      {{"--mesh_bytes", "0"}, "--mesh_bytes"},
+      {{"--max_upload_bytes", "-5"}, "--max_upload_bytes"},
+      {{"--max_inline_bytes", "-1"}, "--max_inline_bytes"},
+      {{"--max_inline_bytes", "4294967296"}, "--max_inline_bytes"},
+      {{"--max_faces", "0"}, "--max_faces"},
+      {{"--grace_seconds", "-1"}, "--grace_seconds"},
+      {{"--grace_seconds", "nan"}, "--grace_seconds"},
+      {{"stray"}, "stray"},
+  };
+  for (const auto& [args, named] : cases) {
+    std::string err;
+    const int status = RunGraspd(args, &err);
+    const std::string what = absl::StrJoin(args, " ");
+    ASSERT_NE(status, -1) << what << ": graspd did not exit";
+    ASSERT_TRUE(WIFEXITED(status)) << what;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << what << "\n" << err;
+    EXPECT_TRUE(absl::StrContains(err, named)) << what << "\n" << err;
+    EXPECT_FALSE(absl::StrContains(err, "listening")) << what << "\n" << err;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Request ids
+// ---------------------------------------------------------------------------------------------
+
+TEST(GrpcServiceRequestIdTest, TheClientsRequestIdIsEchoedAndLoggedAndAMissingOneIsMade) {
+  ServerProcess server;
+  ASSERT_TRUE(server.Start({}, true));
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
+  v1::PlanRequest request;
+  request.set_mesh_id(uploaded.mesh_id());
+
+  // A streaming call that succeeds: in the initial metadata (only, so that a trailers-only
+  // error response does not carry the header twice), and in the log.
+  const PlanOutcome planned = Plan(server.stub(), request, "client-req-42");
+  ASSERT_TRUE(planned.status.ok()) << planned.status.error_message();
+  EXPECT_EQ(planned.initial_request_id, "client-req-42");
+  EXPECT_EQ(planned.trailing_request_id, "");
+
+  // A unary call that fails.
+  {
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    context.AddMetadata(kRequestIdKey, "client-req-43");
+    v1::GetMeshRequest get;
+    get.set_mesh_id(std::string(64, 'e'));
+    v1::GetMeshResponse info;
+    EXPECT_EQ(server.stub().GetMesh(&context, get, &info).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+    // A trailers-only response: the client library files the header under one of the two.
+    const std::string echoed = MetadataValue(context.GetServerInitialMetadata(), kRequestIdKey) +
+                               MetadataValue(context.GetServerTrailingMetadata(), kRequestIdKey);
+    EXPECT_EQ(echoed, "client-req-43");
+  }
+
+  // No id, or one that cannot go into a log line as it is: the server makes a fresh one.
+  const PlanOutcome no_id = Plan(server.stub(), request);
+  const PlanOutcome spaced = Plan(server.stub(), request, "two words");
+  const PlanOutcome too_long = Plan(server.stub(), request, std::string(65, 'x'));
+  std::set<std::string> made;
+  for (const PlanOutcome* outcome : {&no_id, &spaced, &too_long}) {
+    ASSERT_TRUE(outcome->status.ok()) << outcome->status.error_message();
+    EXPECT_TRUE(IsSaneRequestId(outcome->initial_request_id)) << outcome->initial_request_id;
+    made.insert(outcome->initial_request_id);
+  }
+  EXPECT_EQ(made.size(), 3u) << "every call gets its own id";
+  EXPECT_EQ(made.count("two words"), 0u);
+
+  const std::vector<std::string> plans = server.RequestLines("Plan");
+  ASSERT_EQ(plans.size(), 4u) << server.Log();
+  EXPECT_EQ(LogField(plans[0], "request_id"), "client-req-42") << plans[0];
+  EXPECT_EQ(LogField(plans[0], "mesh"), uploaded.mesh_id()) << plans[0];
+  for (const char* key : {"params", "cache_hit", "queue_ms", "build_ms", "solve_ms"}) {
+    EXPECT_TRUE(LogField(plans[0], key).has_value()) << key << " missing: " << plans[0];
+  }
+  EXPECT_EQ(LogField(plans[1], "request_id"), no_id.initial_request_id) << plans[1];
+  const std::vector<std::string> gets = server.RequestLines("GetMesh");
+  ASSERT_EQ(gets.size(), 1u) << server.Log();
+  EXPECT_EQ(LogField(gets[0], "request_id"), "client-req-43") << gets[0];
+  EXPECT_EQ(LogField(gets[0], "status"), "NOT_FOUND") << gets[0];
+  // EvaluateGrasp logs the digest of its effective quality parameters.
+  for (bool spelt_out : {false, true}) {
+    v1::EvaluateGraspRequest evaluate;
+    const v1::Grasp best = ResultOf(planned).best();
+    for (int i = 0; i < best.contacts_normalized_size(); ++i) {
+      *evaluate.mutable_points()->add_positions() = best.contacts_normalized(i);
+      *evaluate.mutable_points()->add_normals() = best.normals(i);
+    }
+    if (spelt_out) evaluate.mutable_parameters()->set_mu(1.0);
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    v1::EvaluateGraspResponse scored;
+    ASSERT_TRUE(server.stub().EvaluateGrasp(&context, evaluate, &scored).ok());
+  }
+  const std::vector<std::string> evaluations = server.RequestLines("EvaluateGrasp");
+  ASSERT_EQ(evaluations.size(), 2u) << server.Log();
+  EXPECT_EQ(LogField(evaluations[0], "params").value_or("").size(), kParamsDigestLength)
+      << evaluations[0];
+  EXPECT_EQ(LogField(evaluations[0], "params"), LogField(evaluations[1], "params"));
+  EXPECT_EQ(LogField(evaluations[0], "contacts"), "points:3") << evaluations[0];
+  EXPECT_NE(LogField(evaluations[0], "params"), LogField(plans[0], "params"));
+
+  // Nothing of the mesh file itself: its first vertex record is not in the log.
+  EXPECT_FALSE(absl::StrContains(server.Log(), "0.348799")) << server.Log();
 }
 
 }  // namespace

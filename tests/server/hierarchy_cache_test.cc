@@ -126,6 +126,37 @@ TEST(HierarchyCacheTest, ConcurrentCallersForOneKeyShareOneBuild) {
   EXPECT_EQ(stats.in_flight, 0u);
 }
 
+// The service counts a join as a hit (PlanResult.hierarchy_from_cache): the source overload
+// tells it apart from a build.
+TEST(HierarchyCacheTest, TheSourceSaysWhoBuiltWhoWaitedAndWhoFoundItCached) {
+  constexpr int kThreads = 4;
+  HierarchyCache cache(size_t{1} << 30);
+  std::atomic<bool> saw_all_waiters{false};
+  auto build = [&]() -> absl::StatusOr<Ptr> {
+    saw_all_waiters = WaitUntil([&] { return cache.stats().joins == kThreads - 1; });
+    return BuildCube();
+  };
+  std::vector<CacheSource> sources(kThreads, CacheSource::kCache);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back(
+        [&, t] { EXPECT_TRUE(cache.GetOrBuildWithSource(Key("m"), build, &sources[t]).ok()); });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_TRUE(saw_all_waiters);
+  int built = 0;
+  int joined = 0;
+  for (CacheSource source : sources) {
+    built += source == CacheSource::kBuilt;
+    joined += source == CacheSource::kJoined;
+  }
+  EXPECT_EQ(built, 1);
+  EXPECT_EQ(joined, kThreads - 1);
+  CacheSource later = CacheSource::kBuilt;
+  ASSERT_TRUE(cache.GetOrBuildWithSource(Key("m"), BuildCube, &later).ok());
+  EXPECT_EQ(later, CacheSource::kCache);
+}
+
 TEST(HierarchyCacheTest, ErrorIsReturnedToWaitersAndNotCached) {
   constexpr int kThreads = 4;
   HierarchyCache cache(size_t{1} << 30);

@@ -127,5 +127,28 @@ TEST(MeshStoreTest, ConcurrentIdenticalUploadsLoadOnce) {
   EXPECT_EQ(store.stats().builds, 1);
 }
 
+// Waiters for a concurrent load loaded nothing either: already_present (what the client is
+// told) is false for the loader only, whether the others joined its load or came after it.
+TEST(MeshStoreTest, OfConcurrentIdenticalUploadsOnlyTheLoaderReportsANewMesh) {
+  MeshStore store;
+  const std::string bytes =
+      graspd::testing::ReadFileOrDie(graspd::testing::TestDataPath("meshes/spot.obj"));
+  constexpr int kThreads = 6;
+  std::vector<absl::StatusOr<MeshPutResult>> puts(kThreads, absl::UnknownError("not run"));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] { puts[t] = store.Put(bytes, MeshFormat::kObj); });
+  }
+  for (auto& th : threads) th.join();
+  int loaded = 0;
+  for (int t = 0; t < kThreads; ++t) {
+    ASSERT_TRUE(puts[t].ok()) << puts[t].status();
+    EXPECT_EQ(puts[t]->already_present, puts[t]->source != CacheSource::kBuilt) << "put " << t;
+    loaded += puts[t]->source == CacheSource::kBuilt;
+  }
+  EXPECT_EQ(loaded, 1);
+  EXPECT_EQ(store.stats().builds, 1);
+}
+
 }  // namespace
 }  // namespace graspd::server
