@@ -19,10 +19,19 @@ target_link_libraries(graspd_test_support PUBLIC graspd_core nlohmann_json::nloh
 target_compile_definitions(graspd_test_support PUBLIC GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
 graspd_set_warnings(graspd_test_support)
 
+# A real graspd process for integration tests (tests/graspd_process.h).
+add_library(graspd_test_process STATIC graspd_process.cc)
+target_link_libraries(graspd_test_process PUBLIC GTest::gtest)
+target_compile_definitions(graspd_test_process PUBLIC GRASPD_BINARY="$<TARGET_FILE:graspd>")
+add_dependencies(graspd_test_process graspd)
+graspd_set_warnings(graspd_test_process)
+
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(client)
 add_subdirectory(proto)
 add_subdirectory(server)
+add_subdirectory(clients)
 
 # Style: every C++ file is formatted with the checked-in .clang-format.
 find_program(CLANG_FORMAT clang-format)

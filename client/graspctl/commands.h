@@ -4,13 +4,32 @@
 #include <string>
 #include <vector>
 
+#include "client/graspctl/command_line.h"
+#include "core/search/restarts.h"
+#include "core/search/solver_parameters.h"
+
 namespace graspd::cli {
 
+// In-process, on the core library:
 // graspctl quality FILE.json: Q, R, theta, force_closed of every grasp in the file.
 int RunQualityCommand(const std::vector<std::string>& args);
-// graspctl plan MESH [parameters] [--json OUT]: the multilevel solver, in-process.
+// graspctl plan MESH [parameters] [--json OUT]: the multilevel solver (on a server with
+// --server HOST:PORT).
 int RunPlanCommand(const std::vector<std::string>& args);
 // graspctl sample MESH --samples N [parameters] [--json OUT]: the random-sampling baseline.
 int RunSampleCommand(const std::vector<std::string>& args);
+
+// On a graspd server (--server HOST:PORT, else $GRASPD_SERVER, else 127.0.0.1:50051):
+// graspctl plan MESH --server HOST:PORT ...: what `plan` does, solved by the server.
+int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
+                  const RestartOptions& options);
+// graspctl upload MESH [--format F] [--json OUT]: stores the mesh, prints its id and stats.
+int RunUploadCommand(const std::vector<std::string>& args);
+// graspctl evaluate MESH --faces F1,F2,... [quality parameters] [--json OUT]: Q, R, theta.
+int RunEvaluateCommand(const std::vector<std::string>& args);
+// graspctl info MESH|MESH_ID [--json OUT]: a stored mesh's stats and built hierarchies.
+int RunInfoCommand(const std::vector<std::string>& args);
+// graspctl health: the server's health status; exit 0 iff SERVING.
+int RunHealthCommand(const std::vector<std::string>& args);
 
 }  // namespace graspd::cli

@@ -10,10 +10,18 @@ namespace {
 constexpr const char* kUsage =
     R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
 
-usage:
+usage (in-process):
   graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans] [--json OUT]
   graspctl sample MESH --samples N [parameters] [--seed S] [--json OUT]
   graspctl quality FILE.json
+
+usage (on a graspd server: --server HOST:PORT, else $GRASPD_SERVER, else 127.0.0.1:50051):
+  graspctl plan MESH --server HOST:PORT [parameters] [--restarts N] [--seed S] [--json OUT]
+  graspctl upload MESH [--format F] [--json OUT]
+  graspctl evaluate MESH --faces F1,F2,... [parameters] [--json OUT]
+  graspctl info MESH|MESH_ID [--json OUT]
+  graspctl health [--service NAME]
+  (each also takes --timeout SECONDS; a mesh the server lacks is uploaded automatically)
 
 parameters (paper defaults):
   --contacts M (3)  --mu MU (1)  --r R (0.5)  --alpha A (4)  --cone-edges K (8)
@@ -34,6 +42,10 @@ int main(int argc, char** argv) {
   if (command == "plan") return graspd::cli::RunPlanCommand(args);
   if (command == "sample") return graspd::cli::RunSampleCommand(args);
   if (command == "quality") return graspd::cli::RunQualityCommand(args);
+  if (command == "upload") return graspd::cli::RunUploadCommand(args);
+  if (command == "evaluate") return graspd::cli::RunEvaluateCommand(args);
+  if (command == "info") return graspd::cli::RunInfoCommand(args);
+  if (command == "health") return graspd::cli::RunHealthCommand(args);
   std::cerr << "graspctl: unknown command \"" << command << "\"\n" << kUsage;
   return 2;
 }

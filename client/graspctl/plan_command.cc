@@ -1,72 +1,39 @@
-// graspctl plan / sample: the solver and the random-sampling baseline, in-process.
+// graspctl plan / sample: the solver and the random-sampling baseline, in-process (plan hands
+// over to RunRemotePlan when given --server).
 #include <chrono>
 #include <fstream>
 #include <iostream>
 #include <mutex>
 #include <thread>
 
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_split.h"
 #include "client/graspctl/commands.h"
+#include "client/graspctl/output.h"
 #include "client/graspctl/result_json.h"
 #include "client/graspctl/solver_flags.h"
 #include "core/baselines/random_sampling.h"
 #include "core/search/restarts.h"
 
 namespace graspd::cli {
-namespace {
-
-int Fail(const std::string& command, const absl::Status& status) {
-  std::cerr << "graspctl " << command << ": " << status.message() << "\n";
-  return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
-}
-
-bool WriteJson(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  out << j.dump(1) << "\n";
-  return static_cast<bool>(out);
-}
-
-}  // namespace
 
 int RunPlanCommand(const std::vector<std::string>& args) {
   std::set<std::string> value_flags = SolverValueFlags();
-  value_flags.insert({"init", "restarts", "faces"});
+  value_flags.merge(RestartValueFlags());
+  value_flags.insert({"server", "timeout"});
   auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
   if (!cl.ok()) return Fail("plan", cl.status());
   if (cl->positional().size() != 1) {
-    std::cerr << "usage: graspctl plan MESH [parameters] [--json OUT] (graspctl --help)\n";
+    std::cerr << "usage: graspctl plan MESH [parameters] [--server HOST:PORT] [--json OUT] "
+                 "(graspctl --help)\n";
     return 2;
   }
   auto params = ParseSolverParameters(*cl);
   if (!params.ok()) return Fail("plan", params.status());
 
-  RestartOptions options;
-  const std::string init = cl->GetString("init", cl->Has("faces") ? "given" : "random");
-  if (init == "random") {
-    options.init = InitMethod::kRandom;
-  } else if (init == "kmeans") {
-    options.init = InitMethod::kKMeans;
-  } else if (init == "given") {
-    options.init = InitMethod::kGiven;
-    for (absl::string_view f : absl::StrSplit(cl->GetString("faces", ""), ',')) {
-      int32_t face;
-      if (!absl::SimpleAtoi(f, &face)) {
-        return Fail("plan", absl::InvalidArgumentError("--faces expects F1,F2,... (integers)"));
-      }
-      options.initial_faces.push_back(face);
-    }
-  } else {
-    return Fail("plan", absl::InvalidArgumentError("--init must be random, kmeans or given"));
-  }
-  auto seed = cl->GetInt("seed", 0);
-  auto restarts = cl->GetInt("restarts", 1);
+  auto options = ParseRestartOptions(*cl);
+  if (!options.ok()) return Fail("plan", options.status());
+  if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options);
   auto threads = cl->GetInt("threads", std::max(1u, std::thread::hardware_concurrency()));
-  if (!seed.ok()) return Fail("plan", seed.status());
-  if (!restarts.ok()) return Fail("plan", restarts.status());
   if (!threads.ok()) return Fail("plan", threads.status());
-  options.seed = static_cast<uint64_t>(*seed);
-  options.restarts = static_cast<int>(std::clamp<int64_t>(*restarts, -1, 1 << 30));
 
   const std::string mesh_file = cl->positional()[0];
   auto loaded = LoadHierarchy(mesh_file, cl->GetString("format", ""), *params);
@@ -82,20 +49,16 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   };
   ThreadExecutor executor(static_cast<int>(std::clamp<int64_t>(*threads, 1, 256)));
   const auto start = std::chrono::steady_clock::now();
-  auto result = RunRestarts(hierarchy, *params, options, executor, on_level);
+  auto result = RunRestarts(hierarchy, *params, *options, executor, on_level);
   if (!result.ok()) return Fail("plan", result.status());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const GraspReport& best = result->best().final_grasp;
-  std::cout << "best run " << result->best_run << ": faces";
-  for (int32_t f : best.faces) std::cout << " " << f;
-  std::cout << "  Q " << best.q << "  R " << best.reachability << "  theta " << best.theta
-            << (best.force_closed ? "  force-closed" : "  NOT force-closed") << "  (" << seconds
-            << " s)\n";
+  std::cout << BestLine(result->best_run, result->best().final_grasp, seconds) << "\n";
   if (cl->Has("json")) {
     const std::string out = cl->GetString("json", "");
-    if (!WriteJson(out, PlanJson(mesh_file, hierarchy, loaded->build_seconds, *params, *result,
-                                 seconds))) {
+    if (!WriteJsonFile(
+            out, PlanJson(SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds), *params,
+                          *result, seconds))) {
       std::cerr << "graspctl plan: cannot write " << out << "\n";
       return 1;
     }
@@ -140,7 +103,8 @@ int RunSampleCommand(const std::vector<std::string>& args) {
             << " full evaluations)\n";
   if (cl->Has("json")) {
     const std::string out = cl->GetString("json", "");
-    if (!WriteJson(out, SampleJson(mesh_file, loaded->hierarchy, *params, *result))) {
+    if (!WriteJsonFile(out, SampleJson(SummarizeHierarchy(mesh_file, loaded->hierarchy, 0.0),
+                                       *params, *result))) {
       std::cerr << "graspctl sample: cannot write " << out << "\n";
       return 1;
     }

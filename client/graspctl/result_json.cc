@@ -29,17 +29,31 @@ nlohmann::json ParametersJson(const SolverParameters& p) {
           {"adaptive", p.adaptive}};
 }
 
-nlohmann::json HierarchyJson(const MeshHierarchy& h, double build_seconds) {
-  nlohmann::json faces = nlohmann::json::array();
-  for (int l = 0; l < h.num_levels(); ++l) faces.push_back(h.level(l).contacts.num_faces());
-  const Vec3& c = h.frame().center;
-  return {{"vertices", h.level(0).mesh_N.num_vertices()},
-          {"faces", h.level(0).contacts.num_faces()},
-          {"level_faces", faces},
-          {"stopped_early", h.stopped_early()},
+MeshSummary SummarizeHierarchy(const std::string& file, const MeshHierarchy& h,
+                               double build_seconds) {
+  MeshSummary mesh;
+  mesh.file = file;
+  mesh.vertices = h.level(0).mesh_N.num_vertices();
+  mesh.faces = h.level(0).contacts.num_faces();
+  for (int l = 0; l < h.num_levels(); ++l)
+    mesh.level_faces.push_back(h.level(l).contacts.num_faces());
+  mesh.stopped_early = h.stopped_early();
+  mesh.center = h.frame().center;
+  mesh.scale = h.frame().scale;
+  mesh.build_seconds = build_seconds;
+  return mesh;
+}
+
+nlohmann::json MeshJson(const MeshSummary& mesh) {
+  const Vec3& c = mesh.center;
+  return {{"file", mesh.file},
+          {"vertices", mesh.vertices},
+          {"faces", mesh.faces},
+          {"level_faces", mesh.level_faces},
+          {"stopped_early", mesh.stopped_early},
           {"normalization_center", {c.x(), c.y(), c.z()}},
-          {"normalization_scale", h.frame().scale},
-          {"build_seconds", build_seconds}};
+          {"normalization_scale", mesh.scale},
+          {"build_seconds", mesh.build_seconds}};
 }
 
 nlohmann::json GraspJson(const GraspReport& g) {
@@ -90,35 +104,26 @@ nlohmann::json RunJson(const RunResult& run) {
           {"bounded", run.counters.bounded}};
 }
 
-nlohmann::json PlanJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
-                        double build_seconds, const SolverParameters& params,
+nlohmann::json PlanJson(const MeshSummary& mesh, const SolverParameters& params,
                         const RestartsResult& result, double seconds) {
   nlohmann::json runs = nlohmann::json::array();
   for (const RunResult& r : result.runs) runs.push_back(RunJson(r));
   const nlohmann::json& best = runs[result.best_run];
-  nlohmann::json mesh = HierarchyJson(hierarchy, build_seconds);
-  mesh["file"] = mesh_file;
-  return {
-      {"mesh", mesh},           {"parameters", ParametersJson(params)}, {"levels", best["levels"]},
-      {"final", best["final"]}, {"best_run", result.best_run},          {"runs", runs},
-      {"seconds", seconds}};
+  return {{"mesh", MeshJson(mesh)},      {"parameters", ParametersJson(params)},
+          {"levels", best["levels"]},    {"final", best["final"]},
+          {"best_run", result.best_run}, {"runs", runs},
+          {"seconds", seconds}};
 }
 
-nlohmann::json SampleJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
-                          const SolverParameters& params, const SamplingResult& result) {
-  nlohmann::json mesh = HierarchyJson(hierarchy, 0.0);
-  mesh["file"] = mesh_file;
+nlohmann::json SampleJson(const MeshSummary& mesh, const SolverParameters& params,
+                          const SamplingResult& result) {
   nlohmann::json final_grasp = GraspJson(result.best);
   final_grasp["evaluations"] = result.counters.full_evaluations;
   final_grasp["seconds"] = result.seconds;
-  return {{"mesh", mesh},
-          {"parameters", ParametersJson(params)},
-          {"final", final_grasp},
-          {"reachable_samples", result.reachable_samples},
-          {"draws", result.draws},
-          {"bounded", result.counters.bounded},
-          {"stopped", result.stopped},
-          {"seconds", result.seconds}};
+  return {{"mesh", MeshJson(mesh)},    {"parameters", ParametersJson(params)},
+          {"final", final_grasp},      {"reachable_samples", result.reachable_samples},
+          {"draws", result.draws},     {"bounded", result.counters.bounded},
+          {"stopped", result.stopped}, {"seconds", result.seconds}};
 }
 
 std::string LevelLine(const LevelReport& l) {
@@ -128,6 +133,12 @@ std::string LevelLine(const LevelReport& l) {
       l.run, l.level, l.num_levels - 1, l.level_faces, absl::StrJoin(l.grasp.faces, " "), l.grasp.q,
       l.grasp.reachability, l.grasp.theta, l.grasp.force_closed ? "force-closed" : "not-closed",
       l.steps, static_cast<long long>(l.counters.full_evaluations), l.elapsed_seconds);
+}
+
+std::string BestLine(int best_run, const GraspReport& best, double seconds) {
+  return absl::StrFormat("best run %d: faces %s  Q %g  R %g  theta %g  %s  (%g s)", best_run,
+                         absl::StrJoin(best.faces, " "), best.q, best.reachability, best.theta,
+                         best.force_closed ? "force-closed" : "NOT force-closed", seconds);
 }
 
 }  // namespace graspd::cli

@@ -11,8 +11,23 @@
 
 namespace graspd::cli {
 
+// What the "mesh" object of a plan describes: the same whether the hierarchy was built here or
+// by a server.
+struct MeshSummary {
+  std::string file;
+  int64_t vertices = 0;
+  int64_t faces = 0;
+  std::vector<int64_t> level_faces;  // level 0 first
+  bool stopped_early = false;        // fewer levels than asked for
+  Vec3 center = Vec3::Zero();        // the normalised frame's origin, caller's frame
+  double scale = 1.0;                // the normalised frame's unit, caller's units
+  double build_seconds = 0.0;
+};
+MeshSummary SummarizeHierarchy(const std::string& file, const MeshHierarchy& hierarchy,
+                               double build_seconds);
+
 nlohmann::json ParametersJson(const SolverParameters& params);
-nlohmann::json HierarchyJson(const MeshHierarchy& hierarchy, double build_seconds);
+nlohmann::json MeshJson(const MeshSummary& mesh);
 // A grasp: faces, contacts (normalised), normals, contacts_original, Q, R, theta, force_closed.
 nlohmann::json GraspJson(const GraspReport& grasp);
 // One level of a run: level, faces, grasp_faces, Q, R, theta, force_closed, steps, moves,
@@ -21,13 +36,14 @@ nlohmann::json GraspJson(const GraspReport& grasp);
 nlohmann::json LevelJson(const LevelReport& level);
 nlohmann::json RunJson(const RunResult& run);
 // The whole plan: mesh, parameters, levels + final of the best run, every run, best_run.
-nlohmann::json PlanJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
-                        double build_seconds, const SolverParameters& params,
+nlohmann::json PlanJson(const MeshSummary& mesh, const SolverParameters& params,
                         const RestartsResult& result, double seconds);
-nlohmann::json SampleJson(const std::string& mesh_file, const MeshHierarchy& hierarchy,
-                          const SolverParameters& params, const SamplingResult& result);
+nlohmann::json SampleJson(const MeshSummary& mesh, const SolverParameters& params,
+                          const SamplingResult& result);
 
 // One human-readable line for a refined level (what `graspctl plan` prints as it goes).
 std::string LevelLine(const LevelReport& level);
+// The closing line of a plan: the best run's final grasp and the wall time.
+std::string BestLine(int best_run, const GraspReport& best, double seconds);
 
 }  // namespace graspd::cli

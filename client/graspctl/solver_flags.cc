@@ -51,6 +51,42 @@ absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl) {
   return p;
 }
 
+absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::string& text) {
+  GraspFaces faces;
+  for (absl::string_view f : absl::StrSplit(text, ',')) {
+    int32_t face;
+    if (!absl::SimpleAtoi(f, &face)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--", flag, " expects F1,F2,... (face indices), not \"", text, "\""));
+    }
+    faces.push_back(face);
+  }
+  return faces;
+}
+
+std::set<std::string> RestartValueFlags() { return {"init", "restarts", "faces"}; }
+
+absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl) {
+  RestartOptions options;
+  const std::string init = cl.GetString("init", cl.Has("faces") ? "given" : "random");
+  if (init == "random") {
+    options.init = InitMethod::kRandom;
+  } else if (init == "kmeans") {
+    options.init = InitMethod::kKMeans;
+  } else if (init == "given") {
+    options.init = InitMethod::kGiven;
+    ASSIGN_OR_RETURN(options.initial_faces, ParseFaceList("faces", cl.GetString("faces", "")));
+  } else {
+    return absl::InvalidArgumentError("--init must be random, kmeans or given");
+  }
+  ASSIGN_OR_RETURN(int64_t seed, cl.GetInt("seed", 0));
+  ASSIGN_OR_RETURN(int64_t restarts, cl.GetInt("restarts", 1));
+  options.seed = static_cast<uint64_t>(seed);
+  // Out-of-range values become one the solver (or server) rejects with its own message.
+  options.restarts = static_cast<int>(std::clamp<int64_t>(restarts, -1, 1 << 30));
+  return options;
+}
+
 absl::StatusOr<LoadedHierarchy> LoadHierarchy(const std::string& path, const std::string& format,
                                               const SolverParameters& params) {
   const auto start = std::chrono::steady_clock::now();

@@ -8,6 +8,7 @@
 #include "client/graspctl/command_line.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
+#include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 
 namespace graspd::cli {
@@ -18,6 +19,13 @@ std::set<std::string> SolverSwitches();
 
 // SolverParameters from the flags, validated.
 absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl);
+
+// "F1,F2,..." as face indices. InvalidArgument naming `flag` otherwise.
+absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::string& text);
+
+// --init random|kmeans|given, --faces, --seed, --restarts (plan, in-process or on a server).
+std::set<std::string> RestartValueFlags();
+absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl);
 
 struct LoadedHierarchy {
   MeshHierarchy hierarchy;

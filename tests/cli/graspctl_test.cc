@@ -1,6 +1,4 @@
 // graspctl as users and scripts run it: the real binary, its exit codes and its JSON forms.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -9,6 +7,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "tests/cli/run_graspctl.h"
 #include "tests/test_support.h"
 
 namespace graspd {
@@ -17,21 +16,8 @@ namespace {
 using ::graspd::testing::TestDataPath;
 using ::testing::HasSubstr;
 
-struct Output {
-  int exit_code;
-  std::string text;  // stdout and stderr
-};
-
-Output RunGraspctl(const std::string& args) {
-  const std::string command = std::string(GRASPCTL_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string text;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
-}
+using Output = ::graspd::testing::GraspctlOutput;
+using ::graspd::testing::RunGraspctl;
 
 std::string TempPath(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 

@@ -1,0 +1,261 @@
+// graspctl's subcommands that talk to a graspd server through the C++ client library.
+#include <cstdlib>
+#include <iostream>
+#include <map>
+
+#include "absl/strings/str_format.h"
+#include "client/graspctl/commands.h"
+#include "client/graspctl/output.h"
+#include "client/graspctl/result_json.h"
+#include "client/graspctl/solver_flags.h"
+#include "client/graspd_client/conversions.h"
+#include "client/graspd_client/graspd_client.h"
+#include "google/protobuf/util/json_util.h"
+
+namespace graspd::cli {
+namespace {
+
+using client::GraspdClient;
+using client::MeshSource;
+
+constexpr char kDefaultServer[] = "127.0.0.1:50051";
+
+// --server, else $GRASPD_SERVER, else the server's own default address.
+std::string ServerAddress(const CommandLine& cl) {
+  const char* env = std::getenv("GRASPD_SERVER");
+  return cl.GetString("server", env != nullptr && *env != '\0' ? env : kDefaultServer);
+}
+
+// --timeout SECONDS for every call.
+absl::StatusOr<client::ClientOptions> ClientOptionsFrom(const CommandLine& cl,
+                                                        double default_seconds = 600.0) {
+  client::ClientOptions options;
+  auto seconds = cl.GetDouble("timeout", default_seconds);
+  if (!seconds.ok()) return seconds.status();
+  if (!(*seconds > 0.0 && *seconds <= 86400.0)) {
+    return absl::InvalidArgumentError("--timeout must be in (0, 86400] seconds");
+  }
+  options.timeout = std::chrono::milliseconds(static_cast<int64_t>(*seconds * 1e3));
+  return options;
+}
+
+absl::StatusOr<MeshSource> ReadMesh(const CommandLine& cl, const std::string& path) {
+  auto format = ParseMeshFormat(cl.GetString("format", ""));
+  if (!format.ok()) return format.status();
+  return MeshSource::FromFile(path, client::MeshFormatToProto(*format));
+}
+
+// A message as JSON with the .proto's field names and every field present.
+nlohmann::json ProtoJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string text;
+  (void)google::protobuf::util::MessageToJsonString(message, &text, options);
+  return nlohmann::json::parse(text);
+}
+
+std::string StatsLine(const v1::MeshStats& s) {
+  return absl::StrFormat(
+      "%d vertices, %d faces, bounding radius %g, %s (%d boundary, %d non-manifold edges), %d "
+      "zero-area faces, %d re-oriented%s",
+      s.vertices(), s.faces(), s.bounding_radius(), s.closed() ? "closed" : "open",
+      s.boundary_edges(), s.non_manifold_edges(), s.degenerate_faces(), s.reoriented_faces(),
+      s.flipped_inside_out() ? ", flipped inside out" : "");
+}
+
+// The whole plan as the core library's types, so PlanJson writes the offline shape.
+RestartsResult RestartsFromProto(const client::PlanOutcome& plan) {
+  RestartsResult result;
+  std::map<int, std::vector<LevelReport>> levels;
+  for (const v1::LevelUpdate& u : plan.updates) {
+    levels[u.run()].push_back(client::LevelReportFromProto(u));
+  }
+  for (const v1::RunResult& r : plan.result.runs()) {
+    RunResult run = client::RunResultFromProto(r);
+    run.levels = std::move(levels[r.run()]);
+    result.runs.push_back(std::move(run));
+  }
+  result.best_run = plan.result.best_run();
+  return result;
+}
+
+MeshSummary SummaryFromProto(const std::string& file, const v1::MeshStats& stats,
+                             const v1::PlanResult& result, const SolverParameters& params) {
+  MeshSummary mesh;
+  mesh.file = file;
+  mesh.vertices = stats.vertices();
+  mesh.faces = stats.faces();
+  mesh.level_faces.assign(result.level_faces().begin(), result.level_faces().end());
+  mesh.stopped_early = static_cast<int>(mesh.level_faces.size()) < params.coarsening_steps + 1;
+  mesh.center =
+      Vec3(stats.center_original().x(), stats.center_original().y(), stats.center_original().z());
+  mesh.scale = stats.bounding_radius();
+  mesh.build_seconds = result.build_seconds();
+  return mesh;
+}
+
+v1::InitMethod InitMethodToProto(InitMethod init) {
+  switch (init) {
+    case InitMethod::kKMeans:
+      return v1::INIT_METHOD_KMEANS;
+    case InitMethod::kGiven:
+      return v1::INIT_METHOD_GIVEN;
+    case InitMethod::kRandom:
+      break;
+  }
+  return v1::INIT_METHOD_RANDOM;
+}
+
+bool WriteJsonOrSay(const std::string& command, const CommandLine& cl, const nlohmann::json& j) {
+  if (!cl.Has("json")) return true;
+  const std::string out = cl.GetString("json", "");
+  if (WriteJsonFile(out, j)) return true;
+  std::cerr << "graspctl " << command << ": cannot write " << out << "\n";
+  return false;
+}
+
+}  // namespace
+
+int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
+                  const RestartOptions& options) {
+  auto client_options = ClientOptionsFrom(cl);
+  if (!client_options.ok()) return Fail("plan", client_options.status());
+  const std::string mesh_file = cl.positional()[0];
+  auto mesh = ReadMesh(cl, mesh_file);
+  if (!mesh.ok()) return Fail("plan", mesh.status());
+  GraspdClient client(ServerAddress(cl), *client_options);
+
+  v1::PlanRequest request;
+  client::SolverParametersToProto(params, request.mutable_parameters());
+  request.set_init_method(InitMethodToProto(options.init));
+  for (int32_t face : options.initial_faces) request.add_initial_faces(face);
+  request.set_restarts(options.restarts);
+  request.set_seed(options.seed);
+
+  std::cout << "mesh " << mesh_file << " (id " << mesh->id().substr(0, 12) << "): planning on "
+            << client.address() << std::endl;
+  auto plan = client.Plan(*mesh, request, [](const v1::LevelUpdate& update) {
+    std::cout << LevelLine(client::LevelReportFromProto(update)) << std::endl;
+  });
+  if (!plan.ok()) return Fail("plan", plan.status());
+  const v1::PlanResult& result = plan->result;
+  std::cout << absl::StrFormat(
+      "server: %s%s, queue %.3f s, build %.3f s, solve %.3f s%s\n",
+      plan->uploaded ? "mesh uploaded, " : "",
+      result.hierarchy_from_cache() ? "hierarchy from cache" : "hierarchy built",
+      result.queue_seconds(), result.build_seconds(), result.solve_seconds(),
+      plan->request_id.empty() ? "" : ", request " + plan->request_id);
+  const RestartsResult restarts = RestartsFromProto(*plan);
+  std::cout << BestLine(result.best_run(), restarts.best().final_grasp, plan->seconds) << "\n";
+  if (!cl.Has("json")) return 0;
+
+  // The mesh's stats for the "mesh" object (a plan does not return them).
+  auto info = client.GetMesh(mesh->id());
+  if (!info.ok()) return Fail("plan", info.status());
+  nlohmann::json j = PlanJson(SummaryFromProto(mesh_file, info->stats(), result, params), params,
+                              restarts, plan->seconds);
+  j["service"] = {{"server", client.address()},
+                  {"mesh_id", result.mesh_id()},
+                  {"uploaded", plan->uploaded},
+                  {"hierarchy_from_cache", result.hierarchy_from_cache()},
+                  {"queue_seconds", result.queue_seconds()},
+                  {"build_seconds", result.build_seconds()},
+                  {"solve_seconds", result.solve_seconds()},
+                  {"request_id", plan->request_id}};
+  return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
+}
+
+int RunUploadCommand(const std::vector<std::string>& args) {
+  auto cl = CommandLine::Parse(args, {"server", "format", "json", "timeout"}, {});
+  if (!cl.ok()) return Fail("upload", cl.status());
+  if (cl->positional().size() != 1) {
+    std::cerr << "usage: graspctl upload MESH [--server HOST:PORT] [--format F] [--json OUT]\n";
+    return 2;
+  }
+  auto client_options = ClientOptionsFrom(*cl);
+  if (!client_options.ok()) return Fail("upload", client_options.status());
+  auto mesh = ReadMesh(*cl, cl->positional()[0]);
+  if (!mesh.ok()) return Fail("upload", mesh.status());
+  GraspdClient client(ServerAddress(*cl), *client_options);
+  auto uploaded = client.Upload(*mesh);
+  if (!uploaded.ok()) return Fail("upload", uploaded.status());
+  std::cout << uploaded->mesh_id() << "\n"
+            << (uploaded->already_present() ? "already stored: " : "stored: ")
+            << StatsLine(uploaded->stats()) << "\n";
+  return WriteJsonOrSay("upload", *cl, ProtoJson(*uploaded)) ? 0 : 1;
+}
+
+int RunEvaluateCommand(const std::vector<std::string>& args) {
+  std::set<std::string> value_flags = SolverValueFlags();
+  value_flags.insert({"server", "faces", "timeout"});
+  auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
+  if (!cl.ok()) return Fail("evaluate", cl.status());
+  if (cl->positional().size() != 1 || !cl->Has("faces")) {
+    std::cerr << "usage: graspctl evaluate MESH --faces F1,F2,... [--mu MU] [--r R] ... "
+                 "[--server HOST:PORT] [--json OUT]\n";
+    return 2;
+  }
+  auto params = ParseSolverParameters(*cl);
+  if (!params.ok()) return Fail("evaluate", params.status());
+  auto faces = ParseFaceList("faces", cl->GetString("faces", ""));
+  if (!faces.ok()) return Fail("evaluate", faces.status());
+  auto client_options = ClientOptionsFrom(*cl);
+  if (!client_options.ok()) return Fail("evaluate", client_options.status());
+  auto mesh = ReadMesh(*cl, cl->positional()[0]);
+  if (!mesh.ok()) return Fail("evaluate", mesh.status());
+  GraspdClient client(ServerAddress(*cl), *client_options);
+  v1::GraspQualityParameters quality;
+  client::QualityParametersToProto(*params, &quality);
+  auto grasp = client.Evaluate(*mesh, *faces, quality);
+  if (!grasp.ok()) return Fail("evaluate", grasp.status());
+  const GraspReport report = client::GraspReportFromProto(*grasp);
+  std::cout << absl::StrFormat("Q %g  R %g  theta %g  %s\n", report.q, report.reachability,
+                               report.theta,
+                               report.force_closed ? "force-closed" : "NOT force-closed");
+  return WriteJsonOrSay("evaluate", *cl, GraspJson(report)) ? 0 : 1;
+}
+
+int RunInfoCommand(const std::vector<std::string>& args) {
+  auto cl = CommandLine::Parse(args, {"server", "json", "timeout"}, {});
+  if (!cl.ok()) return Fail("info", cl.status());
+  if (cl->positional().size() != 1) {
+    std::cerr << "usage: graspctl info MESH|MESH_ID [--server HOST:PORT] [--json OUT]\n";
+    return 2;
+  }
+  auto client_options = ClientOptionsFrom(*cl);
+  if (!client_options.ok()) return Fail("info", client_options.status());
+  // A mesh file is named by its id; anything that is not a readable file is taken as an id.
+  std::string mesh_id = cl->positional()[0];
+  if (auto mesh = MeshSource::FromFile(mesh_id); mesh.ok()) mesh_id = mesh->id();
+  GraspdClient client(ServerAddress(*cl), *client_options);
+  auto info = client.GetMesh(mesh_id);
+  if (!info.ok()) return Fail("info", info.status());
+  std::cout << info->mesh_id() << "\n" << StatsLine(info->stats()) << "\n";
+  if (info->hierarchies().empty()) std::cout << "no hierarchy built yet\n";
+  for (const v1::HierarchyInfo& h : info->hierarchies()) {
+    std::cout << "hierarchy u=" << h.coarsening_steps() << " o=" << h.top_faces()
+              << ": level faces";
+    for (int32_t faces : h.level_faces()) std::cout << " " << faces;
+    std::cout << "\n";
+  }
+  return WriteJsonOrSay("info", *cl, ProtoJson(*info)) ? 0 : 1;
+}
+
+int RunHealthCommand(const std::vector<std::string>& args) {
+  auto cl = CommandLine::Parse(args, {"server", "service", "timeout"}, {});
+  if (!cl.ok()) return Fail("health", cl.status());
+  if (!cl->positional().empty()) {
+    std::cerr << "usage: graspctl health [--server HOST:PORT] [--service NAME]\n";
+    return 2;
+  }
+  auto client_options = ClientOptionsFrom(*cl, /*default_seconds=*/5.0);
+  if (!client_options.ok()) return Fail("health", client_options.status());
+  GraspdClient client(ServerAddress(*cl), *client_options);
+  auto status = client.Health(cl->GetString("service", ""));
+  if (!status.ok()) return Fail("health", status.status());
+  std::cout << *status << "\n";
+  return *status == "SERVING" ? 0 : 1;
+}
+
+}  // namespace graspd::cli

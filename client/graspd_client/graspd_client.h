@@ -1,0 +1,91 @@
+// A C++ client of the graspd service (graspd.v1.GraspPlanner): upload meshes, plan grasps with
+// the per-level updates as they stream in, score grasps, describe meshes, check health.
+//
+//   graspd::client::GraspdClient client("127.0.0.1:50051");
+//   ASSIGN_OR_RETURN(MeshSource mesh, MeshSource::FromFile("bunny.obj"));
+//   v1::PlanRequest request;
+//   request.mutable_parameters()->set_reach_bound(0.133);
+//   ASSIGN_OR_RETURN(PlanOutcome plan,
+//                    client.Plan(mesh, request, [](const v1::LevelUpdate& u) { ... }));
+//   plan.result.best();  // level-0 grasp; plan.uploaded says whether the mesh had to be sent
+//
+// The server is stateless, so any mesh may be gone (evicted, or another replica): Plan and
+// Evaluate name the mesh by its SHA-256 and, when the server answers NOT_FOUND, upload it and
+// retry once by themselves. Errors come back as absl::Status with the server's status code and
+// message (which says what to fix). Thread-safe: calls may run concurrently on one client.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "client/graspd_client/mesh_source.h"
+#include "graspd/v1/graspd.grpc.pb.h"
+#include "grpcpp/channel.h"
+
+namespace graspd::client {
+
+struct ClientOptions {
+  // Deadline of every call (a Plan's covers its whole stream).
+  std::chrono::milliseconds timeout = std::chrono::minutes(10);
+  // Upload chunk size: well under gRPC's default 4 MiB message limit.
+  size_t chunk_bytes = size_t{256} << 10;
+};
+
+using LevelUpdateCallback = std::function<void(const v1::LevelUpdate&)>;
+
+struct PlanOutcome {
+  v1::PlanResult result;
+  std::vector<v1::LevelUpdate> updates;  // every update, in arrival order
+  bool uploaded = false;                 // the server lacked the mesh: it was uploaded
+  double seconds = 0.0;                  // client wall time of the whole call(s)
+  std::string request_id;                // the server's x-request-id, if it sent one
+};
+
+class GraspdClient {
+ public:
+  // An insecure channel to "host:port".
+  explicit GraspdClient(const std::string& address, ClientOptions options = {});
+  // Any channel (e.g. with TLS credentials); `address` is used in error messages.
+  GraspdClient(std::shared_ptr<grpc::Channel> channel, std::string address,
+               ClientOptions options = {});
+
+  absl::StatusOr<v1::UploadMeshResponse> Upload(const MeshSource& mesh) const;
+
+  // Plans on `mesh` with `request`'s parameters (its mesh field is replaced by mesh.id()),
+  // uploading the mesh and retrying once if the server does not have it. `on_level` (may be
+  // null) sees every LevelUpdate as it arrives, on the calling thread.
+  absl::StatusOr<PlanOutcome> Plan(const MeshSource& mesh, v1::PlanRequest request,
+                                   const LevelUpdateCallback& on_level = nullptr) const;
+  // Sends `request` as it is (a mesh id or an inline mesh): no upload, no retry.
+  absl::StatusOr<PlanOutcome> PlanAsIs(const v1::PlanRequest& request,
+                                       const LevelUpdateCallback& on_level = nullptr) const;
+
+  // Q, R and theta of the grasp on level-0 `faces` of `mesh` (uploaded if the server lacks it).
+  absl::StatusOr<v1::Grasp> Evaluate(const MeshSource& mesh, absl::Span<const int32_t> faces,
+                                     const v1::GraspQualityParameters& parameters = {}) const;
+  absl::StatusOr<v1::Grasp> Evaluate(const v1::EvaluateGraspRequest& request) const;
+
+  absl::StatusOr<v1::GetMeshResponse> GetMesh(const std::string& mesh_id) const;
+
+  // The standard health check of `service` ("" = the whole server): "SERVING", "NOT_SERVING"...
+  absl::StatusOr<std::string> Health(const std::string& service = "") const;
+
+  const std::string& address() const { return address_; }
+
+ private:
+  void Prepare(grpc::ClientContext* context) const;
+  absl::Status FromGrpc(const grpc::Status& status) const;
+
+  std::shared_ptr<grpc::Channel> channel_;
+  std::string address_;
+  ClientOptions options_;
+  std::unique_ptr<v1::GraspPlanner::Stub> stub_;
+};
+
+}  // namespace graspd::client

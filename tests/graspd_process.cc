@@ -1,0 +1,77 @@
+#include "tests/graspd_process.h"
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+extern char** environ;
+
+namespace graspd::testing {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::chrono::seconds kStartTimeout{10};
+constexpr std::chrono::seconds kExitTimeout{10};
+
+}  // namespace
+
+::testing::AssertionResult GraspdProcess::Start(const std::vector<std::string>& extra_args) {
+  static int counter = 0;
+  port_file_ = ::testing::TempDir() + "graspd_port_" + std::to_string(getpid()) + "_" +
+               std::to_string(counter++);
+  std::remove(port_file_.c_str());
+  std::vector<std::string> args = {binary_, "--address", "127.0.0.1:0", "--port_file", port_file_};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
+    pid_ = -1;
+    return ::testing::AssertionFailure() << "cannot start " << binary_;
+  }
+  const auto deadline = Clock::now() + kStartTimeout;
+  while (Clock::now() < deadline) {
+    std::ifstream in(port_file_);
+    if (in >> port_ && port_ > 0) return ::testing::AssertionSuccess();
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return ::testing::AssertionFailure() << "graspd exited during start-up";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return ::testing::AssertionFailure() << "no port file after " << kStartTimeout.count() << " s";
+}
+
+int GraspdProcess::SignalAndWait(int signal) {
+  if (pid_ <= 0) return -1;
+  kill(pid_, signal);
+  const auto deadline = Clock::now() + kExitTimeout;
+  while (Clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      std::remove(port_file_.c_str());
+      return status;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
+}
+
+void GraspdProcess::Kill() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+  std::remove(port_file_.c_str());
+}
+
+}  // namespace graspd::testing

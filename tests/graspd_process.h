@@ -1,0 +1,45 @@
+// A real graspd server process for integration tests: started on a free 127.0.0.1 port (via
+// --port_file), stopped by signal, killed when the object goes away. Every wait is bounded.
+//
+//   GraspdProcess server;
+//   ASSERT_TRUE(server.Start({"--workers", "2"}));
+//   graspd::client::GraspdClient client(server.address());
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+#include "gtest/gtest.h"
+
+namespace graspd::testing {
+
+class GraspdProcess {
+ public:
+  // `binary` defaults to the graspd the test was built with (GRASPD_BINARY).
+  explicit GraspdProcess(std::string binary = GRASPD_BINARY) : binary_(std::move(binary)) {}
+  GraspdProcess(const GraspdProcess&) = delete;
+  GraspdProcess& operator=(const GraspdProcess&) = delete;
+  ~GraspdProcess() { Kill(); }
+
+  // Starts graspd with `extra_args` after the address flags and waits (≤ 10 s) for its port.
+  ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {});
+  // Sends `signal` and waits (≤ 10 s) for the exit: the wait status, or -1 on timeout.
+  int SignalAndWait(int signal);
+  // SIGKILL and reap; a no-op when not running.
+  void Kill();
+
+  bool running() const { return pid_ > 0; }
+  int port() const { return port_; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  pid_t pid() const { return pid_; }
+
+ private:
+  std::string binary_;
+  pid_t pid_ = -1;
+  std::string port_file_;
+  int port_ = 0;
+};
+
+}  // namespace graspd::testing
