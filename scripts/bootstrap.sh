@@ -7,6 +7,7 @@ PACKAGES=(
   libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
+  python3 python3-grpcio python3-protobuf
 )
 
 missing=()
@@ -26,4 +27,6 @@ if ! command -v npm >/dev/null 2>&1; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
 fi
+# The Node.js client's pinned dependencies (client/node/package-lock.json).
+"$(dirname "$0")/install-node-clients.sh"
 echo "bootstrap: all ${#PACKAGES[@]} packages present, npm $(npm --version)"

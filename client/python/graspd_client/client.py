@@ -1,0 +1,241 @@
+"""Blocking client of graspd.v1.GraspPlanner (proto/graspd/v1/graspd.proto).
+
+Frames and units are the proto's: Q, R, r, theta, contacts_normalized and the
+centre of mass are in the mesh's normalised frame (the mesh fits the unit
+ball); *_original fields are in the uploaded file's frame and unit.
+"""
+
+import dataclasses
+import hashlib
+import os
+import re
+
+import grpc
+
+from graspd.v1 import graspd_pb2, graspd_pb2_grpc
+import health_pb2
+import health_pb2_grpc
+
+from graspd_client.errors import GraspdError
+
+CHUNK_BYTES = 64 * 1024
+_MAX_RECEIVE_BYTES = 64 * 1024 * 1024
+_MESH_ID = re.compile(r"[0-9a-f]{64}")
+
+
+@dataclasses.dataclass(frozen=True)
+class UploadResult:
+    """What UploadMesh returned."""
+
+    mesh_id: str  # lower-case hex SHA-256 of the file's bytes
+    stats: graspd_pb2.MeshStats
+    already_present: bool  # the server already held these bytes
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanOutcome:
+    """What a Plan stream carried, and whether the client had to upload."""
+
+    result: graspd_pb2.PlanResult
+    updates: list  # every graspd_pb2.LevelUpdate, in arrival order
+    uploaded: bool  # the server did not know the mesh, so it was uploaded
+
+
+def _enum(enum_type, prefix, value):
+    """Maps None, a name such as "kmeans" (case-insensitive) or a number to an enum value."""
+    if value is None:
+        return 0
+    if isinstance(value, str):
+        return enum_type.Value(prefix + value.upper())
+    return value
+
+
+def _vec3(values):
+    x, y, z = values
+    return graspd_pb2.Vec3(x=x, y=y, z=z)
+
+
+def _parameters(message_type, parameters):
+    """Builds SolverParameters or GraspQualityParameters from a dict of field names.
+
+    An (x, y, z) sequence (center_of_mass) becomes a Vec3; an unknown name raises ValueError.
+    """
+    fields = {
+        name: _vec3(value) if isinstance(value, (list, tuple)) else value
+        for name, value in (parameters or {}).items()
+    }
+    return message_type(**fields)
+
+
+def _file_chunks(path):
+    with open(path, "rb") as file:
+        while chunk := file.read(CHUNK_BYTES):
+            yield chunk
+
+
+class GraspdClient:
+    """A connection to one graspd server; use it as a context manager or call close().
+
+    ``timeout`` is the deadline of every call in seconds (None: no deadline).
+    A ``mesh`` argument is a file path, the file's bytes, or the id of a mesh the
+    server already holds (64 lower-case hex digits that name no file); paths and
+    bytes are hashed locally (SHA-256) and uploaded only when the server answers
+    NOT_FOUND.
+    """
+
+    def __init__(self, address, timeout=60.0):
+        self._channel = grpc.insecure_channel(
+            address, options=[("grpc.max_receive_message_length", _MAX_RECEIVE_BYTES)])
+        self._stub = graspd_pb2_grpc.GraspPlannerStub(self._channel)
+        self._health = health_pb2_grpc.HealthStub(self._channel)
+        self._timeout = timeout
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info):
+        self.close()
+
+    def close(self):
+        """Closes the channel."""
+        self._channel.close()
+
+    def upload_file(self, path, format=None):
+        """Uploads a mesh file; ``format`` is "obj", "ply", ... (None: from the file name)."""
+        return self._upload(_file_chunks(path), os.path.basename(path),
+                            os.path.getsize(path), format)
+
+    def upload_bytes(self, data, file_name="", format=None):
+        """Uploads a mesh file's bytes; ``file_name`` only helps guess the format."""
+        data = bytes(data)
+        chunks = (data[i:i + CHUNK_BYTES] for i in range(0, len(data), CHUNK_BYTES))
+        return self._upload(chunks, file_name, len(data), format)
+
+    def plan(self, mesh, *, parameters=None, restarts=1, seed=0, init=None,
+             initial_faces=None, on_level=None, timeout=None, format=None):
+        """Plans a grasp on ``mesh`` and returns a PlanOutcome.
+
+        ``parameters``: SolverParameters field names to values, e.g.
+        {"reach_bound": 0.133} (normalised units); unset ones take the paper's
+        defaults. ``init``: "random", "kmeans" or "given" (None: "given" iff
+        ``initial_faces``, level-0 face indices, are given). ``on_level`` is
+        called with each LevelUpdate as it arrives. ``timeout``: deadline of
+        each Plan call in seconds (None: the client's).
+        """
+        request = graspd_pb2.PlanRequest(
+            parameters=_parameters(graspd_pb2.SolverParameters, parameters),
+            init_method=_enum(graspd_pb2.InitMethod, "INIT_METHOD_", init),
+            initial_faces=initial_faces or [],
+            restarts=restarts,
+            seed=seed)
+        updates = []
+
+        def plan_by_id(mesh_id):
+            request.mesh_id = mesh_id
+            return self._stream_plan(request, updates, on_level, timeout)
+
+        result, uploaded = self._with_upload(mesh, format, plan_by_id)
+        return PlanOutcome(result, updates, uploaded)
+
+    def evaluate(self, mesh, faces, parameters=None, format=None):
+        """Scores the grasp whose contacts are the midpoints of level-0 ``faces``.
+
+        ``parameters``: GraspQualityParameters field names to values. Returns a
+        graspd_pb2.Grasp (q, reachability, theta, contacts in both frames).
+        """
+        request = graspd_pb2.EvaluateGraspRequest(
+            parameters=_parameters(graspd_pb2.GraspQualityParameters, parameters))
+        request.faces.faces.extend(faces)
+
+        def evaluate_by_id(mesh_id):
+            request.faces.mesh_id = mesh_id
+            return self._call(self._stub.EvaluateGrasp, request).grasp
+
+        return self._with_upload(mesh, format, evaluate_by_id)[0]
+
+    def evaluate_points(self, positions, normals, parameters=None):
+        """Scores contacts given as (x, y, z) points and inward unit normals.
+
+        Points are in the normalised frame (normalised units). Returns a
+        graspd_pb2.Grasp without faces or contacts_original.
+        """
+        request = graspd_pb2.EvaluateGraspRequest(
+            points=graspd_pb2.PointContacts(positions=[_vec3(p) for p in positions],
+                                            normals=[_vec3(n) for n in normals]),
+            parameters=_parameters(graspd_pb2.GraspQualityParameters, parameters))
+        return self._call(self._stub.EvaluateGrasp, request).grasp
+
+    def get_mesh(self, mesh_id):
+        """Returns the GetMeshResponse (stats, built hierarchies) of a stored mesh."""
+        return self._call(self._stub.GetMesh, graspd_pb2.GetMeshRequest(mesh_id=mesh_id))
+
+    def health(self, service=""):
+        """Returns the serving status name, e.g. "SERVING" ("": the whole server)."""
+        response = self._call(self._health.Check,
+                              health_pb2.HealthCheckRequest(service=service))
+        return health_pb2.HealthCheckResponse.ServingStatus.Name(response.status)
+
+    def _call(self, method, request, timeout=None):
+        try:
+            return method(request, timeout=self._timeout if timeout is None else timeout)
+        except grpc.RpcError as error:
+            raise GraspdError.from_rpc_error(error) from error
+
+    def _upload(self, chunks, file_name, total_bytes, format):
+        def requests():
+            yield graspd_pb2.UploadMeshRequest(metadata=graspd_pb2.UploadMeshMetadata(
+                format=_enum(graspd_pb2.MeshFormat, "MESH_FORMAT_", format),
+                total_bytes=total_bytes,
+                file_name=file_name))
+            for chunk in chunks:
+                yield graspd_pb2.UploadMeshRequest(chunk=chunk)
+
+        response = self._call(self._stub.UploadMesh, requests())
+        return UploadResult(response.mesh_id, response.stats, response.already_present)
+
+    def _with_upload(self, mesh, format, call):
+        """Runs call(mesh_id); on NOT_FOUND uploads the mesh and runs it once more.
+
+        Returns (call's result, whether the mesh was uploaded).
+        """
+        if isinstance(mesh, (bytes, bytearray, memoryview)):
+            mesh_id = hashlib.sha256(mesh).hexdigest()
+
+            def upload():
+                return self.upload_bytes(mesh, format=format)
+        elif isinstance(mesh, str) and _MESH_ID.fullmatch(mesh) and not os.path.exists(mesh):
+            mesh_id, upload = mesh, None
+        else:
+            with open(mesh, "rb") as file:
+                mesh_id = hashlib.file_digest(file, "sha256").hexdigest()
+
+            def upload():
+                return self.upload_file(mesh, format=format)
+        try:
+            return call(mesh_id), False
+        except GraspdError as error:
+            if error.code != "NOT_FOUND" or upload is None:
+                raise
+        return call(upload().mesh_id), True
+
+    def _stream_plan(self, request, updates, on_level, timeout):
+        stream = self._stub.Plan(request, timeout=self._timeout if timeout is None else timeout)
+        result = None
+        try:
+            for response in stream:
+                if result is not None:
+                    raise GraspdError("INTERNAL", "the Plan stream went on after its PlanResult")
+                kind = response.WhichOneof("update")
+                if kind == "level_update":
+                    updates.append(response.level_update)
+                    if on_level is not None:
+                        on_level(response.level_update)
+                elif kind == "result":
+                    result = response.result
+        except grpc.RpcError as error:
+            raise GraspdError.from_rpc_error(error) from error
+        finally:
+            stream.cancel()
+        if result is None:
+            raise GraspdError("INTERNAL", "the Plan stream ended without a PlanResult")
+        return result

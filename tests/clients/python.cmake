@@ -1,0 +1,39 @@
+# The Python client (client/python) against a real graspd: python_client_test (unittest) and
+# python_example_test (examples/plan_grasp.py on spot). The stubs are built by ALL
+# (graspd_python_stubs); the fixture python_client_stubs fails at once, with the reason, when
+# they or the grpc module cannot be imported, and the other two then do not run.
+if(TARGET graspd_python_stubs)
+  set(GRASPD_PYTHON /usr/bin/python3)
+  get_target_property(graspd_python_stubs_dir graspd_python_stubs GRASPD_PYTHON_STUBS_DIR)
+  set(graspd_python_client_dir ${PROJECT_SOURCE_DIR}/client/python)
+  set(graspd_python_env "PYTHONPATH=${graspd_python_stubs_dir}:${graspd_python_client_dir}")
+
+  add_test(NAME python_client_stubs
+    COMMAND ${GRASPD_PYTHON} -c "import grpc, graspd_client, graspd.v1.graspd_pb2_grpc, health_pb2_grpc")
+  set_tests_properties(python_client_stubs PROPERTIES
+    ENVIRONMENT "${graspd_python_env}" FIXTURES_SETUP python_client TIMEOUT 30)
+
+  add_test(NAME python_client_test
+    COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
+      ${GRASPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py)
+  set_tests_properties(python_client_test PROPERTIES
+    ENVIRONMENT "${graspd_python_env}" FIXTURES_REQUIRED python_client TIMEOUT 120)
+
+  # The expected output: the upload line, one line per level of each of the 2 runs (runs may
+  # interleave), then the best grasp. PASS_REGULAR_EXPRESSION ignores the exit status, so
+  # FAIL_REGULAR_EXPRESSION looks for the log header that with_server.sh prints exactly when
+  # the example or the server failed.
+  string(CONCAT graspd_level_line
+    "run [01] level [0-4]/4  faces +[0-9]+  grasp \\[[0-9]+ [0-9]+ [0-9]+\\]  "
+    "Q [0-9.]+  R [0-9.]+  theta [-+][0-9.]+  [a-z ]*force-closed\n")
+  string(REPEAT "${graspd_level_line}" 10 graspd_level_lines)
+  add_test(NAME python_example_test
+    COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
+      ${GRASPD_PYTHON} ${graspd_python_client_dir}/examples/plan_grasp.py
+      ${PROJECT_SOURCE_DIR}/tests/data/meshes/spot.obj --restarts 2 --seed 3 --r 0.3)
+  set_tests_properties(python_example_test PROPERTIES
+    ENVIRONMENT "${graspd_python_env}" FIXTURES_REQUIRED python_client TIMEOUT 120
+    PASS_REGULAR_EXPRESSION
+      "^mesh [^\n]*: id [0-9a-f]+, 5856 faces[^\n]*\n${graspd_level_lines}best run [01]: faces "
+    FAIL_REGULAR_EXPRESSION "--- graspd log ---")
+endif()
