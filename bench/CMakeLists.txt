@@ -20,3 +20,15 @@ add_executable(hierarchy_benchmark hierarchy_benchmark.cc)
 target_link_libraries(hierarchy_benchmark PRIVATE graspd_hierarchy graspd_cgal graspd_bench_support)
 target_compile_definitions(hierarchy_benchmark PRIVATE GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 graspd_set_warnings(hierarchy_benchmark)
+
+# The gRPC service against the core library: spawns the real graspd binary on free ports (see
+# the usage at the top of the file). Needs the binary built, hence the dependency.
+# Imported targets are directory-scoped: server/'s find_package does not reach here.
+find_package(gRPC CONFIG REQUIRED)
+add_executable(service_benchmark service_benchmark.cc)
+target_link_libraries(service_benchmark PRIVATE graspd_service graspd_proto gRPC::grpc++
+  graspd_core graspd_bench_support)
+target_compile_definitions(service_benchmark PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>"
+  GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(service_benchmark graspd)
+graspd_set_warnings(service_benchmark)
