@@ -102,6 +102,23 @@ grpc::Status Guarded(Body&& body) {
   }
 }
 
+grpc::Status DrainingStatus() {
+  return {grpc::StatusCode::UNAVAILABLE,
+          "graspd is shutting down (draining): retry; another replica or the restarted server "
+          "will serve the call"};
+}
+
+// The reactor of EvaluateGrasp and GetMesh: the default one plus the call's drain ticket.
+class UnaryReactor final : public grpc::ServerUnaryReactor {
+ public:
+  explicit UnaryReactor(DrainGate& gate) : ticket_(gate) {}
+  bool admitted() const { return ticket_.admitted(); }
+  void OnDone() override { delete this; }
+
+ private:
+  CallTicket ticket_;
+};
+
 grpc::Status StoppedStatus(const StopToken& stop) {
   return stop.DeadlinePassed()
              ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded")
@@ -124,9 +141,13 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
  public:
   UploadReactor(GraspPlannerService* service, grpc::CallbackServerContext* context,
                 v1::UploadMeshResponse* response)
-      : service_(service), response_(response), start_(Clock::now()) {
+      : service_(service), response_(response), start_(Clock::now()), ticket_(service->drain()) {
     log_.rpc = "UploadMesh";
     log_.request_id = TakeRequestId(*context);
+    if (!ticket_.admitted()) {
+      FinishWith(DrainingStatus());
+      return;
+    }
     StartRead(&request_);
   }
 
@@ -228,6 +249,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
   GraspPlannerService* const service_;
   v1::UploadMeshResponse* const response_;
   const Clock::time_point start_;
+  CallTicket ticket_;
   StopToken stop_;
   v1::UploadMeshRequest request_;
   bool has_metadata_ = false;
@@ -371,8 +393,11 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
  public:
   PlanReactor(GraspPlannerService* service, grpc::CallbackServerContext* context,
               const v1::PlanRequest& request)
-      : stream_(std::make_shared<PlanStream>(this, service, TakeRequestId(*context))) {
-    const grpc::Status status = Guarded([&] { return Start(*service, *context, request); });
+      : ticket_(service->drain()),
+        stream_(std::make_shared<PlanStream>(this, service, TakeRequestId(*context))) {
+    const grpc::Status status = ticket_.admitted()
+                                    ? Guarded([&] { return Start(*service, *context, request); })
+                                    : DrainingStatus();
     if (!status.ok()) stream_->Complete(status, std::nullopt);
   }
 
@@ -445,6 +470,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
   }
 
   friend class PlanStream;
+  CallTicket ticket_;
   std::shared_ptr<PlanStream> stream_;
 };
 
@@ -724,9 +750,14 @@ grpc::ServerWriteReactor<v1::PlanResponse>* GraspPlannerService::Plan(
 grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
     grpc::CallbackServerContext* context, const v1::EvaluateGraspRequest* request,
     v1::EvaluateGraspResponse* response) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  auto* reactor = new UnaryReactor(drain_);
   const Clock::time_point start = Clock::now();
   RequestLog log{.rpc = "EvaluateGrasp", .request_id = TakeRequestId(*context)};
+  if (!reactor->admitted()) {
+    LogRequest(*this, std::move(log), DrainingStatus(), start);
+    reactor->Finish(DrainingStatus());
+    return reactor;
+  }
   const absl::Status submitted = pool_->TrySubmit([this, reactor, request, response, start, log] {
     RequestLog entry = log;
     const grpc::Status status =
@@ -744,11 +775,12 @@ grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
 grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerContext* context,
                                                        const v1::GetMeshRequest* request,
                                                        v1::GetMeshResponse* response) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  auto* reactor = new UnaryReactor(drain_);
   const Clock::time_point start = Clock::now();
   RequestLog log{
       .rpc = "GetMesh", .request_id = TakeRequestId(*context), .mesh_id = request->mesh_id()};
   const grpc::Status status = Guarded([&]() -> grpc::Status {
+    if (!reactor->admitted()) return DrainingStatus();
     const grpc::Status id_status = CheckMeshId("mesh_id", request->mesh_id());
     if (!id_status.ok()) return id_status;
     std::shared_ptr<const MeshRecord> record = meshes_->Get(request->mesh_id());

@@ -27,6 +27,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "graspd/v1/graspd.grpc.pb.h"
+#include "server/drain_gate.h"
 #include "server/hierarchy_cache.h"
 #include "server/mesh_store.h"
 #include "server/worker_pool.h"
@@ -66,6 +67,9 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   WorkerPool& pool() { return *pool_; }
   const GraspPlannerServiceOptions& options() const { return options_; }
   void Log(absl::string_view line) const { options_.log(line); }
+  // Every GraspPlanner call holds a ticket of this gate; once it drains, new calls are
+  // UNAVAILABLE. The server's shutdown drains it (server/main.cc).
+  DrainGate& drain() { return drain_; }
   // Remembers that a hierarchy (u, o) was asked for on `mesh_id`, for GetMesh.
   void NoteHierarchy(const std::string& mesh_id, int coarsening_steps, int64_t top_faces);
 
@@ -74,6 +78,7 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   HierarchyCache* hierarchies_;
   WorkerPool* pool_;
   GraspPlannerServiceOptions options_;
+  DrainGate drain_;
 
   absl::Mutex keys_mu_;
   absl::flat_hash_map<std::string, std::set<std::pair<int, int64_t>>> hierarchy_keys_

@@ -23,6 +23,8 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
@@ -173,14 +175,21 @@ int main(int argc, char** argv) {
     if (grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService()) {
       health->Shutdown();  // NOT_SERVING while draining
     }
-    const auto grace = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::chrono::duration<double>(absl::GetFlag(FLAGS_grace_seconds)));
+    // Drain: new calls are refused (UNAVAILABLE) while the ones in flight run on, for up to
+    // --grace_seconds; then Shutdown cancels whatever is left and closes the connections at
+    // once (Shutdown with a later deadline would also wait for idle clients to answer
+    // gRPC's graceful-GOAWAY ping, seconds per idle channel).
     const auto drain_start = std::chrono::steady_clock::now();
-    server->Shutdown(std::chrono::system_clock::now() + grace);
+    service.drain().StartDraining();
+    const bool idle = service.drain().WaitUntilIdle(
+        absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_grace_seconds)));
+    const int64_t cancelled = service.drain().in_flight();
+    server->Shutdown(std::chrono::system_clock::now());
     std::cerr
         << "graspd: drained in "
         << std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count()
-        << " s" << std::endl;
+        << " s" << (idle ? "" : absl::StrCat(", cancelled ", cancelled, " calls still running"))
+        << std::endl;
   });
   server->Wait();
   signal_thread.join();

@@ -53,6 +53,7 @@
 #include <exception>
 #include <limits>
 #include <new>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -543,6 +544,57 @@ absl::Status CountsExceedData(absl::string_view what, double min_bytes, size_t a
       " bytes follow the header); fix the element counts or upload the whole file"));
 }
 
+// One element of a PLY header: its name, count, and per property whether it is a list.
+struct PlyElement {
+  std::string name;
+  double count = 0;
+  std::vector<bool> is_list;
+};
+
+// An ASCII PLY's records, one per line, each with exactly the values its element's properties
+// need: assimp fills the records of a file cut short with zeros instead of failing.
+absl::Status CheckAsciiPlyRecords(absl::string_view data, const std::vector<PlyElement>& elements) {
+  size_t pos = 0;
+  auto next_line = [&]() -> std::optional<absl::string_view> {
+    while (pos < data.size()) {
+      size_t eol = data.find('\n', pos);
+      if (eol == absl::string_view::npos) eol = data.size();
+      const absl::string_view line = absl::StripAsciiWhitespace(data.substr(pos, eol - pos));
+      pos = eol + 1;
+      if (!line.empty()) return line;
+    }
+    return std::nullopt;
+  };
+  for (const PlyElement& element : elements) {
+    for (double i = 0; i < element.count; ++i) {
+      const std::optional<absl::string_view> line = next_line();
+      const auto cut = [&](absl::string_view why) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("the ASCII PLY's ", element.name, " ", static_cast<int64_t>(i), " of ",
+                         static_cast<int64_t>(element.count), " ", why,
+                         "; the file is cut short or malformed: upload the whole file"));
+      };
+      if (!line) return cut("is missing");
+      const std::vector<absl::string_view> values =
+          absl::StrSplit(*line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
+      size_t v = 0;
+      for (bool is_list : element.is_list) {
+        if (v >= values.size()) return cut("has too few values");
+        if (!is_list) {
+          ++v;
+          continue;
+        }
+        double n = 0;
+        if (!absl::SimpleAtod(values[v], &n) || n < 0) return cut("has a bad list length");
+        v += 1 + static_cast<size_t>(n);
+      }
+      if (v != values.size())
+        return cut(v > values.size() ? "has too few values" : "has too many values");
+    }
+  }
+  return absl::OkStatus();
+}
+
 // A PLY's declared element counts against the bytes after its header.
 absl::Status CheckPlyHeader(absl::string_view bytes) {
   const size_t end = bytes.substr(0, 1 << 20).find("end_header");
@@ -553,26 +605,30 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
   }
   const size_t data_start = std::min(bytes.size(), bytes.find('\n', end) + 1);
   bool binary = false;
-  double min_bytes = 0, count = 0, record = 0;
+  double min_bytes = 0, record = 0;
+  std::vector<PlyElement> elements;
   for (absl::string_view line : absl::StrSplit(bytes.substr(0, end), '\n')) {
     const std::vector<absl::string_view> t =
         absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
     if (t.empty()) continue;
     if (t[0] == "format" && t.size() > 1) binary = t[1] != "ascii";
     if (t[0] == "element" && t.size() > 2) {
-      min_bytes += count * record;
+      if (!elements.empty()) min_bytes += elements.back().count * record;
       double c = 0;
       if (!absl::SimpleAtod(t[2], &c) || c < 0) c = 0;
-      count = c;
+      elements.push_back({.name = std::string(t[1]), .count = c});
       record = 0;
     }
-    if (t[0] == "property" && t.size() > 2) {
+    if (t[0] == "property" && t.size() > 2 && !elements.empty()) {
       // binary: the fixed size, or a list's count; ascii: at least one digit and a separator
       record += !binary ? 2 : (t[1] == "list" ? PlyTypeSize(t[2]) : PlyTypeSize(t[1]));
+      elements.back().is_list.push_back(t[1] == "list");
     }
   }
-  min_bytes += count * record;
-  return CountsExceedData("PLY", min_bytes, bytes.size() - data_start);
+  if (!elements.empty()) min_bytes += elements.back().count * record;
+  RETURN_IF_ERROR(CountsExceedData("PLY", min_bytes, bytes.size() - data_start));
+  if (!binary) RETURN_IF_ERROR(CheckAsciiPlyRecords(bytes.substr(data_start), elements));
+  return absl::OkStatus();
 }
 
 // An OFF's declared counts against its size ("x y z" >= 6 bytes, "3 a b c" >= 8 bytes).

@@ -14,3 +14,4 @@ graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
   LIBS graspd_service graspd_test_support graspd_mesh_test_util TIMEOUT 180)
 target_compile_definitions(server_grpc_service_test PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>")
 add_dependencies(server_grpc_service_test graspd)
+graspd_add_test(server_drain_gate_test SOURCES drain_gate_test.cc LIBS graspd_server_core)

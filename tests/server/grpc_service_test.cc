@@ -620,12 +620,14 @@ TEST_F(GrpcServiceTest, SigtermStopsTheServerWithExitCodeZero) {
     EXPECT_EQ(server_.stub().GetMesh(&context, request, &response).error_code(),
               grpc::StatusCode::NOT_FOUND);
   }
-  // The channel stays connected, as a real client's would (gRPC's graceful GOAWAY then takes
-  // about 5 s of the drain).
+  // The channel stays connected, as a real client's would. With nothing in flight the server
+  // closes it at once instead of waiting for gRPC's graceful GOAWAY ping (about 5 s).
+  const auto signalled = Clock::now();
   const int status = server_.SignalAndWait(SIGTERM);
   ASSERT_NE(status, -1) << "graspd did not exit within " << kExitTimeout.count() << " s";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_LT(Clock::now() - signalled, std::chrono::seconds(3));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -779,10 +781,10 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   for (const v1::RunResult& run : expected.runs())
     slowest_run = std::max(slowest_run, run.seconds());
 
-  constexpr std::chrono::milliseconds kStall{2000};
-  const double stall_seconds = std::chrono::duration<double>(kStall).count();
-  ASSERT_LT(slowest_run, 0.25 * stall_seconds)
-      << "runs are too slow on this machine for the stall to be told apart from the work";
+  // Long enough to tell apart from a run's own work however busy the machine is: a run that
+  // did not wait for the reader ends within 0.25 of the stall, one that waited after it.
+  const double stall_seconds = std::max(2.0, 4.0 * slowest_run);
+  const auto stall = std::chrono::duration<double>(stall_seconds);
 
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
@@ -795,7 +797,7 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   v1::PlanResponse message;
   ASSERT_TRUE(reader->Read(&message));  // the solver is running
   messages.push_back(message);
-  std::this_thread::sleep_for(kStall);
+  std::this_thread::sleep_for(stall);
   while (reader->Read(&message)) {
     messages.push_back(message);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));  // and stays a slow reader
@@ -879,8 +881,8 @@ TEST(GrpcServiceDrainTest, WhileDrainingNewCallsAreUnavailableAndTheInFlightPlan
   const auto signalled = Clock::now();
   server.Signal(SIGTERM);
 
-  // A new call on a new connection: refused once the server is draining (the listener is
-  // closed), while the long plan still runs.
+  // A new call on a new connection: refused once the server is draining, while the long plan
+  // still runs, with a message saying to retry.
   grpc::Status refused;
   bool refused_while_plan_ran = false;
   while (Clock::now() < signalled + std::chrono::seconds(5)) {
@@ -898,6 +900,7 @@ TEST(GrpcServiceDrainTest, WhileDrainingNewCallsAreUnavailableAndTheInFlightPlan
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("draining"), std::string::npos) << refused.error_message();
   EXPECT_TRUE(refused_while_plan_ran) << "the plan ended before the server refused a call";
 
   plan_thread.join();
@@ -985,10 +988,9 @@ TEST_F(GrpcServiceTest, BadUploadsAreInvalidArgumentSayingWhyAndTheServerKeepsSe
   EXPECT_EQ(result.best().faces_size(), 3);
 }
 
-// The loader reads a truncated ASCII PLY as the whole mesh (assimp fills in the missing faces):
-// a core/mesh bug, kept here as a reproducer. Enable once the loader checks element counts of
-// ASCII PLY as it does for binary PLY.
-TEST_F(GrpcServiceTest, DISABLED_ATruncatedAsciiPlyIsInvalidArgument) {
+// assimp alone would read a truncated ASCII PLY as the whole mesh (zeros for what is missing);
+// the loader checks every record.
+TEST_F(GrpcServiceTest, ATruncatedAsciiPlyIsInvalidArgument) {
   absl::StatusOr<LoadedMesh> loaded = LoadMeshFromBytes(SpotBytes(), {.format = MeshFormat::kObj});
   ASSERT_TRUE(loaded.ok()) << loaded.status();
   EXPECT_TRUE(RejectedWith(

@@ -4,6 +4,7 @@
 #include <random>
 #include <string>
 
+#include "absl/strings/str_replace.h"
 #include "core/mesh/mesh_loader.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -194,6 +195,26 @@ TEST(MeshLoaderErrorsTest, NoTriangles) {
       "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
       MeshFormat::kPly);
   EXPECT_EQ(ply.code(), absl::StatusCode::kInvalidArgument) << ply;
+}
+
+TEST(MeshLoaderErrorsTest, AnAsciiPlyCutShortIsRefusedNotZeroFilled) {
+  // assimp would load every declared vertex and face, the missing ones as zeros.
+  const std::string whole = testing::WriteAsciiPly(
+      LoadOrFail(ReadTestMesh("cube.obj"), {.format = MeshFormat::kObj}).mesh);
+  ASSERT_TRUE(LoadStatus(whole, MeshFormat::kPly).ok());
+  for (double fraction : {0.5, 0.8, 0.97}) {
+    const std::string cut = whole.substr(0, static_cast<size_t>(fraction * whole.size()));
+    const absl::Status s = LoadStatus(cut, MeshFormat::kPly);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << fraction;
+    EXPECT_THAT(s.message(), HasSubstr("upload the whole file")) << fraction << ": " << s;
+    // Past the byte-count check, only the record check can tell.
+    if (fraction > 0.9) {
+      EXPECT_THAT(s.message(), HasSubstr("cut short")) << s;
+    }
+  }
+  // A record with a value too many is as malformed as one with a value too few.
+  const std::string extra = absl::StrReplaceAll(whole, {{"end_header\n", "end_header\n9 "}});
+  EXPECT_THAT(LoadStatus(extra, MeshFormat::kPly).message(), HasSubstr("too many values"));
 }
 
 TEST(MeshLoaderErrorsTest, AllFacesDegenerate) {

@@ -1,0 +1,36 @@
+#include "server/drain_gate.h"
+
+#include <optional>
+#include <thread>
+
+#include "gtest/gtest.h"
+
+namespace graspd::server {
+namespace {
+
+TEST(DrainGateTest, RefusesNewCallsOnceDrainingAndWaitsForTheOthers) {
+  DrainGate gate;
+  std::optional<CallTicket> running;
+  running.emplace(gate);
+  ASSERT_TRUE(running->admitted());
+  EXPECT_EQ(gate.in_flight(), 1);
+
+  gate.StartDraining();
+  {
+    CallTicket late(gate);
+    EXPECT_FALSE(late.admitted());
+  }
+  EXPECT_EQ(gate.in_flight(), 1);  // a refused ticket counts nothing, before or after
+  EXPECT_FALSE(gate.WaitUntilIdle(absl::Now() + absl::Milliseconds(20)));
+
+  std::thread finisher([&] {
+    absl::SleepFor(absl::Milliseconds(20));
+    running.reset();
+  });
+  EXPECT_TRUE(gate.WaitUntilIdle(absl::Now() + absl::Seconds(30)));
+  EXPECT_EQ(gate.in_flight(), 0);
+  finisher.join();
+}
+
+}  // namespace
+}  // namespace graspd::server
