@@ -345,6 +345,8 @@ TEST_F(GrpcServiceTest, PlanStreamsOneUpdatePerLevelThenTheCoreLibrarysResult) {
   ASSERT_TRUE(again.status.ok()) << again.status.error_message();
   ASSERT_FALSE(again.messages.empty());
   EXPECT_TRUE(again.messages.back().result().hierarchy_from_cache());
+  // Faster because nothing is built: the server's own build time, not a wall-clock race.
+  EXPECT_LT(again.messages.back().result().build_seconds(), 0.1 * result.build_seconds());
   EXPECT_EQ(Faces(again.messages.back().result().best()), best.faces);
 
   grpc::ClientContext context;
