@@ -1,5 +1,6 @@
 #include "tests/graspd_process.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -21,17 +23,33 @@ constexpr std::chrono::seconds kExitTimeout{10};
 
 }  // namespace
 
-::testing::AssertionResult GraspdProcess::Start(const std::vector<std::string>& extra_args) {
+GraspdProcess::~GraspdProcess() {
+  Kill();
+  if (!log_file_.empty()) std::remove(log_file_.c_str());
+}
+
+::testing::AssertionResult GraspdProcess::Start(const std::vector<std::string>& extra_args,
+                                                bool capture_log) {
   static int counter = 0;
-  port_file_ = ::testing::TempDir() + "graspd_port_" + std::to_string(getpid()) + "_" +
-               std::to_string(counter++);
+  const std::string base =
+      ::testing::TempDir() + "graspd_" + std::to_string(getpid()) + "_" + std::to_string(counter++);
+  port_file_ = base + ".port";
   std::remove(port_file_.c_str());
+  log_file_ = capture_log ? base + ".log" : "";
   std::vector<std::string> args = {binary_, "--address", "127.0.0.1:0", "--port_file", port_file_};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);
-  if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (capture_log) {
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_file_.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  }
+  const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
     pid_ = -1;
     return ::testing::AssertionFailure() << "cannot start " << binary_;
   }
@@ -49,10 +67,19 @@ constexpr std::chrono::seconds kExitTimeout{10};
   return ::testing::AssertionFailure() << "no port file after " << kStartTimeout.count() << " s";
 }
 
+void GraspdProcess::Signal(int signal) {
+  if (pid_ > 0) kill(pid_, signal);
+}
+
 int GraspdProcess::SignalAndWait(int signal) {
   if (pid_ <= 0) return -1;
   kill(pid_, signal);
-  const auto deadline = Clock::now() + kExitTimeout;
+  return WaitForExit(kExitTimeout);
+}
+
+int GraspdProcess::WaitForExit(std::chrono::milliseconds timeout) {
+  if (pid_ <= 0) return -1;
+  const auto deadline = Clock::now() + timeout;
   while (Clock::now() < deadline) {
     int status = 0;
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -63,6 +90,13 @@ int GraspdProcess::SignalAndWait(int signal) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return -1;
+}
+
+std::string GraspdProcess::Log() const {
+  std::ifstream in(log_file_);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 void GraspdProcess::Kill() {

@@ -8,6 +8,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -21,14 +22,21 @@ class GraspdProcess {
   explicit GraspdProcess(std::string binary = GRASPD_BINARY) : binary_(std::move(binary)) {}
   GraspdProcess(const GraspdProcess&) = delete;
   GraspdProcess& operator=(const GraspdProcess&) = delete;
-  ~GraspdProcess() { Kill(); }
+  ~GraspdProcess();
 
   // Starts graspd with `extra_args` after the address flags and waits (≤ 10 s) for its port.
-  ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {});
+  // With `capture_log` its stderr goes to a file that Log() reads, not to the test's stderr.
+  ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {},
+                                   bool capture_log = false);
+  void Signal(int signal);
+  // Waits at most `timeout` for the exit: the wait status, or -1.
+  int WaitForExit(std::chrono::milliseconds timeout);
   // Sends `signal` and waits (≤ 10 s) for the exit: the wait status, or -1 on timeout.
   int SignalAndWait(int signal);
   // SIGKILL and reap; a no-op when not running.
   void Kill();
+  // What graspd has written to stderr so far (Start with capture_log).
+  std::string Log() const;
 
   bool running() const { return pid_ > 0; }
   int port() const { return port_; }
@@ -39,6 +47,7 @@ class GraspdProcess {
   std::string binary_;
   pid_t pid_ = -1;
   std::string port_file_;
+  std::string log_file_;
   int port_ = 0;
 };
 

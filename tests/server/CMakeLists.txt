@@ -11,7 +11,5 @@ graspd_add_test(server_worker_pool_test SOURCES worker_pool_test.cc LIBS graspd_
 graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
-  LIBS graspd_service graspd_test_support graspd_mesh_test_util TIMEOUT 180)
-target_compile_definitions(server_grpc_service_test PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>")
-add_dependencies(server_grpc_service_test graspd)
+  LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)
 graspd_add_test(server_drain_gate_test SOURCES drain_gate_test.cc LIBS graspd_server_core)

@@ -37,6 +37,7 @@
 #include "server/content_hash.h"
 #include "server/request_log.h"
 #include "tests/core/mesh/mesh_test_util.h"
+#include "tests/graspd_process.h"
 #include "tests/server/wait_util.h"
 #include "tests/test_support.h"
 
@@ -47,7 +48,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr std::chrono::seconds kStartTimeout{10};
 constexpr std::chrono::seconds kExitTimeout{10};
 constexpr std::chrono::seconds kCallTimeout{60};
 constexpr size_t kChunkBytes = 64 << 10;
@@ -78,102 +78,30 @@ void SetDeadline(grpc::ClientContext* context) {
   context->set_deadline(std::chrono::system_clock::now() + kCallTimeout);
 }
 
-// The graspd process of one test.
+// The graspd process of one test (2 workers unless told otherwise) and a stub on it.
 class ServerProcess {
  public:
-  ServerProcess() = default;
-  ServerProcess(const ServerProcess&) = delete;
-  ServerProcess& operator=(const ServerProcess&) = delete;
-  ~ServerProcess() {
-    Kill();
-    std::remove(port_file_.c_str());
-    if (!log_file_.empty()) std::remove(log_file_.c_str());
-  }
-
-  // Starts graspd and waits for its port file. False (with a message) on failure. With
-  // `capture_log` its stderr goes to a file that Log() reads, instead of the test's stderr.
+  // Starts graspd and waits for its port. With `capture_log` its stderr goes to a file that
+  // Log() reads, instead of the test's stderr.
   ::testing::AssertionResult Start(const std::vector<std::string>& extra_args = {},
                                    bool capture_log = false) {
-    static int counter = 0;
-    const std::string base = ::testing::TempDir() + "graspd_" + std::to_string(getpid()) + "_" +
-                             std::to_string(counter++);
-    port_file_ = base + ".port";
-    std::remove(port_file_.c_str());
-    log_file_ = capture_log ? base + ".log" : "";
-    std::vector<std::string> args = {
-        GRASPD_BINARY, "--address", "127.0.0.1:0", "--port_file", port_file_, "--workers", "2"};
+    std::vector<std::string> args = {"--workers", "2"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
-    std::vector<char*> argv;
-    for (std::string& arg : args) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    if (capture_log) {
-      posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_file_.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::testing::AssertionResult started = process_.Start(args, capture_log);
+    if (started) {
+      channel_ = grpc::CreateChannel(target(), grpc::InsecureChannelCredentials());
+      stub_ = v1::GraspPlanner::NewStub(channel_);
     }
-    const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (spawned != 0) {
-      pid_ = -1;
-      return ::testing::AssertionFailure() << "cannot start " << GRASPD_BINARY;
-    }
-    const auto deadline = Clock::now() + kStartTimeout;
-    while (Clock::now() < deadline) {
-      std::ifstream in(port_file_);
-      if (in >> port_ && port_ > 0) {
-        channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(port_),
-                                       grpc::InsecureChannelCredentials());
-        stub_ = v1::GraspPlanner::NewStub(channel_);
-        return ::testing::AssertionSuccess();
-      }
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return ::testing::AssertionFailure() << "graspd exited during start-up";
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return ::testing::AssertionFailure() << "no port file after " << kStartTimeout.count() << " s";
+    return started;
   }
 
-  // Sends `signal` and waits (bounded) for the exit; the wait status, or -1 on timeout.
-  int SignalAndWait(int signal) {
-    if (pid_ <= 0) return -1;
-    kill(pid_, signal);
-    return WaitForExit(kExitTimeout);
-  }
-
-  void Signal(int signal) {
-    if (pid_ > 0) kill(pid_, signal);
-  }
-
-  // Waits at most `timeout` for the process to exit: its wait status, or -1.
-  int WaitForExit(std::chrono::milliseconds timeout) {
-    if (pid_ <= 0) return -1;
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return status;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-
-  void Kill() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    std::remove(port_file_.c_str());
-  }
+  int SignalAndWait(int signal) { return process_.SignalAndWait(signal); }
+  void Signal(int signal) { process_.Signal(signal); }
+  int WaitForExit(std::chrono::milliseconds timeout) { return process_.WaitForExit(timeout); }
+  void Kill() { process_.Kill(); }
 
   v1::GraspPlanner::Stub& stub() { return *stub_; }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::string target() const { return process_.address(); }
 
   // A stub on a channel of its own: its own connection (no subchannel shared with stub()'s),
   // with `args` added.
@@ -185,12 +113,7 @@ class ServerProcess {
 
   // What graspd wrote to stderr so far (Start with capture_log), and its request log lines of
   // `rpc`. Every line of a request is written before the request's status is sent.
-  std::string Log() const {
-    std::ifstream in(log_file_);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
+  std::string Log() const { return process_.Log(); }
   std::vector<std::string> RequestLines(const std::string& rpc) const {
     std::vector<std::string> lines;
     for (absl::string_view line : absl::StrSplit(Log(), '\n')) {
@@ -200,10 +123,7 @@ class ServerProcess {
   }
 
  private:
-  pid_t pid_ = -1;
-  std::string port_file_;
-  std::string log_file_;
-  int port_ = 0;
+  graspd::testing::GraspdProcess process_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
 };
