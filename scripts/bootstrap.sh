@@ -7,7 +7,8 @@ PACKAGES=(
   libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
-  python3 python3-grpcio python3-protobuf
+  python3 python3-grpcio python3-protobuf libhiredis-dev redis-server
+  python3-matplotlib
 )
 
 missing=()
@@ -19,6 +20,11 @@ if ((${#missing[@]})); then
   [[ $(id -u) -ne 0 ]] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# GRASPD_BOOTSTRAP_NO_NPM=1 (docker/Dockerfile's build stage): the apt packages only.
+if [[ "${GRASPD_BOOTSTRAP_NO_NPM:-}" == 1 ]]; then
+  echo "bootstrap: all ${#PACKAGES[@]} packages present (npm skipped: GRASPD_BOOTSTRAP_NO_NPM=1)"
+  exit 0
 fi
 # npm (for buf, which lints proto/): this machine kind ships Node.js; elsewhere Debian's.
 if ! command -v npm >/dev/null 2>&1; then

@@ -18,14 +18,25 @@ add_library(graspd::server_core ALIAS graspd_server_core)
 
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
 find_package(gRPC CONFIG REQUIRED)
-add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc)
+add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
+  server_stats.cc)
 target_link_libraries(graspd_service
   PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
 
+# The Redis-backed BlobStore shared by replicas (graspd --redis); hiredis 0.14 ships a config
+# file without imported targets.
+find_package(Hiredis 0.14 REQUIRED CONFIG)
+add_library(graspd_redis_store STATIC redis_blob_store.cc)
+target_include_directories(graspd_redis_store SYSTEM PRIVATE ${HIREDIS_INCLUDE_DIRS})
+target_link_libraries(graspd_redis_store
+  PUBLIC graspd_server_core absl::status absl::statusor absl::strings absl::str_format
+    absl::synchronization PRIVATE ${HIREDIS_LIBRARIES})
+graspd_set_warnings(graspd_redis_store)
+
 # graspd: the server binary.
 add_executable(graspd main.cc)
-target_link_libraries(graspd PRIVATE graspd_service gRPC::grpc++_reflection absl::flags
-  absl::flags_parse)
+target_link_libraries(graspd PRIVATE graspd_service graspd_redis_store gRPC::grpc++_reflection
+  absl::flags absl::flags_parse)
 graspd_set_warnings(graspd)

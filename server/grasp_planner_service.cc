@@ -41,6 +41,8 @@ absl::string_view SourceName(CacheSource source) {
       return "joined";
     case CacheSource::kBuilt:
       return "built";
+    case CacheSource::kShared:
+      return "redis";  // the only shared store (graspd --redis)
   }
   return "unknown";
 }
@@ -51,6 +53,7 @@ void LogRequest(const GraspPlannerService& service, RequestLog entry, const grpc
   entry.code = static_cast<absl::StatusCode>(status.error_code());
   entry.error = status.error_message();
   entry.ms = 1e3 * SecondsSince(start);
+  service.stats().RecordRequest(entry.rpc, entry.code);
   service.Log(FormatRequestLog(entry));
 }
 
@@ -380,6 +383,9 @@ class PlanStream {
 struct PlanJob {
   std::shared_ptr<PlanStream> stream;
   std::shared_ptr<const MeshRecord> record;  // null for an inline mesh
+  // Not held locally but the mesh store has a shared store (Redis): looked up there by the
+  // worker (never on a gRPC thread); NOT_FOUND if it is not there either.
+  std::string fetch_mesh_id;
   std::string inline_data;
   MeshFormat inline_format = MeshFormat::kAuto;
   SolverParameters params;
@@ -441,7 +447,13 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
         const grpc::Status id_status = CheckMeshId("mesh_id", request.mesh_id());
         if (!id_status.ok()) return id_status;
         job.record = service.meshes().Get(request.mesh_id());
-        if (job.record == nullptr) return MeshNotFound(request.mesh_id());
+        if (job.record != nullptr) {
+          stream_->AddLogField("load", "cached");
+        } else if (service.meshes().options().shared != nullptr) {
+          job.fetch_mesh_id = request.mesh_id();
+        } else {
+          return MeshNotFound(request.mesh_id());
+        }
         break;
       }
       case v1::PlanRequest::kInlineMesh:
@@ -519,12 +531,19 @@ void RunPlan(PlanJob& job) {
   stream.AddLogField("queue_ms", Millis(queue_seconds));
   const grpc::Status status = Guarded([&]() -> grpc::Status {
     if (stop.StopRequested()) return StoppedStatus(stop);
-    if (job.record == nullptr) {
+    if (!job.fetch_mesh_id.empty()) {
+      CacheSource load = CacheSource::kCache;
+      job.record = service.meshes().GetOrFetch(job.fetch_mesh_id, &stop, &load);
+      if (stop.StopRequested()) return StoppedStatus(stop);
+      if (job.record == nullptr) return MeshNotFound(job.fetch_mesh_id);
+      stream.AddLogField("load", std::string(SourceName(load)));
+    } else if (job.record == nullptr) {
       absl::StatusOr<MeshPutResult> put =
           service.meshes().Put(job.inline_data, job.inline_format, &stop);
       if (!put.ok()) return ToGrpcStatus(put.status());
       job.record = put->record;
       stream.SetMeshId(job.record->id);
+      stream.AddLogField("load", std::string(SourceName(put->source)));
     }
     const MeshRecord& record = *job.record;
     const HierarchyKey key{.mesh_id = record.id,
@@ -582,6 +601,7 @@ void RunPlan(PlanJob& job) {
     for (int l = 0; l < (*hierarchy)->num_levels(); ++l) {
       out.add_level_faces((*hierarchy)->level(l).mesh_N.num_faces());
     }
+    service.stats().RecordPlanTimes(queue_seconds, build_seconds, solve_seconds);
     stream.Complete(grpc::Status::OK, std::move(message));
     return grpc::Status::OK;
   });
@@ -615,7 +635,8 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
       }
       const grpc::Status id_status = CheckMeshId("faces.mesh_id", faces.mesh_id());
       if (!id_status.ok()) return id_status;
-      std::shared_ptr<const MeshRecord> record = service.meshes().Get(faces.mesh_id());
+      // On a pool worker: a mesh held by another replica is fetched from the shared store.
+      std::shared_ptr<const MeshRecord> record = service.meshes().GetOrFetch(faces.mesh_id());
       if (record == nullptr) return MeshNotFound(faces.mesh_id());
       const TriangleMesh& mesh_O = record->loaded.mesh;
       const NormalizingFrame frame = record->stats.frame();
@@ -804,6 +825,33 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
       }
     }
     MeshStatsToProto(*record, response->mutable_stats());
+    return grpc::Status::OK;
+  });
+  LogRequest(*this, std::move(log), status, start);
+  reactor->Finish(status);
+  return reactor;
+}
+
+void GraspPlannerService::CollectStats(v1::GetServerStatsResponse* out) const {
+  stats_.FillResponse(out);
+  out->set_in_flight_calls(drain_.in_flight());
+  WorkerPoolStatsToProto(pool_->stats(), out->mutable_worker_pool());
+  out->clear_cache_tiers();
+  AddCacheTier("mesh_store", meshes_->stats(), out);
+  AddCacheTier("hierarchy_cache", hierarchies_->stats(), out);
+  if (options_.extra_stats) options_.extra_stats(out);
+}
+
+// No drain ticket and no worker: the stats stay readable while the server drains, and the
+// call is not one of the calls in flight it reports.
+grpc::ServerUnaryReactor* GraspPlannerService::GetServerStats(
+    grpc::CallbackServerContext* context, const v1::GetServerStatsRequest* /*request*/,
+    v1::GetServerStatsResponse* response) {
+  auto* reactor = context->DefaultReactor();
+  const Clock::time_point start = Clock::now();
+  RequestLog log{.rpc = "GetServerStats", .request_id = TakeRequestId(*context)};
+  const grpc::Status status = Guarded([&]() -> grpc::Status {
+    CollectStats(response);
     return grpc::Status::OK;
   });
   LogRequest(*this, std::move(log), status, start);

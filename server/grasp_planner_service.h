@@ -30,6 +30,7 @@
 #include "server/drain_gate.h"
 #include "server/hierarchy_cache.h"
 #include "server/mesh_store.h"
+#include "server/server_stats.h"
 #include "server/worker_pool.h"
 
 namespace graspd::server {
@@ -41,6 +42,9 @@ struct GraspPlannerServiceOptions {
   size_t stream_queue = 8;  // LevelUpdates buffered per Plan stream before the solver waits
   // One line per finished request (FormatRequestLog). Default: stderr.
   std::function<void(absl::string_view)> log;
+  // Adds the stats of tiers the service does not own (the shared Redis store) to
+  // GetServerStats. Default: none.
+  std::function<void(v1::GetServerStatsResponse*)> extra_stats;
 };
 
 // Thread-safe. `meshes`, `hierarchies` and `pool` must outlive the service, and the pool must
@@ -60,6 +64,9 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   grpc::ServerUnaryReactor* GetMesh(grpc::CallbackServerContext* context,
                                     const v1::GetMeshRequest* request,
                                     v1::GetMeshResponse* response) override;
+  grpc::ServerUnaryReactor* GetServerStats(grpc::CallbackServerContext* context,
+                                           const v1::GetServerStatsRequest* request,
+                                           v1::GetServerStatsResponse* response) override;
 
   // For the reactors (internal).
   MeshStore& meshes() { return *meshes_; }
@@ -72,6 +79,10 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   DrainGate& drain() { return drain_; }
   // Remembers that a hierarchy (u, o) was asked for on `mesh_id`, for GetMesh.
   void NoteHierarchy(const std::string& mesh_id, int coarsening_steps, int64_t top_faces);
+  // Request counters and plan time histograms (server/server_stats.h).
+  ServerStats& stats() const { return stats_; }
+  // Everything GetServerStats reports, now (also for the periodic stats log line).
+  void CollectStats(v1::GetServerStatsResponse* out) const;
 
  private:
   MeshStore* meshes_;
@@ -79,6 +90,7 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   WorkerPool* pool_;
   GraspPlannerServiceOptions options_;
   DrainGate drain_;
+  mutable ServerStats stats_;  // thread-safe counters, recorded to from const paths
 
   absl::Mutex keys_mu_;
   absl::flat_hash_map<std::string, std::set<std::pair<int, int64_t>>> hierarchy_keys_

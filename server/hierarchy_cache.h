@@ -1,5 +1,9 @@
 // The service's cache of built mesh hierarchies, keyed by (mesh SHA-256, u, o), bounded by
 // bytes, building each missing hierarchy once however many requests want it (single flight).
+// With a shared store (graspd --redis) behind it, a missing hierarchy is first looked up there
+// (MeshHierarchy::Deserialize: versioned and checksummed; an entry that fails it, or is for
+// other (u, o), is discarded and rebuilt) and a built one is stored there (Serialize), so
+// replicas build each hierarchy once between them.
 //
 //   HierarchyCache cache(/*capacity_bytes=*/512 << 20);
 //   bool from_cache = false;
@@ -18,6 +22,7 @@
 #include "absl/status/statusor.h"
 #include "core/common/stop_token.h"
 #include "core/hierarchy/mesh_hierarchy.h"
+#include "server/blob_store.h"
 #include "server/single_flight_cache.h"
 
 namespace graspd::server {
@@ -49,7 +54,9 @@ class HierarchyCache {
   using Ptr = std::shared_ptr<const MeshHierarchy>;
   using Builder = std::function<absl::StatusOr<Ptr>()>;
 
-  explicit HierarchyCache(size_t capacity_bytes);
+  // `shared` (optional, not owned, must outlive the cache): the store shared with other
+  // replicas, consulted on a local miss (inside the single flight) and filled after a build.
+  explicit HierarchyCache(size_t capacity_bytes, BlobStore* shared = nullptr);
 
   // The cached hierarchy for `key`, or `build`'s result, run once for all concurrent callers
   // of the same key (they wait for it and share its value or its error; errors are not
@@ -60,7 +67,8 @@ class HierarchyCache {
   absl::StatusOr<Ptr> GetOrBuild(const HierarchyKey& key, const Builder& build,
                                  bool* from_cache = nullptr, const StopToken* stop = nullptr);
   // The same, with where the value came from in `*source` (kJoined: this caller waited for
-  // another caller's build), for callers that count a join as a hit.
+  // another caller's build; kShared: this caller loaded it from the shared store instead of
+  // running `build`), for callers that count a join as a hit.
   absl::StatusOr<Ptr> GetOrBuildWithSource(const HierarchyKey& key, const Builder& build,
                                            CacheSource* source, const StopToken* stop = nullptr);
 
@@ -72,7 +80,15 @@ class HierarchyCache {
   // The builder most callers want: MeshHierarchy::Build on `mesh_O`, shared.
   static absl::StatusOr<Ptr> Build(const TriangleMesh& mesh_O, const HierarchyOptions& options);
 
+  // The shared store's key of a hierarchy: "hier:<mesh id>:<u>:<o>".
+  static std::string SharedKey(const HierarchyKey& key);
+
  private:
+  // `build` behind the shared store; `*shared_hit` tells whether the store answered.
+  absl::StatusOr<Ptr> BuildOrLoad(const HierarchyKey& key, const Builder& build,
+                                  bool* shared_hit) const;
+
+  BlobStore* const shared_;
   SingleFlightCache<HierarchyKey, MeshHierarchy> cache_;
 };
 

@@ -5,6 +5,20 @@
 // SIGINT / SIGTERM drain the server: it stops accepting calls, lets in-flight ones finish
 // within --grace_seconds (then cancels them), and exits 0. Flags out of range are reported
 // and graspd exits 2 before listening.
+//
+// Replicas (--redis HOST:PORT): several graspd processes share meshes and hierarchies through
+// one Redis server. Each keeps its local LRUs (--mesh_bytes, --cache_bytes) in front; behind
+// them Redis holds every uploaded mesh's bytes (graspd:v1:mesh:<sha256>) and every built
+// hierarchy (graspd:v1:hier:<sha256>:<u>:<o>, MeshHierarchy::Serialize: versioned and
+// checksummed), each SET with a TTL of --redis_ttl_seconds and only if at most
+// --redis_max_entry_bytes. So a mesh uploaded to one replica can be planned on any, and a
+// hierarchy built by one is loaded, not rebuilt, by the others (single flight still holds per
+// process). Redis is a cache, never a dependency: an unreachable or slow Redis (connects and
+// commands bounded by --redis_timeout_ms) or a corrupt entry logs one line and the request is
+// served from local work; after a failure graspd leaves Redis alone for a backoff (0.5 s
+// doubling to 8 s) and then reconnects lazily. The request log says which tier answered
+// (Plan: load=cached|redis|..., hierarchy=cached|redis|built|joined). Without --redis graspd
+// keeps everything in-process, as before.
 #include <signal.h>
 
 #include <algorithm>
@@ -23,6 +37,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
@@ -32,6 +47,7 @@
 #include "server/grasp_planner_service.h"
 #include "server/hierarchy_cache.h"
 #include "server/mesh_store.h"
+#include "server/redis_blob_store.h"
 #include "server/worker_pool.h"
 
 ABSL_FLAG(std::string, address, "127.0.0.1:50051",
@@ -48,8 +64,18 @@ ABSL_FLAG(int64_t, max_inline_bytes, int64_t{4} << 20,
 ABSL_FLAG(int64_t, max_faces, graspd::server::MeshStoreOptions{}.max_faces,
           "largest mesh accepted (uploaded or inline), triangles after fan triangulation");
 ABSL_FLAG(std::string, port_file, "", "if set, the bound port is written to this file");
+ABSL_FLAG(std::string, redis, "",
+          "HOST:PORT of a Redis shared by replicas (meshes and hierarchies behind the local "
+          "LRUs); empty: none");
+ABSL_FLAG(int64_t, redis_ttl_seconds, 24 * 3600, "expiry of every entry graspd SETs in Redis");
+ABSL_FLAG(int64_t, redis_max_entry_bytes, int64_t{64} << 20,
+          "larger meshes / serialised hierarchies are not stored in Redis");
+ABSL_FLAG(int, redis_timeout_ms, 200,
+          "bound of every Redis connect and socket read/write; beyond it Redis counts as down");
 ABSL_FLAG(double, grace_seconds, 10.0,
           "on SIGINT/SIGTERM, how long in-flight calls may run before they are cancelled");
+ABSL_FLAG(int, stats_log_seconds, 60,
+          "log one stats line (GetServerStats in brief) to stderr this often, seconds; 0 = never");
 
 namespace {
 
@@ -82,6 +108,18 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
   check_int("max_upload_bytes", absl::GetFlag(FLAGS_max_upload_bytes), 1, INT64_MAX);
   check_int("max_inline_bytes", absl::GetFlag(FLAGS_max_inline_bytes), 0, kMaxInlineBytes);
   check_int("max_faces", absl::GetFlag(FLAGS_max_faces), 1, kMaxFaces);
+  check_int("redis_ttl_seconds", absl::GetFlag(FLAGS_redis_ttl_seconds), 1, 365 * 24 * 3600);
+  check_int("redis_max_entry_bytes", absl::GetFlag(FLAGS_redis_max_entry_bytes), 0,
+            int64_t{512} << 20);  // Redis's largest string
+  check_int("redis_timeout_ms", absl::GetFlag(FLAGS_redis_timeout_ms), 1, 60'000);
+  if (const std::string redis = absl::GetFlag(FLAGS_redis); !redis.empty()) {
+    if (absl::StatusOr<graspd::server::RedisBlobStoreOptions> parsed =
+            graspd::server::ParseRedisAddress(redis);
+        !parsed.ok()) {
+      errors.push_back(absl::StrCat("--redis: ", parsed.status().message()));
+    }
+  }
+  check_int("stats_log_seconds", absl::GetFlag(FLAGS_stats_log_seconds), 0, 24 * 3600);
   const double grace = absl::GetFlag(FLAGS_grace_seconds);
   if (!(grace >= 0.0 && grace <= kMaxGraceSeconds)) {  // NaN fails too
     errors.push_back(absl::StrCat("--grace_seconds = ", grace,
@@ -101,6 +139,28 @@ bool WritePortFile(const std::string& path, int port) {
     if (!out.good()) return false;
   }
   return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+}  // namespace
+
+namespace {
+
+// The shared store as two GetServerStats tiers. Redis keeps no byte count we could read
+// cheaply, so bytes_used and capacity_bytes stay 0.
+void AddRedisTier(const char* name, const graspd::server::RedisTierStats& stats,
+                  graspd::v1::GetServerStatsResponse* out) {
+  graspd::v1::CacheTierStats* tier = out->add_cache_tiers();
+  tier->set_name(name);
+  tier->set_hits(stats.hits);
+  tier->set_misses(stats.misses);
+  tier->set_builds(stats.puts);
+  tier->set_build_failures(stats.errors);
+  tier->set_evictions(stats.discarded);
+}
+void AddRedisTiers(const graspd::server::RedisStoreStats& stats,
+                   graspd::v1::GetServerStatsResponse* out) {
+  AddRedisTier("redis_mesh", stats.mesh, out);
+  AddRedisTier("redis_hierarchy", stats.hierarchy, out);
 }
 
 }  // namespace
@@ -125,14 +185,34 @@ int main(int argc, char** argv) {
   graspd::server::WorkerPool pool(
       {.threads = absl::GetFlag(FLAGS_workers),
        .queue_capacity = static_cast<size_t>(absl::GetFlag(FLAGS_queue))});
+  // The shared tier (--redis), behind both local caches; it outlives them. Connects lazily.
+  std::unique_ptr<graspd::server::RedisBlobStore> redis;
+  if (const std::string address = absl::GetFlag(FLAGS_redis); !address.empty()) {
+    graspd::server::RedisBlobStoreOptions options = *graspd::server::ParseRedisAddress(address);
+    const std::chrono::milliseconds timeout(absl::GetFlag(FLAGS_redis_timeout_ms));
+    options.connect_timeout = timeout;
+    options.command_timeout = timeout;
+    options.ttl = std::chrono::seconds(absl::GetFlag(FLAGS_redis_ttl_seconds));
+    options.max_entry_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_redis_max_entry_bytes));
+    options.pool_size = static_cast<size_t>(absl::GetFlag(FLAGS_workers));
+    redis = std::make_unique<graspd::server::RedisBlobStore>(std::move(options));
+    std::cerr << "graspd: shared cache redis " << redis->address() << " (ttl "
+              << absl::GetFlag(FLAGS_redis_ttl_seconds) << " s, entries up to "
+              << absl::GetFlag(FLAGS_redis_max_entry_bytes) << " bytes)" << std::endl;
+  }
   graspd::server::MeshStore meshes(
       {.capacity_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_mesh_bytes)),
-       .max_faces = absl::GetFlag(FLAGS_max_faces)});
-  graspd::server::HierarchyCache hierarchies(static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)));
+       .max_faces = absl::GetFlag(FLAGS_max_faces),
+       .shared = redis.get()});
+  graspd::server::HierarchyCache hierarchies(static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)),
+                                             redis.get());
   GraspPlannerService service(
       &meshes, &hierarchies, &pool,
       {.max_upload_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_upload_bytes)),
-       .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes))});
+       .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes)),
+       .extra_stats = [&redis](graspd::v1::GetServerStatsResponse* out) {
+         if (redis != nullptr) AddRedisTiers(redis->stats(), out);
+       }});
 
   // Keeps graspd.proto and health.proto linked in so reflection can describe both.
   for (const google::protobuf::FileDescriptor* file : graspd::proto::LinkedFileDescriptors()) {
@@ -168,6 +248,18 @@ int main(int argc, char** argv) {
   std::cerr << "graspd listening on port " << port << " (" << pool.threads() << " workers)"
             << std::endl;
 
+  // The periodic stats line, until the server has stopped.
+  absl::Notification stop_stats_log;
+  std::thread stats_log_thread([&] {
+    const int period = absl::GetFlag(FLAGS_stats_log_seconds);
+    if (period <= 0) return;
+    while (!stop_stats_log.WaitForNotificationWithTimeout(absl::Seconds(period))) {
+      graspd::v1::GetServerStatsResponse stats;
+      service.CollectStats(&stats);
+      std::cerr << graspd::server::FormatStatsLine(stats) << std::endl;
+    }
+  });
+
   std::thread signal_thread([&] {
     int signal_number = 0;
     sigwait(&signals, &signal_number);
@@ -193,6 +285,8 @@ int main(int argc, char** argv) {
   });
   server->Wait();
   signal_thread.join();
+  stop_stats_log.Notify();
+  stats_log_thread.join();
   pool.Shutdown();
   server.reset();  // before the service it serves
   std::cerr << "graspd: stopped" << std::endl;

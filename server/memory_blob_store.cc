@@ -17,6 +17,11 @@ void MemoryBlobStore::Put(absl::string_view key, std::string value) {
   if (!lru_.Insert(std::string(key), std::move(value), bytes)) ++rejected_;
 }
 
+void MemoryBlobStore::Discard(absl::string_view key, absl::string_view /*reason*/) {
+  absl::MutexLock lock(&mu_);
+  lru_.Erase(std::string(key));
+}
+
 MemoryBlobStoreStats MemoryBlobStore::stats() const {
   absl::MutexLock lock(&mu_);
   return {.capacity_bytes = lru_.capacity_bytes(),

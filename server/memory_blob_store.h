@@ -34,6 +34,7 @@ class MemoryBlobStore final : public BlobStore {
 
   std::optional<std::string> Get(absl::string_view key) override;
   void Put(absl::string_view key, std::string value) override;
+  void Discard(absl::string_view key, absl::string_view reason) override;
 
   MemoryBlobStoreStats stats() const;
 

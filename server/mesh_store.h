@@ -10,8 +10,10 @@
 // result is free, and every hierarchy build (one per new (u, o) and after each cache eviction)
 // needs the TriangleMesh: re-parsing would repeat assimp's import on the request path. The
 // decoded form is also the smaller one for text formats (the bunny's OBJ is ~3 MB, its
-// vertices + faces ~1.7 MB). The raw bytes are only needed to hand a mesh to another replica;
-// the shared (Redis) store of a later issue can keep them under the same id at upload time.
+// vertices + faces ~1.7 MB). The raw bytes are only needed to hand a mesh to another replica:
+// with options.shared (graspd --redis), every Put also stores them there under
+// SharedKey(id), and GetOrFetch loads a mesh this store lacks from there (checked against its
+// id: the SHA-256 of the bytes), so a mesh uploaded to one replica can be planned on another.
 #pragma once
 
 #include <cstddef>
@@ -24,6 +26,7 @@
 #include "core/mesh/mesh_format.h"
 #include "core/mesh/mesh_loader.h"
 #include "core/mesh/normalizing_frame.h"
+#include "server/blob_store.h"
 #include "server/single_flight_cache.h"
 
 namespace graspd::server {
@@ -65,6 +68,8 @@ struct MeshPutResult {
 struct MeshStoreOptions {
   size_t capacity_bytes = size_t{256} << 20;        // decoded meshes kept (MeshRecord::ByteSize)
   int64_t max_faces = LoadMeshOptions{}.max_faces;  // larger uploads are rejected by the loader
+  // Optional store shared with other replicas (not owned; must outlive the MeshStore).
+  BlobStore* shared = nullptr;
 };
 
 using MeshStoreStats = SingleFlightCacheStats;
@@ -89,10 +94,30 @@ class MeshStore {
   // or has been evicted: the caller should ask the client to upload it again.
   std::shared_ptr<const MeshRecord> Get(absl::string_view id);
 
+  // Get, else (with options.shared) the mesh loaded from the shared store, once for
+  // concurrent callers, and kept here: `*source` (optional) is kCache for a local hit, kShared
+  // when this call loaded it from the shared store, kJoined when it waited for another load.
+  // nullptr if neither has it, or the shared copy is unusable: a bad header or bytes whose
+  // SHA-256 is not `id` (discarded from the shared store), or bytes this store's limits
+  // refuse (left there). Blocks on the shared store (bounded by its timeouts) and on the
+  // load: call it from a worker, not a gRPC thread.
+  std::shared_ptr<const MeshRecord> GetOrFetch(absl::string_view id,
+                                               const StopToken* stop = nullptr,
+                                               CacheSource* source = nullptr);
+
+  // The shared store's key of a mesh ("mesh:<id>"), and the value kept there: a one-line
+  // header with the format hint, then the uploaded bytes.
+  static std::string SharedKey(absl::string_view id);
+  static std::string SharedValue(absl::string_view bytes, MeshFormat format);
+
   MeshStoreStats stats() const { return cache_.stats(); }
   const MeshStoreOptions& options() const { return options_; }
 
  private:
+  absl::StatusOr<std::shared_ptr<const MeshRecord>> Load(const std::string& id,
+                                                         absl::string_view bytes,
+                                                         MeshFormat format) const;
+
   const MeshStoreOptions options_;
   SingleFlightCache<std::string, MeshRecord> cache_;
 };

@@ -34,6 +34,10 @@ enum class CacheSource {
   kCache,   // already built and cached
   kJoined,  // another caller was building it; this one waited for that build
   kBuilt,   // this caller ran the builder
+  // This caller ran the builder, and it found the value in the store shared by replicas
+  // (Redis) instead of building it. Reported by MeshStore / HierarchyCache, never by this
+  // cache itself.
+  kShared,
 };
 
 struct SingleFlightCacheStats {

@@ -31,5 +31,7 @@ int RunEvaluateCommand(const std::vector<std::string>& args);
 int RunInfoCommand(const std::vector<std::string>& args);
 // graspctl health: the server's health status; exit 0 iff SERVING.
 int RunHealthCommand(const std::vector<std::string>& args);
+// graspctl stats [--json OUT]: the server's statistics (GetServerStats).
+int RunStatsCommand(const std::vector<std::string>& args);
 
 }  // namespace graspd::cli

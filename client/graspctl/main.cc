@@ -21,6 +21,7 @@ usage (on a graspd server: --server HOST:PORT, else $GRASPD_SERVER, else 127.0.0
   graspctl evaluate MESH --faces F1,F2,... [parameters] [--json OUT]
   graspctl info MESH|MESH_ID [--json OUT]
   graspctl health [--service NAME]
+  graspctl stats [--json OUT]
   (each also takes --timeout SECONDS; a mesh the server lacks is uploaded automatically)
 
 parameters (paper defaults):
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "evaluate") return graspd::cli::RunEvaluateCommand(args);
   if (command == "info") return graspd::cli::RunInfoCommand(args);
   if (command == "health") return graspd::cli::RunHealthCommand(args);
+  if (command == "stats") return graspd::cli::RunStatsCommand(args);
   std::cerr << "graspctl: unknown command \"" << command << "\"\n" << kUsage;
   return 2;
 }

@@ -258,4 +258,54 @@ int RunHealthCommand(const std::vector<std::string>& args) {
   return *status == "SERVING" ? 0 : 1;
 }
 
+int RunStatsCommand(const std::vector<std::string>& args) {
+  auto cl = CommandLine::Parse(args, {"server", "json", "timeout"}, {});
+  if (!cl.ok()) return Fail("stats", cl.status());
+  if (!cl->positional().empty()) {
+    std::cerr << "usage: graspctl stats [--server HOST:PORT] [--json OUT]\n";
+    return 2;
+  }
+  auto client_options = ClientOptionsFrom(*cl, /*default_seconds=*/10.0);
+  if (!client_options.ok()) return Fail("stats", client_options.status());
+  GraspdClient client(ServerAddress(*cl), *client_options);
+  auto stats = client.GetServerStats();
+  if (!stats.ok()) return Fail("stats", stats.status());
+  std::cout << absl::StrFormat("uptime %.1f s, %d calls in flight, RSS %.1f MiB\n",
+                               stats->uptime_seconds(), stats->in_flight_calls(),
+                               static_cast<double>(stats->rss_bytes()) / (1 << 20));
+  const v1::WorkerPoolStats& pool = stats->worker_pool();
+  std::cout << absl::StrFormat("workers %d (%d active), queue %d/%d, %d completed, %d rejected\n",
+                               pool.threads(), pool.active(), pool.queue_depth(),
+                               pool.queue_capacity(), pool.completed(), pool.rejected());
+  for (const v1::RequestCount& count : stats->requests()) {
+    std::cout << absl::StrFormat("requests %-15s %-20s %d\n", count.rpc(), count.code(),
+                                 count.count());
+  }
+  for (const v1::CacheTierStats& tier : stats->cache_tiers()) {
+    std::cout << absl::StrFormat(
+        "cache %-15s hits %d misses %d builds %d joins %d evictions %d entries %d "
+        "%.1f/%.1f MiB\n",
+        tier.name(), tier.hits(), tier.misses(), tier.builds(), tier.joins(), tier.evictions(),
+        tier.entries(), static_cast<double>(tier.bytes_used()) / (1 << 20),
+        static_cast<double>(tier.capacity_bytes()) / (1 << 20));
+  }
+  const auto print_histogram = [](absl::string_view name, const v1::DurationHistogram& h) {
+    std::cout << absl::StrFormat("%s: %d plans, mean %.1f ms;", name, h.count(),
+                                 h.count() == 0 ? 0.0 : h.sum_ms() / h.count());
+    for (int i = 0; i < h.bucket_counts_size(); ++i) {
+      if (h.bucket_counts(i) == 0) continue;
+      if (i < h.upper_bounds_ms_size()) {
+        std::cout << absl::StrFormat(" <=%gms:%d", h.upper_bounds_ms(i), h.bucket_counts(i));
+      } else {
+        std::cout << absl::StrFormat(" more:%d", h.bucket_counts(i));
+      }
+    }
+    std::cout << "\n";
+  };
+  print_histogram("plan queue", stats->plan_queue_ms());
+  print_histogram("plan build", stats->plan_build_ms());
+  print_histogram("plan solve", stats->plan_solve_ms());
+  return WriteJsonOrSay("stats", *cl, ProtoJson(*stats)) ? 0 : 1;
+}
+
 }  // namespace graspd::cli

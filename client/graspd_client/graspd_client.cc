@@ -171,6 +171,15 @@ absl::StatusOr<v1::GetMeshResponse> GraspdClient::GetMesh(const std::string& mes
   return response;
 }
 
+absl::StatusOr<v1::GetServerStatsResponse> GraspdClient::GetServerStats() const {
+  grpc::ClientContext context;
+  Prepare(&context);
+  v1::GetServerStatsResponse response;
+  const grpc::Status status = stub_->GetServerStats(&context, {}, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
 absl::StatusOr<std::string> GraspdClient::Health(const std::string& service) const {
   grpc::ClientContext context;
   Prepare(&context);

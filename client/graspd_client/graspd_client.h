@@ -73,6 +73,10 @@ class GraspdClient {
 
   absl::StatusOr<v1::GetMeshResponse> GetMesh(const std::string& mesh_id) const;
 
+  // The server's statistics (GraspPlanner.GetServerStats): request counts, pool, caches,
+  // plan time histograms, RSS.
+  absl::StatusOr<v1::GetServerStatsResponse> GetServerStats() const;
+
   // The standard health check of `service` ("" = the whole server): "SERVING", "NOT_SERVING"...
   absl::StatusOr<std::string> Health(const std::string& service = "") const;
 

@@ -1,6 +1,7 @@
 // graspctl's server subcommands against a real graspd: the same answers and JSON shape as the
 // in-process commands, and clear errors when the server is not there.
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -128,6 +129,28 @@ TEST_F(GraspctlRemoteTest, ServerErrorsKeepTheirMessageAndExitCode) {
   EXPECT_THAT(out.text, HasSubstr("999999"));
   out = RunGraspctl("plan " + mesh + " --faces 1,2" + Server());
   EXPECT_EQ(out.exit_code, 2) << out.text;
+}
+
+TEST_F(GraspctlRemoteTest, StatsPrintsAndWritesTheServersCounters) {
+  const std::string mesh = TestDataPath("meshes/spot.obj");
+  ASSERT_EQ(RunGraspctl("plan " + mesh + " --r 0.3 --seed 1" + Server()).exit_code, 0);
+  auto out = RunGraspctl("stats" + Server() + " --json " + TempPath("stats.json"));
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  EXPECT_THAT(out.text, HasSubstr("workers 2"));
+  EXPECT_THAT(out.text, HasSubstr("cache hierarchy_cache"));
+  EXPECT_THAT(out.text, HasSubstr("plan solve: 1 plans"));
+  const nlohmann::json stats = ReadJson(TempPath("stats.json"));
+  // The plan asked for an unknown mesh first (NOT_FOUND), uploaded it and planned again.
+  std::map<std::string, std::string> counts;
+  for (const auto& c : stats["requests"]) {
+    counts[c["rpc"].get<std::string>() + " " + c["code"].get<std::string>()] = c["count"];
+  }
+  EXPECT_EQ(counts["Plan OK"], "1");
+  EXPECT_EQ(counts["UploadMesh OK"], "1");
+  EXPECT_EQ(stats["plan_solve_ms"]["count"], "1");
+  EXPECT_GT(std::stoll(stats["rss_bytes"].get<std::string>()), 0);
+  EXPECT_EQ(stats["cache_tiers"].size(), 2u);
+  EXPECT_EQ(RunGraspctl("stats extra" + Server()).exit_code, 2);
 }
 
 TEST(GraspctlRemoteUnreachableTest, SaysWhichServerIsMissing) {

@@ -171,14 +171,14 @@ const MethodDescriptor* FindMethod(const ServiceDescriptor& service, const std::
   return method;
 }
 
-TEST(ProtoRoundTripTest, GraspPlannerServiceHasFourMethodsWithTheRightStreaming) {
+TEST(ProtoRoundTripTest, GraspPlannerServiceHasFiveMethodsWithTheRightStreaming) {
   EXPECT_STREQ(v1::GraspPlanner::service_full_name(), "graspd.v1.GraspPlanner");
   const ServiceDescriptor* service =
       DescriptorPool::generated_pool()->FindServiceByName(v1::GraspPlanner::service_full_name());
   ASSERT_NE(service, nullptr);
   EXPECT_EQ(service->file()->name(), "graspd/v1/graspd.proto");
   EXPECT_EQ(service->file()->package(), "graspd.v1");
-  ASSERT_EQ(service->method_count(), 4);
+  ASSERT_EQ(service->method_count(), 5);
 
   struct Expected {
     const char* name;
@@ -193,6 +193,8 @@ TEST(ProtoRoundTripTest, GraspPlannerServiceHasFourMethodsWithTheRightStreaming)
       {"EvaluateGrasp", "graspd.v1.EvaluateGraspRequest", "graspd.v1.EvaluateGraspResponse", false,
        false},
       {"GetMesh", "graspd.v1.GetMeshRequest", "graspd.v1.GetMeshResponse", false, false},
+      {"GetServerStats", "graspd.v1.GetServerStatsRequest", "graspd.v1.GetServerStatsResponse",
+       false, false},
   };
   for (const Expected& e : kExpected) {
     SCOPED_TRACE(e.name);

@@ -13,3 +13,20 @@ graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)
 graspd_add_test(server_drain_gate_test SOURCES drain_gate_test.cc LIBS graspd_server_core)
+# GetServerStats against the real graspd binary (counts, histograms, caches, RSS, stats log).
+graspd_add_test(server_stats_test SOURCES server_stats_test.cc
+  LIBS graspd_service graspd_client graspd_test_support graspd_test_process TIMEOUT 180)
+# The Redis-backed shared cache (graspd --redis): the store and the caches on it, and graspd
+# replicas sharing one Redis. They start their own redis-server on 127.0.0.1 (skipped if none).
+find_package(Hiredis 0.14 REQUIRED CONFIG)
+find_program(GRASPD_REDIS_SERVER redis-server)
+graspd_add_test(server_redis_blob_store_test SOURCES redis_blob_store_test.cc
+  LIBS graspd_redis_store graspd_test_support ${HIREDIS_LIBRARIES} TIMEOUT 120)
+graspd_add_test(server_redis_replicas_test SOURCES redis_replicas_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process ${HIREDIS_LIBRARIES} TIMEOUT 240)
+foreach(redis_test server_redis_blob_store_test server_redis_replicas_test)
+  target_include_directories(${redis_test} SYSTEM PRIVATE ${HIREDIS_INCLUDE_DIRS})
+  if(GRASPD_REDIS_SERVER)
+    target_compile_definitions(${redis_test} PRIVATE GRASPD_REDIS_SERVER="${GRASPD_REDIS_SERVER}")
+  endif()
+endforeach()

@@ -512,11 +512,24 @@ TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
   v1::PlanRequest request;
   request.set_mesh_id(uploaded.mesh_id());
   request.set_restarts(10000);  // keeps the only worker busy
-  grpc::ClientContext busy_context;
-  SetDeadline(&busy_context);
-  auto busy = server.stub().Plan(&busy_context, request);
+  // The upload's task may still hold the worker for a moment after its answer was sent: start
+  // the busy plan once the worker is free.
+  std::unique_ptr<grpc::ClientContext> busy_context;
+  std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> busy;
   v1::PlanResponse message;
-  ASSERT_TRUE(busy->Read(&message));  // the worker is solving
+  bool solving = false;
+  for (int attempt = 0; attempt < 100 && !solving; ++attempt) {
+    busy.reset();  // a reader must go before its context
+    busy_context = std::make_unique<grpc::ClientContext>();
+    SetDeadline(busy_context.get());
+    busy = server.stub().Plan(busy_context.get(), request);
+    solving = busy->Read(&message);
+    if (!solving) {
+      busy->Finish();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  ASSERT_TRUE(solving) << "the worker never became free";
 
   request.set_restarts(1);
   const auto start = Clock::now();
@@ -526,7 +539,7 @@ TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
       << refused.status.error_message();
   EXPECT_LT(Clock::now() - start, std::chrono::seconds(2));  // refused at once, not queued
 
-  busy_context.TryCancel();
+  busy_context->TryCancel();
   while (busy->Read(&message)) {
   }
   EXPECT_EQ(busy->Finish().error_code(), grpc::StatusCode::CANCELLED);
@@ -699,13 +712,9 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   ASSERT_EQ(expected.runs_size(), kRestarts);
   const int num_levels = expected.level_faces_size();
   ASSERT_GE(num_levels, 2);
-  double slowest_run = 0.0;
-  for (const v1::RunResult& run : expected.runs())
-    slowest_run = std::max(slowest_run, run.seconds());
-
-  // Long enough to tell apart from a run's own work however busy the machine is: a run that
-  // did not wait for the reader ends within 0.25 of the stall, one that waited after it.
-  const double stall_seconds = std::max(2.0, 4.0 * slowest_run);
+  // Long enough that a server buffering without bound would finish the whole solve during
+  // the stall, however busy the machine is (3x the unhindered solve, at least 2 s).
+  const double stall_seconds = std::max(2.0, 3.0 * expected.solve_seconds());
   const auto stall = std::chrono::duration<double>(stall_seconds);
 
   grpc::ChannelArguments args;
@@ -754,14 +763,12 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
         << "run " << run;
   }
 
-  // The solver waited for the reader.
-  std::cout << "slow reader: slowest unhindered run " << slowest_run << " s, longest run "
-            << longest_wait << " s with a " << stall_seconds << " s stall; solve "
-            << result.solve_seconds() << " s (unhindered " << expected.solve_seconds() << " s)"
-            << std::endl;
-  // (solve_seconds is no evidence: on a busy machine the unhindered solve alone can take as
-  // long as the stall.)
-  EXPECT_GT(longest_wait, 0.5 * stall_seconds);
+  // The solver waited for the reader: it could not finish before the reader came back (a
+  // server that buffered everything would have finished within the stall's first third).
+  std::cout << "slow reader: " << stall_seconds << " s stall; solve " << result.solve_seconds()
+            << " s (unhindered " << expected.solve_seconds() << " s), longest run " << longest_wait
+            << " s" << std::endl;
+  EXPECT_GT(result.solve_seconds(), stall_seconds);
 }
 
 // ---------------------------------------------------------------------------------------------

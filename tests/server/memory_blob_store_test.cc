@@ -22,6 +22,15 @@ TEST(MemoryBlobStoreTest, GetReturnsWhatWasPut) {
   EXPECT_EQ(store.stats().bytes, 1u + 7u);
 }
 
+TEST(MemoryBlobStoreTest, DiscardDropsTheEntry) {
+  MemoryBlobStore store(100);
+  store.Put("a", "payload");
+  store.Discard("a", "corrupt");
+  EXPECT_EQ(store.Get("a"), std::nullopt);
+  store.Discard("never-put", "corrupt");  // a no-op
+  EXPECT_EQ(store.stats().entries, 0u);
+}
+
 TEST(MemoryBlobStoreTest, EvictsLeastRecentlyUsedByBytes) {
   MemoryBlobStore store(30);
   store.Put("a", kValue);
