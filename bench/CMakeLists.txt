@@ -32,3 +32,6 @@ target_compile_definitions(service_benchmark PRIVATE GRASPD_BINARY="$<TARGET_FIL
   GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(service_benchmark graspd)
 graspd_set_warnings(service_benchmark)
+
+# graspd-load, the load-test harness, and its smoke test.
+add_subdirectory(load)
