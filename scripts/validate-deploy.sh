@@ -46,7 +46,14 @@ trap 'exit 130' INT TERM
 
 fail() { echo "validate-deploy: FAIL: $*" >&2; exit 1; }
 
-command -v kubectl >/dev/null || fail "kubectl not found (kubectl >= 1.27 with built-in kustomize)"
+# Debian 12 ships no kubectl recent enough (its kubernetes-client is 1.20): where there is none,
+# say so and skip, unless GRASPD_REQUIRE_KUBECTL=1.
+if ! command -v kubectl >/dev/null; then
+  [[ "${GRASPD_REQUIRE_KUBECTL:-0}" == 1 ]] && fail "kubectl not found (need >= 1.27)"
+  echo "validate-deploy: SKIPPED: kubectl not found; install kubectl >= 1.27 (with its" \
+    "built-in kustomize) to validate deploy/" >&2
+  exit 0
+fi
 command -v node >/dev/null || fail "node not found"
 if [[ ! -d "$tools/node_modules/kubernetes-models" || ! -d "$tools/node_modules/js-yaml" ]]; then
   echo "validate-deploy: installing $tools (npm ci)"
