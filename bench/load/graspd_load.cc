@@ -6,6 +6,8 @@
 //       --streams 8 --duration_s 30 --mix plan=8,evaluate=1,upload=1 --json out.json --plot out.png
 //   graspd-load ... --rate 20          # open loop: 20 requests/s (latency from the intended start)
 //
+// --server A,B,C spreads the calls over several replicas (gRPC round_robin); the server
+// statistics then come from the first one.
 // Traffic goes only to 127.0.0.1 / localhost / ::1 or a host given with --test_host, unless
 // --allow_remote. Every run is bounded (--duration_s <= 3600, --max_requests <= 2,000,000).
 // Deterministic: request i's RPC, mesh and seed come from --seed and i alone. SIGINT stops the
@@ -131,16 +133,17 @@ const char* CodeName(int code) {
 }
 
 [[noreturn]] void Usage(const std::string& error) {
-  std::cerr << "graspd-load: " << error << "\n"
-            << "usage: graspd-load --mesh FILE [--mesh FILE...] [--server HOST:PORT]\n"
-               "  [--streams N | --rate R [--max_in_flight N]] [--duration_s S] "
-               "[--max_requests N]\n"
-               "  [--mix plan=8,evaluate=1,upload=1] [--seed S] [--restarts N] "
-               "[--reach_bound R]\n"
-               "  [--distinct_uploads] [--uncached] [--timeout_s S] [--backoff_ms MS] [--json OUT] "
-               "[--plot OUT.png] "
-               "[--python PATH]\n"
-               "  [--test_host HOST]... [--allow_remote] [--channels N]\n";
+  std::cerr
+      << "graspd-load: " << error << "\n"
+      << "usage: graspd-load --mesh FILE [--mesh FILE...] [--server HOST:PORT[,HOST:PORT...]]\n"
+         "  [--streams N | --rate R [--max_in_flight N]] [--duration_s S] "
+         "[--max_requests N]\n"
+         "  [--mix plan=8,evaluate=1,upload=1] [--seed S] [--restarts N] "
+         "[--reach_bound R]\n"
+         "  [--distinct_uploads] [--uncached] [--timeout_s S] [--backoff_ms MS] [--json OUT] "
+         "[--plot OUT.png] "
+         "[--python PATH]\n"
+         "  [--test_host HOST]... [--allow_remote] [--channels N]\n";
   std::exit(2);
 }
 
@@ -272,10 +275,24 @@ std::string HostOf(std::string address) {
   return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
+// --server A,B,C: several replicas, balanced per call by gRPC's round_robin.
+std::vector<std::string> Servers(const Config& c) { return absl::StrSplit(c.server, ','); }
+
+// The gRPC target for the replicas: one address as given, several as an ipv4: list.
+std::string Target(const Config& c) {
+  const std::vector<std::string> servers = Servers(c);
+  return servers.size() == 1 ? servers[0] : "ipv4:" + c.server;
+}
+
 bool IsLocalOrTestHost(const Config& c) {
-  const std::string host = HostOf(c.server);
-  if (host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0) return true;
-  return std::find(c.test_hosts.begin(), c.test_hosts.end(), host) != c.test_hosts.end();
+  for (const std::string& server : Servers(c)) {
+    const std::string host = HostOf(server);
+    if (host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0) continue;
+    if (std::find(c.test_hosts.begin(), c.test_hosts.end(), host) == c.test_hosts.end()) {
+      return false;
+    }
+  }
+  return true;
 }
 
 double Percentile(std::vector<double>& sorted, double p) {
@@ -811,8 +828,9 @@ int main(int argc, char** argv) {
     args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);  // one connection per channel
     args.SetInt("graspd_load_channel", i);
     args.SetMaxReceiveMessageSize(64 << 20);
+    if (Servers(c).size() > 1) args.SetLoadBalancingPolicyName("round_robin");
     channels.push_back(
-        grpc::CreateCustomChannel(c.server, grpc::InsecureChannelCredentials(), args));
+        grpc::CreateCustomChannel(Target(c), grpc::InsecureChannelCredentials(), args));
   }
   if (!channels[0]->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10))) {
     std::cerr << "graspd-load: cannot connect to " << c.server << "\n";
@@ -834,7 +852,12 @@ int main(int argc, char** argv) {
     }
   });
 
-  StatsPoller poller(channels[0], Clock::now());
+  // The server's statistics (RSS, queue) come from the first replica only: a balanced channel
+  // would mix replicas sample by sample.
+  StatsPoller poller(Servers(c).size() == 1
+                         ? channels[0]
+                         : grpc::CreateChannel(Servers(c)[0], grpc::InsecureChannelCredentials()),
+                     Clock::now());
   double elapsed_s = 0.0;
   std::vector<Record> records = driver.Run(&elapsed_s);
   poller.Stop();
