@@ -33,6 +33,20 @@ class PythonClientTest(unittest.TestCase):
     def test_health_is_serving(self):
         self.assertEqual(self.client.health(), "SERVING")
 
+    def test_channel_options_reach_the_channel(self):
+        # A round_robin target listing the server twice plans as usual; a tiny receive limit
+        # (after the client's own) makes the plan's messages too large: the options arrive.
+        server = os.environ["GRASPD_SERVER"]
+        with GraspdClient(f"ipv4:{server},{server}", timeout=120,
+                          channel_options=[("grpc.lb_policy_name", "round_robin")]) as client:
+            outcome = client.plan(SPOT, parameters={"reach_bound": 0.3}, seed=1)
+        self.assertTrue(outcome.result.best.force_closed)
+        with GraspdClient(server, timeout=120,
+                          channel_options=[("grpc.max_receive_message_length", 16)]) as client:
+            with self.assertRaises(GraspdError) as raised:
+                client.plan(SPOT, parameters={"reach_bound": 0.3}, seed=1)
+        self.assertEqual(raised.exception.code, "RESOURCE_EXHAUSTED")
+
     def test_upload_returns_sha256_and_same_id_again(self):
         data = unique_mesh(MESHES / "cube.obj")
         first = self.client.upload_bytes(data, file_name="cube.obj")

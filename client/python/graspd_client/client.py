@@ -83,9 +83,16 @@ class GraspdClient:
     NOT_FOUND.
     """
 
-    def __init__(self, address, timeout=60.0):
-        self._channel = grpc.insecure_channel(
-            address, options=[("grpc.max_receive_message_length", _MAX_RECEIVE_BYTES)])
+    def __init__(self, address, timeout=60.0, channel_options=()):
+        """``address``: any gRPC target, e.g. "127.0.0.1:50051" or, for several
+        replicas, "ipv4:127.0.0.1:50051,127.0.0.1:50052" with
+        ``channel_options=[("grpc.lb_policy_name", "round_robin")]``.
+        ``channel_options`` are passed to grpc.insecure_channel and override the
+        client's own (gRPC keeps the first of two equal keys).
+        """
+        options = {"grpc.max_receive_message_length": _MAX_RECEIVE_BYTES}
+        options.update(channel_options)
+        self._channel = grpc.insecure_channel(address, options=list(options.items()))
         self._stub = graspd_pb2_grpc.GraspPlannerStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self._timeout = timeout
