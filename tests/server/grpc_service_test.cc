@@ -38,6 +38,7 @@
 #include "server/request_log.h"
 #include "tests/core/mesh/mesh_test_util.h"
 #include "tests/graspd_process.h"
+#include "tests/server/stub_upload.h"
 #include "tests/server/wait_util.h"
 #include "tests/test_support.h"
 
@@ -50,7 +51,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::chrono::seconds kExitTimeout{10};
 constexpr std::chrono::seconds kCallTimeout{60};
-constexpr size_t kChunkBytes = 64 << 10;
 constexpr int kSpotFaces = 5856;
 
 std::string MeshBytes(const std::string& name) {
@@ -128,25 +128,10 @@ class ServerProcess {
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
 };
 
-// Uploads `bytes` in kChunkBytes chunks, declaring `total_bytes` (default: the real size).
 grpc::Status Upload(v1::GraspPlanner::Stub& stub, const std::string& bytes,
                     const std::string& file_name, v1::UploadMeshResponse* response,
                     std::optional<int64_t> total_bytes = std::nullopt) {
-  grpc::ClientContext context;
-  SetDeadline(&context);
-  std::unique_ptr<grpc::ClientWriter<v1::UploadMeshRequest>> writer =
-      stub.UploadMesh(&context, response);
-  v1::UploadMeshRequest request;
-  request.mutable_metadata()->set_file_name(file_name);
-  request.mutable_metadata()->set_total_bytes(
-      total_bytes.value_or(static_cast<int64_t>(bytes.size())));
-  bool ok = writer->Write(request);
-  for (size_t offset = 0; ok && offset < bytes.size(); offset += kChunkBytes) {
-    request.set_chunk(bytes.substr(offset, kChunkBytes));
-    ok = writer->Write(request);
-  }
-  writer->WritesDone();
-  return writer->Finish();
+  return graspd::server::testing::UploadThroughStub(stub, bytes, file_name, response, total_bytes);
 }
 
 struct PlanOutcome {

@@ -37,6 +37,7 @@
 #include "server/content_hash.h"
 #include "tests/graspd_process.h"
 #include "tests/server/redis_test_util.h"
+#include "tests/server/stub_upload.h"
 #include "tests/test_support.h"
 
 namespace graspd::server {
@@ -47,7 +48,6 @@ using graspd::testing::GraspdProcess;
 using graspd::testing::RedisServerProcess;
 
 constexpr std::chrono::seconds kCallTimeout{60};
-constexpr size_t kChunkBytes = 64 << 10;
 
 constexpr char kServiceConfig[] = R"({
   "loadBalancingConfig": [{"round_robin": {}}],
@@ -96,20 +96,7 @@ void SetDeadline(grpc::ClientContext* context) {
 
 grpc::Status Upload(v1::GraspPlanner::Stub& stub, const std::string& bytes,
                     v1::UploadMeshResponse* response) {
-  grpc::ClientContext context;
-  SetDeadline(&context);
-  std::unique_ptr<grpc::ClientWriter<v1::UploadMeshRequest>> writer =
-      stub.UploadMesh(&context, response);
-  v1::UploadMeshRequest request;
-  request.mutable_metadata()->set_file_name("spot.obj");
-  request.mutable_metadata()->set_total_bytes(static_cast<int64_t>(bytes.size()));
-  bool ok = writer->Write(request);
-  for (size_t offset = 0; ok && offset < bytes.size(); offset += kChunkBytes) {
-    request.set_chunk(bytes.substr(offset, kChunkBytes));
-    ok = writer->Write(request);
-  }
-  writer->WritesDone();
-  return writer->Finish();
+  return graspd::server::testing::UploadThroughStub(stub, bytes, "spot.obj", response);
 }
 
 struct PlanOutcome {
