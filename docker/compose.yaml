@@ -28,8 +28,9 @@ services:
     command: ["--redis", "redis:6379", "--workers", "2", "--grace_seconds", "8"]
     depends_on:
       - redis
+    # GRASPD_PORT picks another host port (scripts/compose-test.sh uses a free one).
     ports:
-      - "127.0.0.1:50051:50051"
+      - "127.0.0.1:${GRASPD_PORT:-50051}:50051"
     # graspd drains for up to --grace_seconds on SIGTERM; the stop timeout must exceed it (podman
     # stop and podman-compose use 10 s; docker compose honours this).
     stop_grace_period: 15s

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, lints proto/ with buf, and runs every test (ctest,
-# release build), then the container test (scripts/container-test.sh) and the deploy/
-# validation (scripts/validate-deploy.sh).
+# release build), then the container and compose tests (scripts/container-test.sh and
+# compose-test.sh) and the deploy/ validation (scripts/validate-deploy.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/bootstrap.sh
@@ -11,6 +11,9 @@ ctest --preset default
 # The container image (docker/): build, health, a plan through the Python client, SIGTERM drain.
 # Needs root for podman; GRASPD_CONTAINER_TEST=0 skips it.
 scripts/container-test.sh
+# docker/compose.yaml (graspd + Redis) with podman-compose: a plan, the hierarchy in Redis, and
+# after a graspd restart the same plan served from Redis.
+scripts/compose-test.sh
 # deploy/: render every overlay, validate it against the Kubernetes schemas and our rules, and
 # run the dev Deployment with `podman kube play` on the image the container test built.
 scripts/validate-deploy.sh
