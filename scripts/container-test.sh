@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Container test (scripts/test.sh runs it after ctest): builds docker/Dockerfile with podman,
-# runs the image on 127.0.0.1:FREEPORT, waits for its HEALTHCHECK to pass, plans a grasp through
+# runs the image on 127.0.0.1:FREEPORT (non-root, read-only root filesystem, no tmpfs, no
+# capabilities), waits for its HEALTHCHECK to pass, plans a grasp through
 # the Python client, then `podman stop`s it and checks it drained and exited 0. Prints the image
 # size and the time of every step.
 #
@@ -82,9 +83,13 @@ if ! timeout 3600 "${podman[@]}" build --format docker --layers -f docker/Docker
 fi
 step build
 
-# 4. Run it on a free loopback port (-p 127.0.0.1:PORT:50051).
+# 4. Run it on a free loopback port (-p 127.0.0.1:PORT:50051), locked down as deploy/ runs it:
+# read-only root filesystem with no tmpfs at all (graspd writes nothing; podman's default
+# --read-only-tmpfs would add writable /tmp, /var/tmp and /run), every capability dropped, no
+# privilege escalation.
 port="$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
 "${podman[@]}" run -d --name "$name" --label graspd-container-test=1 \
+  --read-only --read-only-tmpfs=false --cap-drop=all --security-opt=no-new-privileges \
   -p "127.0.0.1:$port:50051" "$image" --workers 2 >/dev/null 2> >(quiet) ||
   fail "podman run"
 # 5. Wait for the image's HEALTHCHECK (graspctl health inside the container) to pass.
@@ -106,7 +111,12 @@ status="$("${podman[@]}" inspect --format '{{.State.Health.Status}}' "$name")"
 user="$("${podman[@]}" exec "$name" id -u)"
 [[ "$user" != 0 ]] || fail "graspd runs as root in the container"
 pid1="$("${podman[@]}" exec "$name" cat /proc/1/comm)"
-echo "container-test: $name on 127.0.0.1:$port is $status (uid $user, PID 1 $pid1)"
+[[ "$("${podman[@]}" inspect --format '{{.HostConfig.ReadonlyRootfs}}' "$name")" == true ]] ||
+  fail "the container's root filesystem is not read-only"
+if "${podman[@]}" exec "$name" touch /tmp/graspd-write-probe 2>/dev/null; then
+  fail "the container could write /tmp: want a read-only filesystem without tmpfs"
+fi
+echo "container-test: $name on 127.0.0.1:$port is $status (uid $user, PID 1 $pid1, read-only root)"
 step start
 
 # 6. A plan through the Python client, from the host.

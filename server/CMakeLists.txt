@@ -19,9 +19,9 @@ add_library(graspd::server_core ALIAS graspd_server_core)
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
 find_package(gRPC CONFIG REQUIRED)
 add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
-  server_stats.cc)
+  server_stats.cc security.cc)
 target_link_libraries(graspd_service
-  PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format)
+  PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format PRIVATE OpenSSL::Crypto)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
 

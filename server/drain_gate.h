@@ -9,15 +9,24 @@
 //   gate.Exit();                                        // in OnDone
 //
 //   gate.StartDraining();                               // on SIGTERM
-//   gate.WaitUntilIdle(absl::Now() + grace);
+//   if (!gate.WaitUntilIdle(absl::Now() + grace)) {
+//     gate.CutOff();                                    // stop the calls still running, which
+//     gate.WaitUntilIdle(absl::Now() + absl::Seconds(2));  // then end UNAVAILABLE "retry"
+//   }
 //   server->Shutdown(std::chrono::system_clock::now()); // cancels what is left
+//
+// Calls whose work can outlast the grace period register their stop token (Register /
+// Unregister), so that CutOff can stop them and they can end with a status that tells the
+// client to retry elsewhere, rather than gRPC's bare "Cancelling all calls".
 #pragma once
 
 #include <cstdint>
+#include <unordered_set>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "core/common/stop_token.h"
 
 namespace graspd::server {
 
@@ -55,10 +64,34 @@ class DrainGate {
     return in_flight_;
   }
 
+  // A call's stop token, fired by CutOff (at once if the cut-off has already happened).
+  void Register(StopToken* stop) {
+    absl::MutexLock lock(&mu_);
+    if (cut_off_) stop->RequestStop();
+    stops_.insert(stop);
+  }
+  void Unregister(StopToken* stop) {
+    absl::MutexLock lock(&mu_);
+    stops_.erase(stop);
+  }
+  // The grace period is over: fires every registered stop token.
+  void CutOff() {
+    absl::MutexLock lock(&mu_);
+    cut_off_ = true;
+    for (StopToken* stop : stops_) stop->RequestStop();
+  }
+  // True after CutOff: a stopped call was stopped by the shutdown, not by its client.
+  bool cut_off() const {
+    absl::MutexLock lock(&mu_);
+    return cut_off_;
+  }
+
  private:
   mutable absl::Mutex mu_;
   bool draining_ ABSL_GUARDED_BY(mu_) = false;
   int64_t in_flight_ ABSL_GUARDED_BY(mu_) = 0;
+  bool cut_off_ ABSL_GUARDED_BY(mu_) = false;
+  std::unordered_set<StopToken*> stops_ ABSL_GUARDED_BY(mu_);
 };
 
 // A call's place in a DrainGate, held by the call's reactor: admitted unless the gate is

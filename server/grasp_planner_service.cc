@@ -73,6 +73,28 @@ std::string TakeRequestId(grpc::CallbackServerContext& context) {
   return id;
 }
 
+// The bearer-token check of a GraspPlanner call (GraspPlannerServiceOptions::auth), OK when
+// the service has none. It runs first thing in every reactor rather than in a
+// grpc::AuthMetadataProcessor (which runs only on secure credentials, so a token on a
+// plaintext port behind a TLS-terminating proxy would be impossible, and which would gate the
+// health service too) or a server interceptor (which cannot end a call with a status of its
+// own): this way every RPC, the streaming ones included, ends with UNAUTHENTICATED and a
+// message saying what to send, and is logged and counted like any other failure. The token
+// itself is only hashed and compared (server/security.h), never logged or echoed.
+grpc::Status Authenticate(const GraspPlannerService& service,
+                          const grpc::CallbackServerContext& context) {
+  const BearerTokenAuth* auth = service.options().auth;
+  if (auth == nullptr) return grpc::Status::OK;
+  std::optional<absl::string_view> authorization;
+  const auto& metadata = context.client_metadata();
+  if (auto it = metadata.find(kAuthorizationKey); it != metadata.end()) {
+    authorization = absl::string_view(it->second.data(), it->second.size());
+  }
+  const absl::Status status = auth->Check(authorization);
+  if (status.ok()) return grpc::Status::OK;
+  return {grpc::StatusCode::UNAUTHENTICATED, std::string(status.message())};
+}
+
 // INVALID_ARGUMENT unless `mesh_id` looks like an id UploadMesh returns (so a typo is not
 // answered with "upload it"); OK otherwise.
 grpc::Status CheckMeshId(absl::string_view field, absl::string_view mesh_id) {
@@ -122,10 +144,19 @@ class UnaryReactor final : public grpc::ServerUnaryReactor {
   CallTicket ticket_;
 };
 
-grpc::Status StoppedStatus(const StopToken& stop) {
-  return stop.DeadlinePassed()
-             ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded")
-             : grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
+// Why a stopped call stopped: its deadline, the server's shutdown (DrainGate::CutOff), or its
+// client.
+grpc::Status StoppedStatus(const StopToken& stop, const DrainGate& drain) {
+  if (stop.DeadlinePassed()) {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline exceeded");
+  }
+  if (drain.cut_off()) {
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "graspd shut down before the call finished (its drain period, "
+                        "--grace_seconds, ran out): retry; another replica or the restarted "
+                        "server will serve the call");
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled by the client");
 }
 
 // A deadline that the solver can poll (gRPC's is on the system clock).
@@ -147,6 +178,10 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
       : service_(service), response_(response), start_(Clock::now()), ticket_(service->drain()) {
     log_.rpc = "UploadMesh";
     log_.request_id = TakeRequestId(*context);
+    if (const grpc::Status auth = Authenticate(*service, *context); !auth.ok()) {
+      FinishWith(auth);
+      return;
+    }
     if (!ticket_.admitted()) {
       FinishWith(DrainingStatus());
       return;
@@ -278,7 +313,9 @@ class PlanStream {
       : service_(service), start_(Clock::now()), reactor_(reactor) {
     log_.rpc = "Plan";
     log_.request_id = std::move(request_id);
+    service_->drain().Register(&stop_);
   }
+  ~PlanStream() { service_->drain().Unregister(&stop_); }
 
   StopToken& stop() { return stop_; }
   GraspPlannerService& service() { return *service_; }
@@ -401,9 +438,11 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
               const v1::PlanRequest& request)
       : ticket_(service->drain()),
         stream_(std::make_shared<PlanStream>(this, service, TakeRequestId(*context))) {
-    const grpc::Status status = ticket_.admitted()
-                                    ? Guarded([&] { return Start(*service, *context, request); })
-                                    : DrainingStatus();
+    grpc::Status status = Authenticate(*service, *context);
+    if (status.ok()) {
+      status = ticket_.admitted() ? Guarded([&] { return Start(*service, *context, request); })
+                                  : DrainingStatus();
+    }
     if (!status.ok()) stream_->Complete(status, std::nullopt);
   }
 
@@ -497,7 +536,7 @@ void PlanStream::Pump() {
     reactor = reactor_;
     if (cancelled_) {
       finish_called_ = true;
-      status = StoppedStatus(stop_);
+      status = StoppedStatus(stop_, service_->drain());
       action = Action::kFinish;
     } else if (!queue_.empty()) {
       in_flight_ = std::move(queue_.front());
@@ -530,11 +569,11 @@ void RunPlan(PlanJob& job) {
   const double queue_seconds = SecondsSince(job.submitted);
   stream.AddLogField("queue_ms", Millis(queue_seconds));
   const grpc::Status status = Guarded([&]() -> grpc::Status {
-    if (stop.StopRequested()) return StoppedStatus(stop);
+    if (stop.StopRequested()) return StoppedStatus(stop, service.drain());
     if (!job.fetch_mesh_id.empty()) {
       CacheSource load = CacheSource::kCache;
       job.record = service.meshes().GetOrFetch(job.fetch_mesh_id, &stop, &load);
-      if (stop.StopRequested()) return StoppedStatus(stop);
+      if (stop.StopRequested()) return StoppedStatus(stop, service.drain());
       if (job.record == nullptr) return MeshNotFound(job.fetch_mesh_id);
       stream.AddLogField("load", std::string(SourceName(load)));
     } else if (job.record == nullptr) {
@@ -585,7 +624,7 @@ void RunPlan(PlanJob& job) {
     if (callback_failed) {
       return {grpc::StatusCode::INTERNAL, "internal error while streaming a level update"};
     }
-    if (stop.StopRequested()) return StoppedStatus(stop);
+    if (stop.StopRequested()) return StoppedStatus(stop, service.drain());
     if (!result.ok()) return ToGrpcStatus(result.status());
 
     v1::PlanResponse message;
@@ -774,6 +813,11 @@ grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
   auto* reactor = new UnaryReactor(drain_);
   const Clock::time_point start = Clock::now();
   RequestLog log{.rpc = "EvaluateGrasp", .request_id = TakeRequestId(*context)};
+  if (const grpc::Status auth = Authenticate(*this, *context); !auth.ok()) {
+    LogRequest(*this, std::move(log), auth, start);
+    reactor->Finish(auth);
+    return reactor;
+  }
   if (!reactor->admitted()) {
     LogRequest(*this, std::move(log), DrainingStatus(), start);
     reactor->Finish(DrainingStatus());
@@ -801,6 +845,7 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetMesh(grpc::CallbackServerConte
   RequestLog log{
       .rpc = "GetMesh", .request_id = TakeRequestId(*context), .mesh_id = request->mesh_id()};
   const grpc::Status status = Guarded([&]() -> grpc::Status {
+    if (grpc::Status auth = Authenticate(*this, *context); !auth.ok()) return auth;
     if (!reactor->admitted()) return DrainingStatus();
     const grpc::Status id_status = CheckMeshId("mesh_id", request->mesh_id());
     if (!id_status.ok()) return id_status;
@@ -851,6 +896,7 @@ grpc::ServerUnaryReactor* GraspPlannerService::GetServerStats(
   const Clock::time_point start = Clock::now();
   RequestLog log{.rpc = "GetServerStats", .request_id = TakeRequestId(*context)};
   const grpc::Status status = Guarded([&]() -> grpc::Status {
+    if (grpc::Status auth = Authenticate(*this, *context); !auth.ok()) return auth;
     CollectStats(response);
     return grpc::Status::OK;
   });

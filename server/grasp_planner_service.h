@@ -30,6 +30,7 @@
 #include "server/drain_gate.h"
 #include "server/hierarchy_cache.h"
 #include "server/mesh_store.h"
+#include "server/security.h"
 #include "server/server_stats.h"
 #include "server/worker_pool.h"
 
@@ -45,6 +46,10 @@ struct GraspPlannerServiceOptions {
   // Adds the stats of tiers the service does not own (the shared Redis store) to
   // GetServerStats. Default: none.
   std::function<void(v1::GetServerStatsResponse*)> extra_stats;
+  // If set (it must outlive the service), every GraspPlanner call must carry
+  // "authorization: Bearer <token>" with one of its tokens, else it ends UNAUTHENTICATED
+  // (logged without the token). Health and reflection are other services: never checked.
+  const BearerTokenAuth* auth = nullptr;
 };
 
 // Thread-safe. `meshes`, `hierarchies` and `pool` must outlive the service, and the pool must

@@ -19,6 +19,24 @@
 // doubling to 8 s) and then reconnects lazily. The request log says which tier answered
 // (Plan: load=cached|redis|..., hierarchy=cached|redis|built|joined). Without --redis graspd
 // keeps everything in-process, as before.
+//
+// Security (all off by default: plaintext, no token, as before). --tls_cert_file and
+// --tls_key_file serve TLS; --tls_client_ca_file also requires and verifies client certificates
+// (mutual TLS). --auth_token_file (and/or $GRASPD_AUTH_TOKEN) holds bearer tokens, one per
+// line: every GraspPlanner call must then send "authorization: Bearer <token>" or it ends
+// UNAUTHENTICATED. grpc.health.v1.Health and reflection stay open (kubelet gRPC probes cannot
+// send metadata; reflection only describes the public API); --health_address serves health
+// alone in plaintext on a second port, for probes that cannot do TLS either. Tokens live in a
+// file, not on the command line, so they never show in ps; the request log never prints
+// metadata values.
+//
+// Connection limits: --max_concurrent_streams per connection; the server pings a connection
+// after --keepalive_seconds without traffic and closes it if no ack comes within
+// --keepalive_timeout_seconds (dead clients and half-open TCP are reaped), even when no call
+// is open; a connection without calls for --max_connection_idle_seconds gets a GOAWAY (gRPC
+// clients reconnect transparently on their next call). Clients may send keepalive pings of
+// their own, also without calls, as often as every kMinClientPingIntervalMs; faster pings are
+// answered with GOAWAY(too_many_pings) after gRPC's default two strikes.
 #include <signal.h>
 
 #include <algorithm>
@@ -26,6 +44,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -43,11 +62,13 @@
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/security/server_credentials.h"
 #include "proto/linked_descriptors.h"
 #include "server/grasp_planner_service.h"
 #include "server/hierarchy_cache.h"
 #include "server/mesh_store.h"
 #include "server/redis_blob_store.h"
+#include "server/security.h"
 #include "server/worker_pool.h"
 
 ABSL_FLAG(std::string, address, "127.0.0.1:50051",
@@ -76,6 +97,28 @@ ABSL_FLAG(double, grace_seconds, 10.0,
           "on SIGINT/SIGTERM, how long in-flight calls may run before they are cancelled");
 ABSL_FLAG(int, stats_log_seconds, 60,
           "log one stats line (GetServerStats in brief) to stderr this often, seconds; 0 = never");
+ABSL_FLAG(std::string, tls_cert_file, "",
+          "PEM certificate chain of the server; with --tls_key_file graspd serves TLS instead of "
+          "plaintext");
+ABSL_FLAG(std::string, tls_key_file, "", "PEM private key (unencrypted) of --tls_cert_file");
+ABSL_FLAG(std::string, tls_client_ca_file, "",
+          "PEM CA certificate(s): enables mutual TLS, every client must present a certificate "
+          "signed by one of them (needs --tls_cert_file)");
+ABSL_FLAG(std::string, auth_token_file, "",
+          "file of bearer tokens, one per line ('#' comments): every GraspPlanner call must send "
+          "'authorization: Bearer <token>' with one of them (also $GRASPD_AUTH_TOKEN); health and "
+          "reflection stay open");
+ABSL_FLAG(std::string, health_address, "",
+          "if set, also serve grpc.health.v1 (and reflection) alone on this host:port, in "
+          "plaintext and without a token: for probes that cannot do TLS (Kubernetes' gRPC "
+          "probes); empty: none");
+ABSL_FLAG(int, max_concurrent_streams, 100, "concurrent calls per client connection");
+ABSL_FLAG(int, keepalive_seconds, 60,
+          "ping a connection after this long without traffic (also when no call is open)");
+ABSL_FLAG(int, keepalive_timeout_seconds, 20,
+          "close a connection whose keepalive ping is not acknowledged within this");
+ABSL_FLAG(int, max_connection_idle_seconds, 300,
+          "send GOAWAY to a connection without calls for this long; 0 = never");
 
 namespace {
 
@@ -85,6 +128,8 @@ constexpr int kMaxQueue = 1'000'000;
 constexpr int64_t kMaxInlineBytes = int64_t{1} << 30;  // gRPC messages are limited to 2 GiB
 constexpr int64_t kMaxFaces = INT32_MAX;               // face indices are int32
 constexpr double kMaxGraceSeconds = 24 * 3600;
+// Client keepalive pings may come this often, also without calls (more often: GOAWAY).
+constexpr int kMinClientPingIntervalMs = 10'000;
 
 // Every flag out of its range, one message each (empty: all fine). Checked instead of clamped:
 // a server silently running with other limits than asked for is worse than one that refuses.
@@ -125,10 +170,99 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
     errors.push_back(absl::StrCat("--grace_seconds = ", grace,
                                   " is out of range: it must be from 0 to ", kMaxGraceSeconds));
   }
+  check_int("max_concurrent_streams", absl::GetFlag(FLAGS_max_concurrent_streams), 1, 100'000);
+  check_int("keepalive_seconds", absl::GetFlag(FLAGS_keepalive_seconds), 1, 24 * 3600);
+  check_int("keepalive_timeout_seconds", absl::GetFlag(FLAGS_keepalive_timeout_seconds), 1, 3600);
+  check_int("max_connection_idle_seconds", absl::GetFlag(FLAGS_max_connection_idle_seconds), 0,
+            7 * 24 * 3600);
   if (absl::GetFlag(FLAGS_address).empty()) {
     errors.push_back("--address is empty: give host:port, e.g. 127.0.0.1:50051");
   }
   return errors;
+}
+
+// What --tls_* and --auth_token_file / $GRASPD_AUTH_TOKEN configure, read and checked.
+struct Security {
+  std::shared_ptr<grpc::ServerCredentials> credentials;  // insecure unless TLS
+  std::string description;                               // for the start-up line
+  std::unique_ptr<graspd::server::BearerTokenAuth> auth;
+};
+
+// Reads and checks every security file (readable, PEM that loads, key matching the
+// certificate, tokens well-formed): a misconfigured server refuses to start instead of
+// failing every handshake. Messages name the flag and file, never a token.
+Security LoadSecurity(std::vector<std::string>* errors) {
+  using graspd::server::ReadSecretFile;
+  Security security;
+  const std::string cert_file = absl::GetFlag(FLAGS_tls_cert_file);
+  const std::string key_file = absl::GetFlag(FLAGS_tls_key_file);
+  const std::string client_ca_file = absl::GetFlag(FLAGS_tls_client_ca_file);
+  const auto add = [&](const absl::Status& status) {
+    if (!status.ok()) errors->push_back(std::string(status.message()));
+    return status.ok();
+  };
+  if (cert_file.empty() != key_file.empty()) {
+    errors->push_back(
+        "--tls_cert_file and --tls_key_file go together: give both (TLS) or neither "
+        "(plaintext)");
+  }
+  if (!client_ca_file.empty() && cert_file.empty()) {
+    errors->push_back(
+        "--tls_client_ca_file (mutual TLS) needs TLS: give --tls_cert_file and --tls_key_file "
+        "too");
+  }
+  if (!cert_file.empty() && !key_file.empty()) {
+    absl::StatusOr<std::string> cert = ReadSecretFile("--tls_cert_file", cert_file);
+    absl::StatusOr<std::string> key = ReadSecretFile("--tls_key_file", key_file);
+    if (add(cert.status()) && add(key.status()) &&
+        add(graspd::server::CheckKeyMatchesCertificate(*cert, *key))) {
+      grpc::SslServerCredentialsOptions options(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+      options.pem_key_cert_pairs.push_back({.private_key = *key, .cert_chain = *cert});
+      security.description = "TLS";
+      bool ok = true;
+      if (!client_ca_file.empty()) {
+        absl::StatusOr<std::string> ca = ReadSecretFile("--tls_client_ca_file", client_ca_file);
+        ok = add(ca.status()) &&
+             add(graspd::server::CheckCertificatesPem("--tls_client_ca_file", *ca));
+        if (ok) {
+          options.pem_root_certs = *ca;
+          options.client_certificate_request =
+              GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+          security.description = "mutual TLS";
+        }
+      }
+      if (ok) security.credentials = grpc::SslServerCredentials(options);
+    }
+  }
+  if (security.credentials == nullptr) {
+    security.credentials = grpc::InsecureServerCredentials();
+    security.description = "plaintext";
+  }
+  std::vector<std::string> tokens;
+  if (const std::string token_file = absl::GetFlag(FLAGS_auth_token_file); !token_file.empty()) {
+    absl::StatusOr<std::string> text = ReadSecretFile("--auth_token_file", token_file);
+    if (add(text.status())) {
+      absl::StatusOr<std::vector<std::string>> parsed = graspd::server::ParseTokenFile(*text);
+      if (parsed.ok()) {
+        tokens = std::move(*parsed);
+      } else {
+        errors->push_back(
+            absl::StrCat("--auth_token_file ", token_file, " ", parsed.status().message()));
+      }
+    }
+  }
+  if (const char* env = std::getenv("GRASPD_AUTH_TOKEN"); env != nullptr && *env != '\0') {
+    absl::StatusOr<std::vector<std::string>> parsed = graspd::server::ParseTokenFile(env);
+    if (parsed.ok()) {
+      tokens.insert(tokens.end(), parsed->begin(), parsed->end());
+    } else {
+      errors->push_back(absl::StrCat("$GRASPD_AUTH_TOKEN ", parsed.status().message()));
+    }
+  }
+  if (!tokens.empty()) {
+    security.auth = std::make_unique<graspd::server::BearerTokenAuth>(tokens);
+  }
+  return security;
 }
 
 bool WritePortFile(const std::string& path, int port) {
@@ -179,6 +313,13 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // After the mask: the server credentials start gRPC's threads.
+  std::vector<std::string> security_errors;
+  Security security = LoadSecurity(&security_errors);
+  if (!security_errors.empty()) {
+    for (const std::string& error : security_errors) std::cerr << "graspd: " << error << "\n";
+    return 2;
+  }
 
   using graspd::server::GraspPlannerService;
   // Every value below was range-checked by FlagErrors.
@@ -210,9 +351,11 @@ int main(int argc, char** argv) {
       &meshes, &hierarchies, &pool,
       {.max_upload_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_upload_bytes)),
        .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes)),
-       .extra_stats = [&redis](graspd::v1::GetServerStatsResponse* out) {
-         if (redis != nullptr) AddRedisTiers(redis->stats(), out);
-       }});
+       .extra_stats =
+           [&redis](graspd::v1::GetServerStatsResponse* out) {
+             if (redis != nullptr) AddRedisTiers(redis->stats(), out);
+           },
+       .auth = security.auth.get()});
 
   // Keeps graspd.proto and health.proto linked in so reflection can describe both.
   for (const google::protobuf::FileDescriptor* file : graspd::proto::LinkedFileDescriptors()) {
@@ -223,10 +366,24 @@ int main(int argc, char** argv) {
 
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(absl::GetFlag(FLAGS_address), grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(absl::GetFlag(FLAGS_address), security.credentials, &port);
   // An inline mesh plus the rest of its PlanRequest (and any upload chunk up to 1 MiB).
   builder.SetMaxReceiveMessageSize(
       static_cast<int>(absl::GetFlag(FLAGS_max_inline_bytes) + (int64_t{1} << 20)));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
+                             absl::GetFlag(FLAGS_max_concurrent_streams));
+  // Keepalive (see the top of this file): reap dead peers, tolerate well-behaved client pings.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
+                             absl::GetFlag(FLAGS_keepalive_seconds) * 1000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                             absl::GetFlag(FLAGS_keepalive_timeout_seconds) * 1000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);  // server pings: no cap
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             kMinClientPingIntervalMs);
+  if (const int idle = absl::GetFlag(FLAGS_max_connection_idle_seconds); idle > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, idle * 1000);
+  }
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
@@ -241,12 +398,41 @@ int main(int argc, char** argv) {
     pool.Shutdown();
     return 1;
   }
-  // Probes may ask for the whole server ("") or for the service by name.
-  if (grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService()) {
-    health->SetServingStatus(graspd::v1::GraspPlanner::service_full_name(), true);
+  // --health_address: a second server holding only the default health service (and
+  // reflection, a global plugin), plaintext, for probes that cannot do TLS or send tokens. It
+  // mirrors the main server's health: SERVING now, NOT_SERVING from the start of a drain.
+  std::unique_ptr<grpc::Server> health_server;
+  if (const std::string address = absl::GetFlag(FLAGS_health_address); !address.empty()) {
+    grpc::ServerBuilder health_builder;
+    int health_port = 0;
+    health_builder.AddListeningPort(address, grpc::InsecureServerCredentials(), &health_port);
+    health_server = health_builder.BuildAndStart();
+    if (health_server == nullptr || health_port == 0) {
+      std::cerr << "graspd: cannot listen on --health_address " << address << "\n";
+      server->Shutdown();
+      pool.Shutdown();
+      return 1;
+    }
+    std::cerr << "graspd: health (plaintext, no token) on port " << health_port << std::endl;
   }
-  std::cerr << "graspd listening on port " << port << " (" << pool.threads() << " workers)"
-            << std::endl;
+  // Probes may ask for the whole server ("") or for the service by name.
+  for (grpc::Server* s : {server.get(), health_server.get()}) {
+    grpc::HealthCheckServiceInterface* health = s != nullptr ? s->GetHealthCheckService() : nullptr;
+    if (health != nullptr) {
+      health->SetServingStatus(graspd::v1::GraspPlanner::service_full_name(), true);
+    }
+  }
+  std::cerr << "graspd listening on port " << port << " (" << pool.threads() << " workers, "
+            << security.description
+            << (security.auth != nullptr
+                    ? absl::StrCat(", bearer token required: ", security.auth->size(), " accepted")
+                    : "")
+            << ")" << std::endl;
+  if (security.auth != nullptr && security.description == "plaintext") {
+    std::cerr << "graspd: warning: bearer tokens travel unencrypted without --tls_cert_file "
+                 "(fine only behind a TLS-terminating proxy or on a trusted network)"
+              << std::endl;
+  }
 
   // The periodic stats line, until the server has stopped.
   absl::Notification stop_stats_log;
@@ -264,8 +450,10 @@ int main(int argc, char** argv) {
     int signal_number = 0;
     sigwait(&signals, &signal_number);
     std::cerr << "graspd: signal " << signal_number << ", draining" << std::endl;
-    if (grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService()) {
-      health->Shutdown();  // NOT_SERVING while draining
+    for (grpc::Server* s : {server.get(), health_server.get()}) {
+      grpc::HealthCheckServiceInterface* health =
+          s != nullptr ? s->GetHealthCheckService() : nullptr;
+      if (health != nullptr) health->Shutdown();  // NOT_SERVING while draining
     }
     // Drain: new calls are refused (UNAVAILABLE) while the ones in flight run on, for up to
     // --grace_seconds; then Shutdown cancels whatever is left and closes the connections at
@@ -276,6 +464,12 @@ int main(int argc, char** argv) {
     const bool idle = service.drain().WaitUntilIdle(
         absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_grace_seconds)));
     const int64_t cancelled = service.drain().in_flight();
+    if (!idle) {
+      // Stop the plans still running (within one hill-climbing step) so that they end with
+      // UNAVAILABLE "retry" of our own; Shutdown then cancels whatever is left.
+      service.drain().CutOff();
+      service.drain().WaitUntilIdle(absl::Now() + absl::Seconds(2));
+    }
     server->Shutdown(std::chrono::system_clock::now());
     std::cerr
         << "graspd: drained in "
@@ -285,6 +479,7 @@ int main(int argc, char** argv) {
   });
   server->Wait();
   signal_thread.join();
+  if (health_server != nullptr) health_server->Shutdown(std::chrono::system_clock::now());
   stop_stats_log.Notify();
   stats_log_thread.join();
   pool.Shutdown();

@@ -1,9 +1,14 @@
 #include "client/graspd_client/graspd_client.h"
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <utility>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
@@ -30,7 +35,54 @@ std::string RequestId(const grpc::ClientContext& context) {
   return "";
 }
 
+absl::StatusOr<std::string> ReadFile(const std::string& what, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::FailedPreconditionError(absl::StrCat("cannot read ", what, " ", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 }  // namespace
+
+absl::StatusOr<std::shared_ptr<grpc::Channel>> CreateChannel(const std::string& address,
+                                                             const ChannelSecurity& security) {
+  if (!security.enabled()) {
+    if (!security.key_file.empty()) {
+      return absl::InvalidArgumentError("a client key needs its certificate (cert_file) too");
+    }
+    return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  }
+  if (security.cert_file.empty() != security.key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "a client certificate and its key go together: give both (mutual TLS) or neither");
+  }
+  grpc::SslCredentialsOptions options;
+  if (!security.ca_file.empty()) {
+    absl::StatusOr<std::string> ca = ReadFile("the CA file", security.ca_file);
+    if (!ca.ok()) return ca.status();
+    options.pem_root_certs = std::move(*ca);
+  }
+  if (!security.cert_file.empty()) {
+    absl::StatusOr<std::string> cert = ReadFile("the client certificate", security.cert_file);
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = ReadFile("the client key", security.key_file);
+    if (!key.ok()) return key.status();
+    options.pem_cert_chain = std::move(*cert);
+    options.pem_private_key = std::move(*key);
+  }
+  return grpc::CreateChannel(address, grpc::SslCredentials(options));
+}
+
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
+  absl::StatusOr<std::string> text = ReadFile("the token file", path);
+  if (!text.ok()) return text.status();
+  for (absl::string_view line : absl::StrSplit(*text, '\n')) {
+    line = absl::StripAsciiWhitespace(line);
+    if (!line.empty() && line.front() != '#') return std::string(line);
+  }
+  return absl::InvalidArgumentError(absl::StrCat("the token file ", path, " holds no token"));
+}
 
 GraspdClient::GraspdClient(const std::string& address, ClientOptions options)
     : GraspdClient(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()), address,
@@ -47,6 +99,9 @@ GraspdClient::GraspdClient(std::shared_ptr<grpc::Channel> channel, std::string a
 
 void GraspdClient::Prepare(grpc::ClientContext* context) const {
   context->set_deadline(std::chrono::system_clock::now() + options_.timeout);
+  if (!options_.auth_token.empty()) {
+    context->AddMetadata("authorization", absl::StrCat("Bearer ", options_.auth_token));
+  }
 }
 
 absl::Status GraspdClient::FromGrpc(const grpc::Status& status) const {
@@ -54,6 +109,14 @@ absl::Status GraspdClient::FromGrpc(const grpc::Status& status) const {
   const auto code = static_cast<absl::StatusCode>(status.error_code());
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
+      // A failed TLS handshake is UNAVAILABLE too, but retrying does not fix it.
+      if (const std::string lower = absl::AsciiStrToLower(status.error_message());
+          absl::StrContains(lower, "handshake") || absl::StrContains(lower, "ssl")) {
+        return absl::Status(
+            code, absl::StrCat("TLS with graspd at ", address_, " failed (", status.error_message(),
+                               "): check the CA (the server's issuer), the client certificate "
+                               "(if the server wants one), and that the server speaks TLS"));
+      }
       return absl::Status(
           code, absl::StrCat("graspd at ", address_, " is unavailable (", status.error_message(),
                              "): is the server running? retry later"));

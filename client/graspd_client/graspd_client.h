@@ -13,6 +13,12 @@
 // Evaluate name the mesh by its SHA-256 and, when the server answers NOT_FOUND, upload it and
 // retry once by themselves. Errors come back as absl::Status with the server's status code and
 // message (which says what to fix). Thread-safe: calls may run concurrently on one client.
+//
+// A server with TLS and/or a bearer token (graspd --tls_cert_file, --auth_token_file):
+//
+//   ASSIGN_OR_RETURN(auto channel, CreateChannel(address, {.ca_file = "ca.pem"}));
+//   ASSIGN_OR_RETURN(std::string token, ReadTokenFile("token"));
+//   GraspdClient client(channel, address, {.auth_token = token});
 #pragma once
 
 #include <chrono>
@@ -35,7 +41,29 @@ struct ClientOptions {
   std::chrono::milliseconds timeout = std::chrono::minutes(10);
   // Upload chunk size: well under gRPC's default 4 MiB message limit.
   size_t chunk_bytes = size_t{256} << 10;
+  // Sent as "authorization: Bearer <token>" metadata on every call (empty: none). Over a
+  // plaintext channel it travels unencrypted.
+  std::string auth_token;
 };
+
+// How a channel reaches the server: plaintext by default, TLS when `tls` is set or any file
+// is given.
+struct ChannelSecurity {
+  bool tls = false;
+  std::string ca_file;    // PEM CA certificate(s) to trust; empty: the system's roots
+  std::string cert_file;  // PEM client certificate chain (mutual TLS), with key_file
+  std::string key_file;   // PEM private key of cert_file
+  bool enabled() const { return tls || !ca_file.empty() || !cert_file.empty(); }
+};
+
+// A channel to "host:port" with `security`; InvalidArgument / FailedPrecondition when a file
+// cannot be read, or only one of cert_file and key_file is given.
+absl::StatusOr<std::shared_ptr<grpc::Channel>> CreateChannel(const std::string& address,
+                                                             const ChannelSecurity& security);
+
+// The token of a token file: its first line that is neither empty nor a '#' comment,
+// surrounding whitespace trimmed (the format graspd's --auth_token_file reads).
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
 
 using LevelUpdateCallback = std::function<void(const v1::LevelUpdate&)>;
 

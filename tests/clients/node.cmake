@@ -34,6 +34,12 @@ add_test(NAME node_client_test
     ${GRASPD_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/node_client_test.js)
 set_tests_properties(node_client_test PROPERTIES FIXTURES_REQUIRED node_client TIMEOUT 180)
 
+# The client over TLS with a bearer token (certificates made at test time).
+add_test(NAME node_tls_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_tls_server.sh $<TARGET_FILE:graspd> --
+    ${GRASPD_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/node_tls_test.js)
+set_tests_properties(node_tls_test PROPERTIES FIXTURES_REQUIRED node_client TIMEOUT 120)
+
 # The expected output: the upload line, one line per level of each of the 2 runs (runs may
 # interleave), then the best grasp. PASS_REGULAR_EXPRESSION ignores the exit status, so
 # FAIL_REGULAR_EXPRESSION looks for the log header that with_server.sh prints exactly when the

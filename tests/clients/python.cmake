@@ -19,6 +19,13 @@ if(TARGET graspd_python_stubs)
   set_tests_properties(python_client_test PROPERTIES
     ENVIRONMENT "${graspd_python_env}" FIXTURES_REQUIRED python_client TIMEOUT 120)
 
+  # The client over TLS with a bearer token (certificates made at test time).
+  add_test(NAME python_tls_test
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_tls_server.sh $<TARGET_FILE:graspd> --
+      ${GRASPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py)
+  set_tests_properties(python_tls_test PROPERTIES
+    ENVIRONMENT "${graspd_python_env}" FIXTURES_REQUIRED python_client TIMEOUT 120)
+
   # The expected output: the upload line, one line per level of each of the 2 runs (runs may
   # interleave), then the best grasp. PASS_REGULAR_EXPRESSION ignores the exit status, so
   # FAIL_REGULAR_EXPRESSION looks for the log header that with_server.sh prints exactly when

@@ -3,6 +3,7 @@
 #include <optional>
 #include <thread>
 
+#include "core/common/stop_token.h"
 #include "gtest/gtest.h"
 
 namespace graspd::server {
@@ -30,6 +31,27 @@ TEST(DrainGateTest, RefusesNewCallsOnceDrainingAndWaitsForTheOthers) {
   EXPECT_TRUE(gate.WaitUntilIdle(absl::Now() + absl::Seconds(30)));
   EXPECT_EQ(gate.in_flight(), 0);
   finisher.join();
+}
+
+TEST(DrainGateTest, CutOffStopsTheRegisteredCallsAndTheOnesRegisteredLater) {
+  DrainGate gate;
+  StopToken running;
+  StopToken finished;
+  gate.Register(&running);
+  gate.Register(&finished);
+  gate.Unregister(&finished);
+  EXPECT_FALSE(gate.cut_off());
+
+  gate.CutOff();
+  EXPECT_TRUE(gate.cut_off());
+  EXPECT_TRUE(running.StopRequested());
+  EXPECT_FALSE(finished.StopRequested());  // unregistered before the cut-off
+
+  StopToken late;
+  gate.Register(&late);  // a call that was queued when the cut-off came
+  EXPECT_TRUE(late.StopRequested());
+  gate.Unregister(&late);
+  gate.Unregister(&running);
 }
 
 }  // namespace

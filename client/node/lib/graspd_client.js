@@ -132,7 +132,14 @@ class GraspdClient {
    * @param {string} address 'host:port', e.g. '127.0.0.1:50051'.
    * @param {object} [options]
    * @param {number} [options.timeoutMs=120000] default deadline of each call, ms (0: none).
-   * @param {grpc.ChannelCredentials} [options.credentials] default: insecure.
+   * @param {grpc.ChannelCredentials} [options.credentials] default: insecure, or TLS from the
+   *   options below.
+   * @param {boolean} [options.tls=false] TLS (implied by rootCerts or certChain).
+   * @param {Buffer} [options.rootCerts] PEM of the CA to trust (default: the system's).
+   * @param {Buffer} [options.privateKey] PEM client key for mutual TLS, with certChain.
+   * @param {Buffer} [options.certChain] PEM client certificate chain for mutual TLS.
+   * @param {string} [options.token] sent as 'authorization: Bearer <token>' metadata on every
+   *   call (graspd --auth_token_file); see readTokenFile.
    * @param {string} [options.protoDir] directory holding graspd/v1/graspd.proto and
    *   grpc/health/v1/health.proto; default: the repository's proto/.
    * @param {object} [options.channelOptions] extra grpc-js channel options.
@@ -140,10 +147,25 @@ class GraspdClient {
   constructor(address, options = {}) {
     const {
       timeoutMs = DEFAULT_TIMEOUT_MS,
-      credentials = grpc.credentials.createInsecure(),
+      tls = false,
+      rootCerts = null,
+      privateKey = null,
+      certChain = null,
+      token = '',
       protoDir = DEFAULT_PROTO_DIR,
       channelOptions = {},
     } = options;
+    if (!privateKey !== !certChain) {
+      throw new GraspdError('INVALID_ARGUMENT', 'privateKey and certChain go together (mutual TLS)');
+    }
+    const credentials =
+      options.credentials ||
+      (tls || rootCerts || certChain
+        ? grpc.credentials.createSsl(rootCerts, privateKey, certChain)
+        : grpc.credentials.createInsecure());
+    // Metadata, not call credentials: grpc-js sends those only over TLS, and graspd also
+    // accepts tokens on plaintext ports (e.g. behind a TLS-terminating proxy).
+    this._token = token;
     this.address = address;
     this.timeoutMs = timeoutMs;
     const packageDefinition = protoLoader.loadSync(
@@ -167,6 +189,13 @@ class GraspdClient {
     return this._planner;
   }
 
+  /** The metadata of every call: the bearer token, if any. */
+  _metadata() {
+    const metadata = new grpc.Metadata();
+    if (this._token) metadata.set('authorization', `Bearer ${this._token}`);
+    return metadata;
+  }
+
   /** Call options with a deadline of `timeoutMs` (this.timeoutMs when undefined; 0: none). */
   _callOptions(timeoutMs) {
     const ms = timeoutMs === undefined ? this.timeoutMs : timeoutMs;
@@ -175,7 +204,7 @@ class GraspdClient {
 
   _unary(client, method, request, timeoutMs) {
     return new Promise((resolve, reject) => {
-      client[method](request, this._callOptions(timeoutMs), (err, response) => {
+      client[method](request, this._metadata(), this._callOptions(timeoutMs), (err, response) => {
         if (err) reject(GraspdError.fromGrpc(err));
         else resolve(response);
       });
@@ -213,7 +242,7 @@ class GraspdClient {
     return new Promise((resolve, reject) => {
       let settled = false;
       let pendingWrite = null; // resolves a write waiting for 'drain'
-      const call = this._planner.UploadMesh(this._callOptions(timeoutMs), (err, response) => {
+      const call = this._planner.UploadMesh(this._metadata(), this._callOptions(timeoutMs), (err, response) => {
         settled = true;
         if (pendingWrite) pendingWrite(); // let the writer loop see `settled` and stop reading
         if (err) reject(GraspdError.fromGrpc(err));
@@ -400,7 +429,7 @@ class GraspdClient {
       let result = null;
       let received = 0;
       let failed = null;
-      const call = this._planner.Plan(request, this._callOptions(timeoutMs));
+      const call = this._planner.Plan(request, this._metadata(), this._callOptions(timeoutMs));
       const onAbort = () => call.cancel();
       if (signal) signal.addEventListener('abort', onAbort, { once: true });
       const finish = (err, value) => {
@@ -496,4 +525,16 @@ class GraspdClient {
   }
 }
 
-module.exports = { GraspdClient, GraspdError, sha256Hex, sha256File, DEFAULT_PROTO_DIR };
+/**
+ * The token of a token file: its first line that is neither empty nor a '#' comment, trimmed
+ * (the format graspd --auth_token_file reads).
+ */
+function readTokenFile(file) {
+  for (const line of fs.readFileSync(file, 'ascii').split('\n')) {
+    const token = line.trim();
+    if (token && !token.startsWith('#')) return token;
+  }
+  throw new GraspdError('INVALID_ARGUMENT', `the token file ${file} holds no token`);
+}
+
+module.exports = { GraspdClient, GraspdError, sha256Hex, sha256File, readTokenFile, DEFAULT_PROTO_DIR };

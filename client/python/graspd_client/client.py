@@ -73,6 +73,17 @@ def _file_chunks(path):
             yield chunk
 
 
+def read_token_file(path):
+    """The token of a token file: its first line that is neither empty nor a '#'
+    comment, stripped (the format graspd --auth_token_file reads)."""
+    with open(path, encoding="ascii") as file:
+        for line in file:
+            line = line.strip()
+            if line and not line.startswith("#"):
+                return line
+    raise ValueError(f"the token file {path} holds no token")
+
+
 class GraspdClient:
     """A connection to one graspd server; use it as a context manager or call close().
 
@@ -83,16 +94,38 @@ class GraspdClient:
     NOT_FOUND.
     """
 
-    def __init__(self, address, timeout=60.0, channel_options=()):
+    def __init__(self, address, timeout=60.0, channel_options=(), *, tls=False,
+                 root_certificates=None, private_key=None, certificate_chain=None,
+                 token=None):
         """``address``: any gRPC target, e.g. "127.0.0.1:50051" or, for several
         replicas, "ipv4:127.0.0.1:50051,127.0.0.1:50052" with
         ``channel_options=[("grpc.lb_policy_name", "round_robin")]``.
-        ``channel_options`` are passed to grpc.insecure_channel and override the
-        client's own (gRPC keeps the first of two equal keys).
+        ``channel_options`` are passed to the channel and override the client's
+        own (gRPC keeps the first of two equal keys).
+
+        Security (graspd --tls_cert_file, --tls_client_ca_file, --auth_token_file):
+        ``tls=True`` (implied by any of the PEM arguments) connects with TLS;
+        ``root_certificates``: PEM bytes of the CA to trust (None: the system's);
+        ``private_key`` and ``certificate_chain``: PEM bytes of a client
+        certificate for mutual TLS. ``token`` is sent as "authorization: Bearer
+        <token>" metadata on every call (see read_token_file). Default:
+        plaintext, no token.
         """
         options = {"grpc.max_receive_message_length": _MAX_RECEIVE_BYTES}
         options.update(channel_options)
-        self._channel = grpc.insecure_channel(address, options=list(options.items()))
+        if (private_key is None) != (certificate_chain is None):
+            raise ValueError("private_key and certificate_chain go together (mutual TLS)")
+        if tls or root_certificates is not None or certificate_chain is not None:
+            credentials = grpc.ssl_channel_credentials(
+                root_certificates=root_certificates, private_key=private_key,
+                certificate_chain=certificate_chain)
+            self._channel = grpc.secure_channel(address, credentials,
+                                                options=list(options.items()))
+        else:
+            self._channel = grpc.insecure_channel(address, options=list(options.items()))
+        # Metadata rather than grpc call credentials: gRPC refuses those on plaintext
+        # channels, and graspd also accepts tokens there (e.g. behind a TLS proxy).
+        self._metadata = (("authorization", "Bearer " + token),) if token else None
         self._stub = graspd_pb2_grpc.GraspPlannerStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self._timeout = timeout
@@ -184,7 +217,8 @@ class GraspdClient:
 
     def _call(self, method, request, timeout=None):
         try:
-            return method(request, timeout=self._timeout if timeout is None else timeout)
+            return method(request, timeout=self._timeout if timeout is None else timeout,
+                          metadata=self._metadata)
         except grpc.RpcError as error:
             raise GraspdError.from_rpc_error(error) from error
 
@@ -226,7 +260,8 @@ class GraspdClient:
         return call(upload().mesh_id), True
 
     def _stream_plan(self, request, updates, on_level, timeout):
-        stream = self._stub.Plan(request, timeout=self._timeout if timeout is None else timeout)
+        stream = self._stub.Plan(request, timeout=self._timeout if timeout is None else timeout,
+                                 metadata=self._metadata)
         result = None
         try:
             for response in stream:
