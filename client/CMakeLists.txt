@@ -11,11 +11,15 @@ target_link_libraries(graspd_client PUBLIC graspd_core graspd_proto graspd_conte
 graspd_set_warnings(graspd_client)
 add_library(graspd::client ALIAS graspd_client)
 
+# The HTML viewer (three.js) compiled into graspctl, or a stub (GRASPD_BUILD_VIEWER=OFF).
+add_subdirectory(viewer)
+
 add_library(graspctl_lib STATIC
   graspctl/command_line.cc graspctl/output.cc graspctl/result_json.cc graspctl/solver_flags.cc
-  graspctl/quality_command.cc graspctl/plan_command.cc graspctl/remote_commands.cc)
+  graspctl/quality_command.cc graspctl/plan_command.cc graspctl/remote_commands.cc
+  graspctl/html_page.cc graspctl/view_command.cc)
 target_link_libraries(graspctl_lib PUBLIC graspd_core graspd_client nlohmann_json::nlohmann_json
-  absl::str_format)
+  absl::str_format graspd_viewer_bundle)
 graspd_set_warnings(graspctl_lib)
 
 add_executable(graspctl graspctl/main.cc)

@@ -1,6 +1,7 @@
 // graspctl's subcommands. Each returns the process exit code and prints its own errors.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -18,8 +19,13 @@ int RunQualityCommand(const std::vector<std::string>& args);
 int RunPlanCommand(const std::vector<std::string>& args);
 // graspctl sample MESH --samples N [parameters] [--json OUT]: the random-sampling baseline.
 int RunSampleCommand(const std::vector<std::string>& args);
+// graspctl view PLAN.json MESH --html OUT.html: the viewer page of a plan JSON (html_page.h).
+int RunViewCommand(const std::vector<std::string>& args);
 
 // On a graspd server (--server HOST:PORT, else $GRASPD_SERVER, else 127.0.0.1:50051):
+// The value flags every remote subcommand takes: --server, --timeout, --tls-ca FILE|system,
+// --tls-cert FILE, --tls-key FILE, --token-file FILE.
+std::set<std::string> RemoteValueFlags();
 // graspctl plan MESH --server HOST:PORT ...: what `plan` does, solved by the server.
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                   const RestartOptions& options);

@@ -14,6 +14,8 @@ usage (in-process):
   graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans] [--json OUT]
   graspctl sample MESH --samples N [parameters] [--seed S] [--json OUT]
   graspctl quality FILE.json
+  graspctl plan MESH ... --html OUT.html   (also: a self-contained 3-D viewer page)
+  graspctl view PLAN.json MESH --html OUT.html   (the viewer page of a plan --json)
 
 usage (on a graspd server: --server HOST:PORT, else $GRASPD_SERVER, else 127.0.0.1:50051):
   graspctl plan MESH --server HOST:PORT [parameters] [--restarts N] [--seed S] [--json OUT]
@@ -23,6 +25,8 @@ usage (on a graspd server: --server HOST:PORT, else $GRASPD_SERVER, else 127.0.0
   graspctl health [--service NAME]
   graspctl stats [--json OUT]
   (each also takes --timeout SECONDS; a mesh the server lacks is uploaded automatically)
+  (and --tls-ca CA.pem|system [--tls-cert CERT.pem --tls-key KEY.pem] for TLS / mutual TLS,
+   --token-file FILE or $GRASPD_TOKEN for a server with --auth_token_file)
 
 parameters (paper defaults):
   --contacts M (3)  --mu MU (1)  --r R (0.5)  --alpha A (4)  --cone-edges K (8)
@@ -43,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "plan") return graspd::cli::RunPlanCommand(args);
   if (command == "sample") return graspd::cli::RunSampleCommand(args);
   if (command == "quality") return graspd::cli::RunQualityCommand(args);
+  if (command == "view") return graspd::cli::RunViewCommand(args);
   if (command == "upload") return graspd::cli::RunUploadCommand(args);
   if (command == "evaluate") return graspd::cli::RunEvaluateCommand(args);
   if (command == "info") return graspd::cli::RunInfoCommand(args);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "client/graspctl/commands.h"
+#include "client/graspctl/html_page.h"
 #include "client/graspctl/output.h"
 #include "client/graspctl/result_json.h"
 #include "client/graspctl/solver_flags.h"
@@ -18,7 +19,8 @@ namespace graspd::cli {
 int RunPlanCommand(const std::vector<std::string>& args) {
   std::set<std::string> value_flags = SolverValueFlags();
   value_flags.merge(RestartValueFlags());
-  value_flags.insert({"server", "timeout"});
+  value_flags.merge(RemoteValueFlags());  // --server, --timeout, --tls-*, --token-file
+  value_flags.insert("html");             // the viewer page (html_page.h)
   auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
   if (!cl.ok()) return Fail("plan", cl.status());
   if (cl->positional().size() != 1) {
@@ -31,6 +33,12 @@ int RunPlanCommand(const std::vector<std::string>& args) {
 
   auto options = ParseRestartOptions(*cl);
   if (!options.ok()) return Fail("plan", options.status());
+  if (cl->Has("html") && !ViewerAvailable()) return Fail("plan", ViewerUnavailableError());
+  if (cl->Has("html") && cl->Has("server")) {
+    std::cerr << "graspctl plan: --html needs the hierarchy, which stays on the server: write "
+                 "--json PLAN.json and run graspctl view PLAN.json MESH --html OUT.html\n";
+    return 2;
+  }
   if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options);
   auto threads = cl->GetInt("threads", std::max(1u, std::thread::hardware_concurrency()));
   if (!threads.ok()) return Fail("plan", threads.status());
@@ -54,14 +62,19 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << BestLine(result->best_run, result->best().final_grasp, seconds) << "\n";
+  const nlohmann::json plan = PlanJson(
+      SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds), *params, *result, seconds);
   if (cl->Has("json")) {
     const std::string out = cl->GetString("json", "");
-    if (!WriteJsonFile(
-            out, PlanJson(SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds), *params,
-                          *result, seconds))) {
+    if (!WriteJsonFile(out, plan)) {
       std::cerr << "graspctl plan: cannot write " << out << "\n";
       return 1;
     }
+  }
+  if (cl->Has("html")) {
+    const std::string out = cl->GetString("html", "");
+    if (auto s = WriteViewerPage(out, plan, hierarchy, mesh_file); !s.ok()) return Fail("plan", s);
+    std::cout << "wrote " << out << " (open it in a browser; it needs no network)\n";
   }
   return 0;
 }

@@ -39,6 +39,50 @@ absl::StatusOr<client::ClientOptions> ClientOptionsFrom(const CommandLine& cl,
   return options;
 }
 
+// $NAME if set and not empty, else `fallback`.
+std::string EnvOr(const char* name, const std::string& fallback) {
+  const char* env = std::getenv(name);
+  return env != nullptr && *env != '\0' ? env : fallback;
+}
+
+// A client of the server (--server), over TLS when --tls-ca (or $GRASPD_TLS_CA) is given
+// ("system": the system's roots), with a client certificate for mutual TLS (--tls-cert and
+// --tls-key), sending the bearer token of --token-file (or $GRASPD_TOKEN_FILE, or the token
+// itself in $GRASPD_TOKEN) on every call.
+absl::StatusOr<GraspdClient> Connect(const CommandLine& cl, client::ClientOptions options) {
+  client::ChannelSecurity security;
+  const std::string ca = cl.GetString("tls-ca", EnvOr("GRASPD_TLS_CA", ""));
+  security.tls = !ca.empty();
+  if (ca != "system") security.ca_file = ca;
+  security.cert_file = cl.GetString("tls-cert", "");
+  security.key_file = cl.GetString("tls-key", "");
+  if (security.cert_file.empty() != security.key_file.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key go together (mutual TLS)");
+  }
+  if (!security.cert_file.empty() && !security.tls) {
+    return absl::InvalidArgumentError(
+        "--tls-cert needs --tls-ca (the server's CA file, or \"system\")");
+  }
+  if (const std::string token_file = cl.GetString("token-file", EnvOr("GRASPD_TOKEN_FILE", ""));
+      !token_file.empty()) {
+    absl::StatusOr<std::string> token = client::ReadTokenFile(token_file);
+    if (!token.ok()) return token.status();
+    options.auth_token = std::move(*token);
+  } else {
+    options.auth_token = EnvOr("GRASPD_TOKEN", "");
+  }
+  const std::string address = ServerAddress(cl);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = client::CreateChannel(address, security);
+  if (!channel.ok()) return channel.status();
+  return GraspdClient(std::move(*channel), address, std::move(options));
+}
+
+// `flags` plus the value flags of every remote subcommand.
+std::set<std::string> WithRemoteFlags(std::set<std::string> flags) {
+  flags.merge(RemoteValueFlags());
+  return flags;
+}
+
 absl::StatusOr<MeshSource> ReadMesh(const CommandLine& cl, const std::string& path) {
   auto format = ParseMeshFormat(cl.GetString("format", ""));
   if (!format.ok()) return format.status();
@@ -117,14 +161,20 @@ bool WriteJsonOrSay(const std::string& command, const CommandLine& cl, const nlo
 
 }  // namespace
 
+std::set<std::string> RemoteValueFlags() {
+  return {"server", "timeout", "tls-ca", "tls-cert", "tls-key", "token-file"};
+}
+
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                   const RestartOptions& options) {
   auto client_options = ClientOptionsFrom(cl);
   if (!client_options.ok()) return Fail("plan", client_options.status());
+  absl::StatusOr<GraspdClient> connected = Connect(cl, *client_options);
+  if (!connected.ok()) return Fail("plan", connected.status());
+  const GraspdClient& client = *connected;
   const std::string mesh_file = cl.positional()[0];
   auto mesh = ReadMesh(cl, mesh_file);
   if (!mesh.ok()) return Fail("plan", mesh.status());
-  GraspdClient client(ServerAddress(cl), *client_options);
 
   v1::PlanRequest request;
   client::SolverParametersToProto(params, request.mutable_parameters());
@@ -167,7 +217,7 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
 }
 
 int RunUploadCommand(const std::vector<std::string>& args) {
-  auto cl = CommandLine::Parse(args, {"server", "format", "json", "timeout"}, {});
+  auto cl = CommandLine::Parse(args, WithRemoteFlags({"format", "json"}), {});
   if (!cl.ok()) return Fail("upload", cl.status());
   if (cl->positional().size() != 1) {
     std::cerr << "usage: graspctl upload MESH [--server HOST:PORT] [--format F] [--json OUT]\n";
@@ -175,9 +225,11 @@ int RunUploadCommand(const std::vector<std::string>& args) {
   }
   auto client_options = ClientOptionsFrom(*cl);
   if (!client_options.ok()) return Fail("upload", client_options.status());
+  absl::StatusOr<GraspdClient> connected = Connect(*cl, *client_options);
+  if (!connected.ok()) return Fail("upload", connected.status());
+  const GraspdClient& client = *connected;
   auto mesh = ReadMesh(*cl, cl->positional()[0]);
   if (!mesh.ok()) return Fail("upload", mesh.status());
-  GraspdClient client(ServerAddress(*cl), *client_options);
   auto uploaded = client.Upload(*mesh);
   if (!uploaded.ok()) return Fail("upload", uploaded.status());
   std::cout << uploaded->mesh_id() << "\n"
@@ -188,7 +240,7 @@ int RunUploadCommand(const std::vector<std::string>& args) {
 
 int RunEvaluateCommand(const std::vector<std::string>& args) {
   std::set<std::string> value_flags = SolverValueFlags();
-  value_flags.insert({"server", "faces", "timeout"});
+  value_flags.merge(WithRemoteFlags({"faces"}));
   auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
   if (!cl.ok()) return Fail("evaluate", cl.status());
   if (cl->positional().size() != 1 || !cl->Has("faces")) {
@@ -202,9 +254,11 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   if (!faces.ok()) return Fail("evaluate", faces.status());
   auto client_options = ClientOptionsFrom(*cl);
   if (!client_options.ok()) return Fail("evaluate", client_options.status());
+  absl::StatusOr<GraspdClient> connected = Connect(*cl, *client_options);
+  if (!connected.ok()) return Fail("evaluate", connected.status());
+  const GraspdClient& client = *connected;
   auto mesh = ReadMesh(*cl, cl->positional()[0]);
   if (!mesh.ok()) return Fail("evaluate", mesh.status());
-  GraspdClient client(ServerAddress(*cl), *client_options);
   v1::GraspQualityParameters quality;
   client::QualityParametersToProto(*params, &quality);
   auto grasp = client.Evaluate(*mesh, *faces, quality);
@@ -217,7 +271,7 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
 }
 
 int RunInfoCommand(const std::vector<std::string>& args) {
-  auto cl = CommandLine::Parse(args, {"server", "json", "timeout"}, {});
+  auto cl = CommandLine::Parse(args, WithRemoteFlags({"json"}), {});
   if (!cl.ok()) return Fail("info", cl.status());
   if (cl->positional().size() != 1) {
     std::cerr << "usage: graspctl info MESH|MESH_ID [--server HOST:PORT] [--json OUT]\n";
@@ -225,10 +279,12 @@ int RunInfoCommand(const std::vector<std::string>& args) {
   }
   auto client_options = ClientOptionsFrom(*cl);
   if (!client_options.ok()) return Fail("info", client_options.status());
+  absl::StatusOr<GraspdClient> connected = Connect(*cl, *client_options);
+  if (!connected.ok()) return Fail("info", connected.status());
+  const GraspdClient& client = *connected;
   // A mesh file is named by its id; anything that is not a readable file is taken as an id.
   std::string mesh_id = cl->positional()[0];
   if (auto mesh = MeshSource::FromFile(mesh_id); mesh.ok()) mesh_id = mesh->id();
-  GraspdClient client(ServerAddress(*cl), *client_options);
   auto info = client.GetMesh(mesh_id);
   if (!info.ok()) return Fail("info", info.status());
   std::cout << info->mesh_id() << "\n" << StatsLine(info->stats()) << "\n";
@@ -243,7 +299,7 @@ int RunInfoCommand(const std::vector<std::string>& args) {
 }
 
 int RunHealthCommand(const std::vector<std::string>& args) {
-  auto cl = CommandLine::Parse(args, {"server", "service", "timeout"}, {});
+  auto cl = CommandLine::Parse(args, WithRemoteFlags({"service"}), {});
   if (!cl.ok()) return Fail("health", cl.status());
   if (!cl->positional().empty()) {
     std::cerr << "usage: graspctl health [--server HOST:PORT] [--service NAME]\n";
@@ -251,7 +307,9 @@ int RunHealthCommand(const std::vector<std::string>& args) {
   }
   auto client_options = ClientOptionsFrom(*cl, /*default_seconds=*/5.0);
   if (!client_options.ok()) return Fail("health", client_options.status());
-  GraspdClient client(ServerAddress(*cl), *client_options);
+  absl::StatusOr<GraspdClient> connected = Connect(*cl, *client_options);
+  if (!connected.ok()) return Fail("health", connected.status());
+  const GraspdClient& client = *connected;
   auto status = client.Health(cl->GetString("service", ""));
   if (!status.ok()) return Fail("health", status.status());
   std::cout << *status << "\n";
@@ -259,7 +317,7 @@ int RunHealthCommand(const std::vector<std::string>& args) {
 }
 
 int RunStatsCommand(const std::vector<std::string>& args) {
-  auto cl = CommandLine::Parse(args, {"server", "json", "timeout"}, {});
+  auto cl = CommandLine::Parse(args, WithRemoteFlags({"json"}), {});
   if (!cl.ok()) return Fail("stats", cl.status());
   if (!cl->positional().empty()) {
     std::cerr << "usage: graspctl stats [--server HOST:PORT] [--json OUT]\n";
@@ -267,7 +325,9 @@ int RunStatsCommand(const std::vector<std::string>& args) {
   }
   auto client_options = ClientOptionsFrom(*cl, /*default_seconds=*/10.0);
   if (!client_options.ok()) return Fail("stats", client_options.status());
-  GraspdClient client(ServerAddress(*cl), *client_options);
+  absl::StatusOr<GraspdClient> connected = Connect(*cl, *client_options);
+  if (!connected.ok()) return Fail("stats", connected.status());
+  const GraspdClient& client = *connected;
   auto stats = client.GetServerStats();
   if (!stats.ok()) return Fail("stats", stats.status());
   std::cout << absl::StrFormat("uptime %.1f s, %d calls in flight, RSS %.1f MiB\n",

@@ -7,6 +7,12 @@ graspd_add_test(graspctl_remote_test SOURCES graspctl_remote_test.cc
   LIBS graspd_test_support graspd_test_process TIMEOUT 180)
 target_compile_definitions(graspctl_remote_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
 add_dependencies(graspctl_remote_test graspctl)
+# graspctl with --tls-ca/--tls-cert/--tls-key/--token-file against a graspd with mutual TLS.
+graspd_add_test(graspctl_tls_test SOURCES graspctl_tls_test.cc
+  LIBS graspd_test_support graspd_test_process TIMEOUT 120)
+target_compile_definitions(graspctl_tls_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>"
+  GRASPD_MAKE_TEST_CERTS="${PROJECT_SOURCE_DIR}/tests/make_test_certs.sh")
+add_dependencies(graspctl_tls_test graspctl)
 
 # The README's main job (scripts/run-demo.sh is scripts/demo.sh after set-up and build): the
 # server starts, the bunny is planned through the client, every level streams in.

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# viewer_screenshot_test: graspctl writes the viewer page of a plan on a bundled mesh, headless
+# Chromium (software WebGL: SwiftShader) screenshots it, and tests/viewer/check_screenshot.py
+# checks the 3-D view shows the mesh and the contacts. Negative control: the same page with the
+# contacts taken out of its scene must show no contact-red pixels (so the check can fail).
+#
+#   viewer_screenshot_test.sh GRASPCTL MESH [OUT_DIR]   (OUT_DIR keeps the screenshots)
+#
+# Exit 77 (ctest: skipped) when there is no chromium, unless GRASPD_REQUIRE_CHROMIUM is set.
+set -euo pipefail
+graspctl=$1
+mesh=$2
+out_dir=${3:-}
+here=$(cd "$(dirname "$0")" && pwd)
+python=/usr/bin/python3 # Debian's, with python3-pil / python3-matplotlib
+[[ -x $python ]] || python=python3
+
+chromium=${CHROMIUM:-}
+[[ -n $chromium ]] || chromium=$(command -v chromium || command -v chromium-browser || true)
+if [[ -z $chromium ]]; then
+  if [[ -n ${GRASPD_REQUIRE_CHROMIUM:-} ]]; then
+    echo "FAIL: chromium not found and GRASPD_REQUIRE_CHROMIUM is set (apt-get install chromium)"
+    exit 1
+  fi
+  echo "SKIP: chromium not found (apt-get install chromium; scripts/bootstrap.sh installs it)"
+  exit 77
+fi
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+"$graspctl" plan "$mesh" --seed 1 --json "$work/plan.json" --html "$work/plan.html" >"$work/plan.log" 2>&1 ||
+  { cat "$work/plan.log"; exit 1; }
+"$python" "$here/check_screenshot.py" strip-contacts "$work/plan.html" "$work/no-contacts.html"
+
+# Debian's chromium 156 without a GPU: --disable-gpu plus ANGLE on SwiftShader (software WebGL;
+# --enable-unsafe-swiftshader is what allows it for WebGL now that the silent fallback is gone).
+# The viewer renders its first frame synchronously; the virtual-time budget is a margin.
+shoot() { # PAGE PNG
+  local profile
+  profile=$(mktemp -d -p "$work")
+  if ! timeout 90 "$chromium" --headless --no-sandbox --disable-gpu --user-data-dir="$profile" \
+    --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=1000,800 \
+    --hide-scrollbars --virtual-time-budget=5000 --screenshot="$2" "file://$1" \
+    >"$2.log" 2>&1 || [[ ! -s $2 ]]; then
+    echo "FAIL: chromium did not write $2"
+    cat "$2.log"
+    exit 1
+  fi
+}
+shoot "$work/plan.html" "$work/plan.png"
+shoot "$work/no-contacts.html" "$work/no-contacts.png"
+if [[ -n $out_dir ]]; then
+  mkdir -p "$out_dir"
+  cp "$work/plan.png" "$work/no-contacts.png" "$work/plan.html" "$out_dir/"
+fi
+
+status=0
+"$python" "$here/check_screenshot.py" check "$work/plan.png" --contacts yes || status=1
+"$python" "$here/check_screenshot.py" check "$work/no-contacts.png" --contacts no || status=1
+[[ $status == 0 ]] && echo "PASS: the page shows the mesh and the contacts; the control shows no contacts"
+exit $status
