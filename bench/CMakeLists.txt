@@ -35,3 +35,6 @@ graspd_set_warnings(service_benchmark)
 
 # graspd-load, the load-test harness, and its smoke test.
 add_subdirectory(load)
+
+# The paper's Sec. V experiments, figures and RESULTS.md (bench/paper/run.sh).
+add_subdirectory(paper)

@@ -1,0 +1,213 @@
+#!/usr/bin/python3
+"""Checks the outputs of run.sh: their shape and the invariants that hold at any size.
+
+usage: check_outputs.py OUT_DIR [RAW_DIR]   (RAW_DIR (default OUT_DIR/raw)/*.json, OUT_DIR/figures/*.png, OUT_DIR/RESULTS.md)
+
+Invariants: Q finite and in [0, Q_MAX]; theta <= Q; "reachable" is exactly R <= r; theta never
+decreases along a level's hill-climbing path; every run evaluates Q at least once; a run has
+one report per level, top first, ending on level 0; reachable shares are in [0, 1]; every
+figure is a non-empty PNG; RESULTS.md has a section per experiment A-G. Exits 1 on the first
+list of failures.
+"""
+import json
+import math
+import os
+import re
+import sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_paper import FIGURES  # noqa: E402
+
+# Q of a unit-ball object with mu = 1 and rho = 1 stays far below this; a larger value is a bug.
+Q_MAX = 2.0
+EXPERIMENTS = "ABCDEFG"
+
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+
+
+def finite(x):
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def check_run(run, r, m, levels, where):
+    q, reach, theta = run["q"], run["reachability"], run["theta"]
+    check(finite(q) and 0 <= q <= Q_MAX, "%s: Q = %r out of [0, %g]" % (where, q, Q_MAX))
+    check(finite(reach) and reach >= 0, "%s: R = %r" % (where, reach))
+    check(finite(theta) and theta <= q + 1e-12, "%s: theta %r > Q %r" % (where, theta, q))
+    check(run["reachable"] == (reach <= r * (1 + 1e-6)) or abs(reach - r) < 1e-6,
+          "%s: reachable flag %r but R = %r, r = %r" % (where, run["reachable"], reach, r))
+    check(len(run["faces"]) == m and len(set(run["faces"])) == m,
+          "%s: faces %r are not %d distinct faces" % (where, run["faces"], m))
+    check(run["evals"]["full"] > 0, "%s: no Q evaluation" % where)
+    check(run["seconds"] > 0, "%s: wall time %r" % (where, run["seconds"]))
+    lv = run["levels"]
+    check(len(lv) == levels, "%s: %d level reports for %d levels" % (where, len(lv), levels))
+    check([x["level"] for x in lv] == list(range(levels - 1, -1, -1)),
+          "%s: levels not top first down to 0" % where)
+    for x in lv:
+        path = x["theta_path"]
+        w = "%s level %d" % (where, x["level"])
+        check(len(path) == x["moves"] + 1, "%s: path of %d for %d moves" % (w, len(path),
+                                                                             x["moves"]))
+        check(x["steps"] >= 1 and x["steps"] >= x["moves"], "%s: steps %d, moves %d"
+              % (w, x["steps"], x["moves"]))
+        check(all(finite(t) for t in path), "%s: non-finite theta" % w)
+        check(all(b >= a for a, b in zip(path, path[1:])),
+              "%s: theta decreases along the path %r" % (w, path))
+        check(x["evals"]["full"] + x["evals"]["bounded"] + x["evals"]["lut"] > 0,
+              "%s: no grasp compared" % w)
+    if lv:
+        check(abs(lv[-1]["theta_path"][-1] - theta) <= 1e-6 * max(1, abs(theta)),
+              "%s: final theta %r is not the last level's %r" % (where, theta,
+                                                                  lv[-1]["theta_path"][-1]))
+
+
+def check_runs(runs, params, levels, where, expected=None):
+    check(len(runs) > 0, "%s: no runs" % where)
+    if expected is not None:
+        check(len(runs) == expected, "%s: %d runs, expected %d" % (where, len(runs), expected))
+    for i, run in enumerate(runs):
+        check_run(run, params["r"], params["contacts"], levels, "%s run %d" % (where, i))
+    share = sum(r["reachable"] for r in runs) / max(1, len(runs))
+    check(0 <= share <= 1, "%s: reachable share %r" % (where, share))
+
+
+def main():
+    if len(sys.argv) not in (2, 3):
+        sys.exit(__doc__)
+    out = sys.argv[1]
+    raw = sys.argv[2] if len(sys.argv) == 3 else os.path.join(out, "raw")
+    data = {}
+    for e in EXPERIMENTS + "M":
+        name = "meta" if e == "M" else e
+        path = os.path.join(raw, name + ".json")
+        check(os.path.isfile(path), "missing %s" % path)
+        if os.path.isfile(path):
+            with open(path) as f:
+                data[name] = json.load(f)
+    if failures:
+        return report()
+    meta = data["meta"]
+    n_objects = len(meta["objects"])
+
+    a = data["A"]
+    check(len(a["objects"]) == n_objects, "A: %d objects" % len(a["objects"]))
+    for o in a["objects"]:
+        check(len(o["settings"]) == 8, "A: %d settings" % len(o["settings"]))
+        for s in o["settings"]:
+            check(s["hierarchy"]["levels"] <= s["coarsening_steps"] + 1, "A: too many levels")
+            check_runs(s["runs"], s["params"], s["hierarchy"]["levels"],
+                       "A %s u=%d" % (o["object"]["paper_name"], s["coarsening_steps"]))
+
+    b = data["B"]
+    check(len(b["steps_table"]) == 8, "B: %d rows in the steps table" % len(b["steps_table"]))
+    for row in b["steps_table"]:
+        check(len(row["max_steps"]) == row["levels"] == len(row["avg_steps"]), "B: row shape")
+        check(all(m >= 1 and m >= avg >= 1 for m, avg in zip(row["max_steps"], row["avg_steps"])),
+              "B: steps %r / %r" % (row["max_steps"], row["avg_steps"]))
+    check(len(b["neighbours"]) == b["neighbour_hierarchy"]["levels"], "B: neighbour levels")
+    for s in b["neighbours"]:
+        check(1 <= s["min"] <= s["q1"] <= s["median"] <= s["q3"] <= s["max"]
+              and s["min"] <= s["mean"] <= s["max"], "B: neighbour stats %r" % s)
+        check(sum(s["histogram"].values()) <= s["faces"], "B: histogram larger than the level")
+
+    c = data["C"]
+    check(len(c["objects"]) == n_objects, "C: objects")
+    for o in c["objects"]:
+        check_runs(o["runs"], c["params"], o["hierarchy"]["levels"],
+                   "C %s" % o["object"]["paper_name"])
+
+    d = data["D"]
+    check([s["setting"] for s in d["settings"]] == ["1", "adaptive", "2", "3", "4"],
+          "D: settings")
+    for s in d["settings"]:
+        check_runs(s["runs"], s["params"], d["hierarchy"]["levels"], "D eta=%s" % s["setting"])
+
+    e = data["E"]
+    check_runs(e["ours"], e["params"], e["hierarchy"]["levels"], "E ours")
+    check(len(e["sampling"]) == len(e["ours"]), "E: %d batches for %d runs"
+          % (len(e["sampling"]), len(e["ours"])))
+    for i, s in enumerate(e["sampling"] + e["sampling_plain"]):
+        check(finite(s["q"]) and 0 <= s["q"] <= Q_MAX, "E batch %d: Q %r" % (i, s["q"]))
+        check(s["reachable"] and s["reachable_samples"] == e["samples_per_batch"],
+              "E batch %d: %d reachable samples" % (i, s["reachable_samples"]))
+        check(s["full_evals"] > 0 and s["seconds"] > 0 and s["draws"] >= s["reachable_samples"],
+              "E batch %d: counters" % i)
+    for p, s in zip(e["sampling_plain"], e["sampling"]):
+        check(p["q"] == s["q"], "E: bounds changed the sampling result")
+
+    f = data["F"]
+    check(len(f["objects"]) == n_objects, "F: objects")
+    for o in f["objects"]:
+        check(len(o["starts"]) == 20, "F %s: %d k-means starts" % (o["object"]["paper_name"],
+                                                                   len(o["starts"])))
+        runs = [p["ours"] for p in o["starts"]]
+        check_runs(runs, f["params"], o["hierarchy"]["levels"], "F %s" % o["object"]["paper_name"])
+        for i, p in enumerate(o["starts"]):
+            ft = p["fingertip"]
+            check(finite(ft["q"]) and 0 <= ft["q"] <= Q_MAX, "F fingertip %d: Q %r" % (i, ft["q"]))
+            check(0 <= ft["missed_contacts"] <= 3, "F fingertip %d: missed" % i)
+
+    g = data["G"]
+    check(len(g["objects"]) == n_objects, "G: objects")
+    for o in g["objects"]:
+        check(len(o["bounds"]) == 4, "G: bounds")
+        nv = len(o["display_mesh"]["vertices"])
+        check(nv > 0 and all(0 <= i < nv for fc in o["display_mesh"]["faces"] for i in fc),
+              "G: display mesh")
+        for b_ in o["bounds"]:
+            where = "G %s r=%g" % (o["object"]["paper_name"], b_["r"])
+            check_runs(b_["runs"], b_["params"], o["hierarchy"]["levels"], where)
+            ex = b_["example"]
+            paths = ex["paths"]
+            check(len(paths) == 3 and all(len(p) == len(ex["point_levels"]) for p in paths),
+                  "%s: example path shape" % where)
+            # Midpoints of coarse levels may lie a little outside the unit ball (simplification
+            # moves vertices), not far.
+            check(all(finite(c) and abs(c) <= 1.5 for p in paths for pt in p for c in pt),
+                  "%s: path point outside [-1.5, 1.5]^3" % where)
+            check(ex["point_levels"][0] == o["hierarchy"]["levels"] - 1
+                  and ex["point_levels"][-1] == 0, "%s: path does not run top to 0" % where)
+    check([c_["contacts"] for c_ in g["contacts"]] == [3, 4], "G: contacts 3 and 4")
+    for c_ in g["contacts"]:
+        check_runs(c_["runs"], c_["params"], 5 if not meta["quick"] else len(
+            c_["runs"][0]["levels"]), "G m=%d" % c_["contacts"])
+
+    for key, name in FIGURES.items():
+        path = os.path.join(out, "figures", name)
+        ok = os.path.isfile(path) and os.path.getsize(path) > 1000
+        if ok:
+            with open(path, "rb") as fh:
+                ok = fh.read(8) == b"\x89PNG\r\n\x1a\n"
+        check(ok, "%s: %s is missing or not a PNG" % (key, path))
+
+    results = os.path.join(out, "RESULTS.md")
+    check(os.path.isfile(results), "missing RESULTS.md")
+    if os.path.isfile(results):
+        with open(results) as fh:
+            text = fh.read()
+        for e in EXPERIMENTS:
+            check(re.search(r"^## %s\. " % e, text, re.M), "RESULTS.md: no section ## %s." % e)
+        for name in FIGURES.values():
+            check("figures/" + name in text, "RESULTS.md does not show %s" % name)
+    return report()
+
+
+def report():
+    if failures:
+        print("check_outputs: %d failure(s)" % len(failures))
+        for f in failures[:50]:
+            print("  " + f)
+        return 1
+    print("check_outputs: all invariants hold")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

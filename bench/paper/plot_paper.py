@@ -1,0 +1,266 @@
+#!/usr/bin/python3
+"""Draws the Sec. V figures (PNG) from the JSON that paper_experiments wrote.
+
+usage: plot_paper.py RAW_DIR FIGURES_DIR
+
+Box plots are standard (median, quartiles, whiskers at 1.5 IQR, outliers), like the paper's.
+Debian's python3-matplotlib and numpy only.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+# Figures and their files: render_results.py and check_outputs.py use the same names.
+FIGURES = {
+    "fig4": "fig4_reachable_share.png",
+    "fig5": "fig5_q_reachable.png",
+    "fig6": "fig6_steps.png",
+    "fig7": "fig7_neighbours.png",
+    "fig8": "fig8_objects.png",
+    "fig9": "fig9_neighbourhoods.png",
+    "fig10": "fig10_sampling.png",
+    "fig11": "fig11_heuristic.png",
+    "fig12": "fig12_paths.png",
+    "fig13": "fig13_contacts.png",
+}
+
+
+def load(raw, name):
+    with open(os.path.join(raw, name + ".json")) as f:
+        return json.load(f)
+
+
+def label(obj):
+    """'bunny (stanford-bunny)' - the paper's object and our stand-in mesh."""
+    return "%s\n(%s)" % (obj["paper_name"], obj["mesh"].replace(".obj", ""))
+
+
+def boxplot(ax, data, labels):
+    # An empty group (e.g. no reachable grasp) still gets its slot.
+    data = [d if len(d) else [np.nan] for d in data]
+    ax.boxplot(data, labels=labels, flierprops={"markersize": 3})
+    ax.grid(axis="y", alpha=0.3)
+
+
+def save(fig, out, key):
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, FIGURES[key]), dpi=110)
+    plt.close(fig)
+
+
+def fig4_fig5(a, out):
+    steps = a["coarsening_steps"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for o in a["objects"]:
+        share = [np.mean([r["reachable"] for r in s["runs"]]) * 100 for s in o["settings"]]
+        ax.plot(steps, share, marker="o", label=label(o["object"]).replace("\n", " "))
+    ax.set_xlabel("coarsening steps")
+    ax.set_ylabel("reachable grasps [%]")
+    ax.set_xticks(steps)
+    ax.set_ylim(0, 105)
+    ax.set_title("Fig. 4: share of reachable grasps (r = 0.5, eta = 1)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, out, "fig4")
+
+    n = len(a["objects"])
+    fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), squeeze=False)
+    for ax, o in zip(axes[0], a["objects"]):
+        data = [[r["q"] for r in s["runs"] if r["reachable"]] for s in o["settings"]]
+        boxplot(ax, data, [str(u) for u in steps])
+        ax.set_title(label(o["object"]).replace("\n", " "), fontsize=9)
+        ax.set_xlabel("coarsening steps")
+    axes[0][0].set_ylabel("Q of reachable grasps")
+    fig.suptitle("Fig. 5: grasp quality of the reachable grasps")
+    save(fig, out, "fig5")
+
+
+def fig6_fig7(b, out):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for row in b["steps_table"]:
+        cols = range(len(row["avg_steps"]))
+        lab = "u = %d" % row["coarsening_steps"]
+        ax1.plot(cols, row["max_steps"], marker="o", label=lab)
+        ax2.plot(cols, row["avg_steps"], marker="o", label=lab)
+    for ax, what in ((ax1, "max"), (ax2, "average")):
+        ax.set_xlabel("level (0 = input mesh, refined last; u = top, random start)")
+        ax.set_ylabel("%s hill-climbing steps" % what)
+        ax.grid(alpha=0.3)
+    ax2.legend(fontsize=7, ncol=2)
+    fig.suptitle("Fig. 6: hill-climbing steps per level (%s, r = 0.5, eta = 1)"
+                 % b["object"]["paper_name"])
+    save(fig, out, "fig6")
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    stats = []
+    for s in b["neighbours"]:
+        stats.append({"med": s["median"], "q1": s["q1"], "q3": s["q3"], "whislo": s["min"],
+                      "whishi": s["max"], "mean": s["mean"], "fliers": [],
+                      "label": "%d\n%d" % (s["level"], s["faces"])})
+    ax.bxp(stats, showmeans=True)
+    ax.set_xlabel("level (0 = input mesh) / faces")
+    ax.set_ylabel("1st-order neighbour faces")
+    ax.set_title("Fig. 7: 1st-order neighbours per level, %s, %d coarsening steps "
+                 "(whiskers: min/max, triangle: mean)"
+                 % (b["object"]["paper_name"], b["neighbour_hierarchy"]["levels"] - 1),
+                 fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    save(fig, out, "fig7")
+
+
+def fig8(c, out):
+    objs = sorted(c["objects"], key=lambda o: o["object"]["faces"])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    boxplot(ax, [[r["q"] for r in o["runs"]] for o in objs],
+            ["%s\n%d faces" % (label(o["object"]), o["object"]["faces"]) for o in objs])
+    ax.set_ylabel("Q")
+    ax.set_title("Fig. 8: grasp quality across objects (r = 1.0, 4 coarsening steps)")
+    save(fig, out, "fig8")
+
+
+def fig9(d, out):
+    names = [s["setting"] for s in d["settings"]]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    boxplot(ax1, [[r["q"] for r in s["runs"]] for s in d["settings"]], names)
+    ax1.set_xlabel("neighbourhood order eta")
+    ax1.set_ylabel("final Q")
+    full = [[r["evals"]["full"] for r in s["runs"]] for s in d["settings"]]
+    cand = [[r["evals"]["full"] + r["evals"]["bounded"] for r in s["runs"]]
+            for s in d["settings"]]
+    pos = np.arange(1, len(names) + 1)
+    ax2.boxplot(full, positions=pos - 0.18, widths=0.3, flierprops={"markersize": 3})
+    b2 = ax2.boxplot(cand, positions=pos + 0.18, widths=0.3, flierprops={"markersize": 3},
+                     patch_artist=True)
+    for patch in b2["boxes"]:
+        patch.set_facecolor("#cccccc")
+    ax2.set_xticks(pos)
+    ax2.set_xticklabels(names)
+    ax2.set_yscale("log")
+    ax2.set_xlabel("neighbourhood order eta")
+    ax2.set_ylabel("evaluations per run")
+    ax2.set_title("white: exact Q computations; grey: + candidates settled by a bound",
+                  fontsize=8)
+    ax2.grid(axis="y", alpha=0.3)
+    fig.suptitle("Fig. 9: neighbourhood orders, %s, r = 0.133" % label(d["object"]).replace(
+        "\n", " "))
+    save(fig, out, "fig9")
+
+
+def fig10(e, out):
+    ours = [r["q"] for r in e["ours"]]
+    samp = [b["q"] for b in e["sampling"]]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    bins = np.linspace(0, max(ours + samp) * 1.05 + 1e-9, 30)
+    ax.hist(samp, bins=bins, color="tab:green", alpha=0.6,
+            label="best of %d random reachable grasps" % e["samples_per_batch"])
+    ax.hist(ours, bins=bins, color="tab:blue", alpha=0.6, label="ours (adaptive, 4 steps)")
+    ax.set_xlabel("Q")
+    ax.set_ylabel("runs")
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 10: ours vs. random sampling, %s, r = 0.133"
+                 % label(e["object"]).replace("\n", " "))
+    save(fig, out, "fig10")
+
+
+def fig11(f, out):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+    data, labels, diffs, dlabels = [], [], [], []
+    for k, o in enumerate(f["objects"]):
+        letter = "ABCD"[k]
+        ft = [p["fingertip"]["q"] for p in o["starts"]]
+        ours = [p["ours"]["q"] for p in o["starts"]]
+        data += [ft, ours]
+        labels += ["%s1" % letter, "%s2" % letter]
+        diffs.append([b - a for a, b in zip(ft, ours)])
+        dlabels.append("%s: %s" % (letter, o["object"]["paper_name"]))
+    boxplot(ax1, data, labels)
+    ax1.set_ylabel("Q")
+    ax1.set_title("1 = fingertip closing, 2 = ours, from the same k-means starts", fontsize=9)
+    boxplot(ax2, diffs, dlabels)
+    ax2.axhline(0, color="k", lw=0.8)
+    ax2.set_ylabel("Q(ours) - Q(fingertip closing), per start")
+    fig.suptitle("Fig. 11: heuristic initialisation (r = 0.33): " + ", ".join(
+        "%s = %s (%s)" % ("ABCD"[k], o["object"]["paper_name"], o["object"]["mesh"])
+        for k, o in enumerate(f["objects"])), fontsize=9)
+    save(fig, out, "fig11")
+
+
+def fig12(g, out):
+    objs = g["objects"]
+    nb = len(g["bounds"])
+    fig = plt.figure(figsize=(3.6 * nb, 3.6 * len(objs)))
+    colors = ["tab:red", "tab:blue", "tab:green", "tab:orange"]
+    # The bundled meshes have y up: draw (x, z, y) so that up is up on the page.
+    yup = [0, 2, 1]
+    for i, o in enumerate(objs):
+        mesh = o["display_mesh"]
+        v = np.array(mesh["vertices"])[:, yup]
+        faces = np.array(mesh["faces"])
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        centre, half = (lo + hi) / 2, (hi - lo).max() / 2 * 1.05
+        for j, b in enumerate(o["bounds"]):
+            ax = fig.add_subplot(len(objs), nb, i * nb + j + 1, projection="3d")
+            ax.plot_trisurf(v[:, 0], v[:, 1], v[:, 2], triangles=faces, color="0.8",
+                            alpha=0.18, linewidth=0, shade=True)
+            ex = b["example"]
+            run = b["runs"][ex["run"]]
+            for c, path in enumerate(ex["paths"]):
+                p = np.array(path)[:, yup]
+                col = colors[c % len(colors)]
+                ax.plot(p[:, 0], p[:, 1], p[:, 2], ":", color=col, lw=1.5)
+                ax.scatter(p[:, 0], p[:, 1], p[:, 2], color=col, s=4)
+                ax.scatter(p[0, 0], p[0, 1], p[0, 2], color=col, marker="x", s=40)
+                ax.scatter(p[-1, 0], p[-1, 1], p[-1, 2], color=col, marker="o", s=60,
+                           edgecolors="k")
+            ax.set_title("%s (%s), r = %g, run %d\nQ = %.4f, R = %.3f%s"
+                         % (o["object"]["paper_name"], o["object"]["mesh"].replace(".obj", ""),
+                            b["r"], ex["run"], run["q"], run["reachability"],
+                            "" if run["reachable"] else " (not reachable)"), fontsize=8)
+            for k, setter in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
+                setter(centre[k] - half, centre[k] + half)
+            ax.set_box_aspect((1, 1, 1))
+            ax.view_init(elev=15, azim=-60)
+            ax.set_axis_off()
+    fig.suptitle("Fig. 12: final contacts (o) and each contact's path through the levels and "
+                 "moves (dotted; x = start on the top level), level 0's normalised frame;\n"
+                 "the light surface is a coarser level of the hierarchy, drawn for orientation",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, FIGURES["fig12"]), dpi=80)
+    plt.close(fig)
+
+
+def fig13(g, out):
+    fig, ax = plt.subplots(figsize=(5, 4))
+    boxplot(ax, [[r["q"] for r in c["runs"]] for c in g["contacts"]],
+            ["%d contacts" % c["contacts"] for c in g["contacts"]])
+    ax.set_ylabel("Q")
+    ax.set_title("Fig. 13: 3 vs. 4 contacts, %s, r = 0.33"
+                 % label(g["contacts_object"]).replace("\n", " "), fontsize=9)
+    save(fig, out, "fig13")
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    raw, out = sys.argv[1], sys.argv[2]
+    os.makedirs(out, exist_ok=True)
+    fig4_fig5(load(raw, "A"), out)
+    fig6_fig7(load(raw, "B"), out)
+    fig8(load(raw, "C"), out)
+    fig9(load(raw, "D"), out)
+    fig10(load(raw, "E"), out)
+    fig11(load(raw, "F"), out)
+    g = load(raw, "G")
+    fig12(g, out)
+    fig13(g, out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,543 @@
+#!/usr/bin/python3
+"""Writes RESULTS.md (and summary.json) from the JSON of paper_experiments, with the paper's
+numbers beside ours.
+
+usage: render_results.py OUT_DIR [RAW_DIR]   (reads RAW_DIR (default OUT_DIR/raw)/*.json, writes OUT_DIR/RESULTS.md and
+                                      OUT_DIR/summary.json; figures are OUT_DIR/figures/*.png)
+
+The paper's numbers (PAPER below) are typed in from its text and its Fig. 6 table. Our copy of
+the paper has the figure captions but not the figures, so nothing here is read off a plot:
+where the paper only shows a plot, we quote what its text says about it.
+"""
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_paper import FIGURES  # noqa: E402
+
+# The paper's Fig. 6 (Sec. V-B, bunny): per number of coarsening steps u, {level: value},
+# level 0 = the input mesh. The paper's table has columns 0 1 2 3 4 6 8 10 only. Its u = 8 row
+# of maxima has 6 values for 7 columns in our copy, so which level each belongs to is unknown.
+PAPER_MAX_STEPS = {
+    10: dict(zip([0, 1, 2, 3, 4, 6, 8, 10], [5, 5, 4, 5, 7, 5, 5, 6])),
+    8: None,  # "6 6 5 6 4 6" for levels 0 1 2 3 4 6 8 (one value missing)
+    6: dict(zip([0, 1, 2, 3, 4, 6], [4, 4, 5, 6, 5, 6])),
+    4: dict(zip(range(5), [6, 5, 7, 5, 6])),
+    3: dict(zip(range(4), [7, 10, 8, 6])),
+    2: dict(zip(range(3), [6, 7, 6])),
+    1: dict(zip(range(2), [16, 6])),
+    0: {0: 38},
+}
+PAPER_AVG_STEPS = {
+    10: dict(zip([0, 1, 2, 3, 4, 6, 8, 10], [2.6, 2.6, 2.5, 2.5, 2.7, 2.1, 2.4, 3.4])),
+    8: dict(zip([0, 1, 2, 3, 4, 6, 8], [3.0, 2.8, 2.2, 3.1, 2.9, 2.6, 3.4])),
+    6: dict(zip([0, 1, 2, 3, 4, 6], [2.6, 2.7, 2.6, 2.5, 2.5, 3.4])),
+    4: dict(zip(range(5), [3.0, 3.0, 3.0, 2.6, 3.4])),
+    3: dict(zip(range(4), [3.0, 3.4, 2.8, 3.4])),
+    2: dict(zip(range(3), [3.3, 3.1, 3.4])),
+    1: dict(zip(range(2), [4.7, 3.4])),
+    0: {0: 10.6},
+}
+
+
+def load(raw, name):
+    with open(os.path.join(raw, name + ".json")) as f:
+        return json.load(f)
+
+
+def med(xs):
+    return float(np.median(xs)) if len(xs) else float("nan")
+
+
+def iqr(xs):
+    if not len(xs):
+        return "–"
+    q1, q3 = np.percentile(xs, [25, 75])
+    return "%.4f–%.4f" % (q1, q3)
+
+
+def pct(xs):
+    xs = list(xs)
+    return 100.0 * sum(bool(x) for x in xs) / max(1, len(xs))
+
+
+def f4(x):
+    return "–" if x != x else "%.4f" % x
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def fig(key, caption):
+    return "![%s](figures/%s)\n\n*%s*" % (key, FIGURES[key], caption)
+
+
+def objname(o):
+    return "%s → `%s`" % (o["paper_name"], o["mesh"])
+
+
+def section_a(a, summary):
+    steps = a["coarsening_steps"]
+    header = ["u"] + ["%s: reachable %% (R ≤ 1.01 r) / median Q (IQR)" % o["object"]["paper_name"]
+                      for o in a["objects"]]
+    rows, s = [], {}
+    for k, u in enumerate(steps):
+        row = [str(u)]
+        for o in a["objects"]:
+            runs = o["settings"][k]["runs"]
+            q = [r["q"] for r in runs if r["reachable"]]
+            share = pct([r["reachable"] for r in runs])
+            near = pct([r["reachability"] <= 1.01 * 0.5 for r in runs])
+            row.append("%.0f %% (%.0f %%) / %s (%s)" % (share, near, f4(med(q)), iqr(q)))
+            s.setdefault(o["object"]["paper_name"], {})[u] = {
+                "reachable_pct": share, "within_1pct_pct": near, "median_q": med(q),
+                "force_closed_pct": pct(r["force_closed"] for r in runs)}
+        rows.append(row)
+    summary["A"] = s
+    lv = ["%s: %s" % (o["object"]["paper_name"],
+                      "/".join(str(x["hierarchy"]["levels"] - 1) for x in o["settings"]))
+          for o in a["objects"]]
+    mins = {n: min(v["reachable_pct"] for v in d.values()) for n, d in s.items()}
+    above2 = {n: min(v["reachable_pct"] for u, v in d.items() if u > 2) for n, d in s.items()}
+    best_u = {n: max(d, key=lambda u: (d[u]["reachable_pct"], -u)) for n, d in s.items()}
+    q_trend = {n: (d[0]["median_q"], d[1]["median_q"], d[steps[-1]]["median_q"])
+               for n, d in s.items()}
+    runs = len(a["objects"][0]["settings"][0]["runs"])
+    return "\n\n".join([
+        "## A. Varying the number of levels (Sec. V-A, Fig. 4 and 5)",
+        "**Setup.** Every object; u = 0, 1, 2, 3, 4, 6, 8, 10 coarsening steps, top level %d "
+        "faces, r = 0.5, η = 1 (not adaptive), μ = 1, α = 4, m = 3; %d random top-level "
+        "starts per setting (the same base seed, so a re-run gives the same numbers). Coarsening "
+        "steps actually built (the simplifier may stop early): %s." % (
+            a["objects"][0]["settings"][4]["hierarchy"]["level_faces"][-1], runs, "; ".join(lv)),
+        table(header, rows),
+        "**Paper (text; figures not in our copy).** \"In each setup at least 73% of the grasps "
+        "were reachable\"; for bunny, plane and homer \"over 90% for more than 2 coarsening "
+        "levels\"; the maximum \"generally reached for level 6 or 8\". Fig. 5: \"grasp quality "
+        "is increased and variance reduced as the number of levels is increased\", and one "
+        "coarsening step already improves considerably over hill climbing on level 0 alone.",
+        "**Ours, in the paper's terms.** Lowest reachable share over all settings: %s. Lowest "
+        "share for u > 2: %s. Highest share at u = %s (first u on ties). Median Q of reachable "
+        "grasps at u = 0 → 1 → %d: %s." % (
+            ", ".join("%s %.0f %%" % kv for kv in mins.items()),
+            ", ".join("%s %.0f %%" % kv for kv in above2.items()),
+            ", ".join("%s %d" % kv for kv in best_u.items()), steps[-1],
+            "; ".join("%s %s → %s → %s" % (n, f4(t[0]), f4(t[1]), f4(t[2]))
+                      for n, t in q_trend.items())),
+        fig("fig4", "Share of reachable grasps per number of coarsening steps."),
+        fig("fig5", "Q of the reachable grasps (box plots: median, quartiles, 1.5 IQR "
+                    "whiskers, outliers)."),
+        DISCUSSION["A"],
+    ])
+
+
+def section_b(b, summary):
+    table_rows = b["steps_table"]
+    maxl = max(r["levels"] for r in table_rows)
+    header = ["u"] + ["L%d" % j for j in range(maxl)]
+    rows_max, rows_avg = [], []
+    for r in sorted(table_rows, key=lambda r: -r["coarsening_steps"]):
+        u = r["coarsening_steps"]
+        pm, pa = PAPER_MAX_STEPS.get(u), PAPER_AVG_STEPS.get(u)
+        cm, ca = [str(u)], [str(u)]
+        for j in range(maxl):
+            if j >= r["levels"]:
+                cm.append("")
+                ca.append("")
+                continue
+            cm.append("%d (%s)" % (r["max_steps"][j], "?" if pm is None else pm.get(j, "–")))
+            ca.append("%.1f (%s)" % (r["avg_steps"][j], (pa or {}).get(j, "–")))
+        rows_max.append(cm)
+        rows_avg.append(ca)
+    nb = b["neighbours"]
+    nrows = [[s["level"], s["faces"], "%.2f" % s["mean"], s["median"],
+              "%d–%d" % (s["q1"], s["q3"]), "%d–%d" % (s["min"], s["max"])] for s in nb]
+    summary["B"] = {"steps": table_rows,
+                    "neighbour_means": [s["mean"] for s in nb]}
+    avg2 = [v for r in table_rows if r["coarsening_steps"] >= 2 for v in r["avg_steps"][:-1]]
+    tops = [r["avg_steps"][-1] for r in table_rows if r["coarsening_steps"] >= 1]
+    return "\n\n".join([
+        "## B. Empirical complexity (Sec. V-B, Fig. 6 and 7)",
+        "**Setup.** A's %s runs (%s), as in the paper. A *step* is one scan of the "
+        "neighbourhood product (an iteration of Alg. 2, including the last scan, which finds "
+        "no improvement). Columns are levels: L0 is the input mesh (refined last), the highest "
+        "column of a row its top level (where the random start is). Cells: **ours (paper)**; "
+        "– = a level the paper's table has no column for (it shows levels 0 1 2 3 4 6 8 10); "
+        "? = the paper's u = 8 row of maxima has 6 values for 7 columns in our copy." % (
+            b["object"]["paper_name"], b["object"]["mesh"]),
+        "**Maximum steps per level**",
+        table(header, rows_max),
+        "**Average steps per level**",
+        table(header, rows_avg),
+        "Ours: for u ≥ 2, the average steps on the levels below the top range %.1f–%.1f "
+        "(paper: \"stabilized between 2.5 and 3.1\"); on the top level %.1f–%.1f (paper: 3.4 "
+        "in every row)." % (min(avg2), max(avg2), min(tops), max(tops)) if avg2 else "",
+        "**1st-order neighbours per level** (faces sharing a vertex with the face, SPEC.md), "
+        "%s with %d coarsening steps:" % (b["object"]["mesh"],
+                                          b["neighbour_hierarchy"]["levels"] - 1),
+        table(["level", "faces", "mean", "median", "IQR", "min–max"], nrows),
+        "**Paper.** \"The average number of 1st-order neighbors did not change for different "
+        "levels\" (Fig. 7; its values are not in the text).",
+        fig("fig6", "Maximum and average hill-climbing steps per level, per number of "
+                    "coarsening steps."),
+        fig("fig7", "1st-order neighbour counts per level (whiskers min/max, triangle mean)."),
+        DISCUSSION["B"],
+    ])
+
+
+def section_c(c, summary):
+    objs = sorted(c["objects"], key=lambda o: o["object"]["faces"])
+    rows, s = [], {}
+    for o in objs:
+        q = [r["q"] for r in o["runs"]]
+        s[o["object"]["paper_name"]] = {"median_q": med(q), "std_q": float(np.std(q))}
+        rows.append([objname(o["object"]), o["object"]["faces"], o["object"]["paper_faces"],
+                     len(q), f4(med(q)), iqr(q), "%.4f" % np.std(q),
+                     "%.0f %%" % pct(r["force_closed"] for r in o["runs"])])
+    summary["C"] = s
+    return "\n\n".join([
+        "## C. Complexity of objects (Sec. V-C, Fig. 8)",
+        "**Setup.** As A, but r = 1.0 and u = 4 only (η = 1, not adaptive); random starts.",
+        table(["object → mesh", "faces (ours)", "faces (paper)", "runs", "median Q", "IQR",
+               "std Q", "force-closed"], rows),
+        "**Paper.** \"The grasp quality variance increases with the complexity of the "
+        "object\" (Fig. 8; no values in the text).",
+        fig("fig8", "Q per object, sorted by face count."),
+        DISCUSSION["C"],
+    ])
+
+
+def section_d(d, summary):
+    rows, s = [], {}
+    for st in d["settings"]:
+        runs = st["runs"]
+        q = [r["q"] for r in runs]
+        full = [r["evals"]["full"] for r in runs]
+        cand = [r["evals"]["full"] + r["evals"]["bounded"] for r in runs]
+        steps = [sum(x["steps"] for x in r["levels"]) for r in runs]
+        secs = [r["seconds"] for r in runs]
+        s[st["setting"]] = {"median_q": med(q), "mean_full": float(np.mean(full)),
+                            "mean_candidates": float(np.mean(cand)),
+                            "force_closed_pct": pct(r["force_closed"] for r in runs)}
+        rows.append([st["setting"], len(runs), "%.0f %%" % pct(r["force_closed"] for r in runs),
+                     "%.0f %%" % pct(r["reachable"] for r in runs), f4(med(q)), iqr(q),
+                     "%.0f" % np.mean(full), "%.3g" % np.mean(cand), "%.1f" % np.mean(steps),
+                     "%.2f" % med(secs)])
+    summary["D"] = s
+    return "\n\n".join([
+        "## D. Neighbourhood orders (Sec. V-D, Fig. 9)",
+        "**Setup.** %s, r = 0.133, u = 4, random starts (run i starts from the same top-level "
+        "grasp for every order). Runs per order: %s (the first ones of the same sequence; "
+        "the costly orders got fewer: one η = 4 run compares ~10⁸ grasps here). *Exact Q* counts Q computations (the costly part); *candidates* adds the "
+        "grasps our branch and bound settled by an upper bound without computing Q — what an "
+        "implementation without bounds, like the paper's, would have evaluated (look-up-table "
+        "hits excluded in both)." % (objname(d["object"]), ", ".join(
+            "η = %s: %d" % (st["setting"], len(st["runs"])) for st in d["settings"])),
+        table(["η", "runs", "force-closed", "reachable", "median Q", "IQR", "mean exact Q",
+               "mean candidates", "mean steps (all levels)", "median s/run"], rows),
+        "**Paper.** The 1st order leaves \"many unstable grasps\" at this small r; the variance "
+        "of Q shrinks beyond the 1st order; larger neighbourhoods cost more evaluations, \"not "
+        "dramatically\", since they converge in fewer steps; Sec. V-E adds that the method "
+        "\"requires less than 40.000 grasp quality evaluations on average\".",
+        fig("fig9", "Final Q and evaluations per run for each neighbourhood order."),
+        DISCUSSION["D"],
+    ])
+
+
+def section_e(e, summary):
+    ours = [r["q"] for r in e["ours"]]
+    samp = [b["q"] for b in e["sampling"]]
+    t_ours = [r["seconds"] for r in e["ours"]]
+    t_samp = [b["seconds"] for b in e["sampling"]]
+    t_plain = [b["seconds"] for b in e["sampling_plain"]]
+    wins = np.mean([a > b for a in ours for b in samp]) * 100
+    paired = np.mean([a > b for a, b in zip(ours, samp)]) * 100
+    ours_reach = [r["q"] for r in e["ours"] if r["reachable"]]
+    wins_reach = np.mean([a > b for a in ours_reach for b in samp]) * 100 if ours_reach else 0
+    summary["E"] = {"median_q_ours": med(ours), "median_q_sampling": med(samp),
+                    "mean_q_ours": float(np.mean(ours)), "mean_q_sampling": float(np.mean(samp)),
+                    "median_s_ours": med(t_ours), "median_s_sampling": med(t_samp),
+                    "median_s_plain": med(t_plain)}
+    rows = [
+        ["ours (adaptive, u = 4, random start)", len(ours),
+         "%.0f %%" % pct(r["reachable"] for r in e["ours"]), f4(float(np.mean(ours))),
+         f4(med(ours)), iqr(ours), "%.3f / %.3f" % (med(t_ours), max(t_ours)),
+         "%.0f" % np.mean([r["evals"]["full"] for r in e["ours"]]),
+         "< 60 s (\"below one minute\")"],
+        ["ours, reachable runs only", len(ours_reach), "100 %",
+         f4(float(np.mean(ours_reach))) if ours_reach else "–", f4(med(ours_reach)),
+         iqr(ours_reach), "", "", ""],
+        ["best of %d reachable random grasps" % e["samples_per_batch"], len(samp), "100 %",
+         f4(float(np.mean(samp))), f4(med(samp)), iqr(samp),
+         "%.3f / %.3f" % (med(t_samp), max(t_samp)),
+         "%.0f" % np.mean([b["full_evals"] for b in e["sampling"]]), "85 s"],
+        ["the same without bound-based skipping (first %d batches)" % len(t_plain),
+         len(t_plain), "100 %", "", "", "", "%.3f / %.3f" % (med(t_plain), max(t_plain)),
+         "%.0f" % np.mean([b["full_evals"] for b in e["sampling_plain"]]), ""],
+    ]
+    return "\n\n".join([
+        "## E. Comparison to random sampling (Sec. V-E, Fig. 10)",
+        "**Setup.** %s, r = 0.133; ours: adaptive η, u = 4, random start; baseline: the best "
+        "Q of %d uniformly drawn *reachable* grasps (R ≤ r) of the input mesh. %d runs each, "
+        "every run with its own seed, %d runs at a time on the 2 cores (wall time is per run)."
+        " The baseline skips the hull of samples that a bound proves cannot beat the best so "
+        "far (the result is identical, checked on the plain batches); the plain batches "
+        "compute every sample's Q, as the paper's did." % (
+            objname(e["object"]), e["samples_per_batch"], len(ours), e["threads"]),
+        table(["method", "runs", "reachable", "mean Q", "median Q", "IQR",
+               "wall s per run (median / max)", "mean exact Q", "paper's time"], rows),
+        "Ours beats a baseline batch in %.0f %% of all (ours, baseline) pairs (%.0f %% with "
+        "ours' reachable runs only) and in %.0f %% of the runs paired by index." % (
+            wins, wins_reach, paired),
+        "**Paper.** \"The best grasps of each batch were on average worse than the resulting "
+        "grasps from our approach\"; ours \"stayed below one minute total execution time\", "
+        "the sampling \"consumed 85s\" (we read both as per run; Fig. 10's values are not in "
+        "the text).",
+        fig("fig10", "Histogram of Q: ours (blue) and the best of each sampling batch "
+                     "(green)."),
+        DISCUSSION["E"],
+    ])
+
+
+def section_f(f, summary):
+    rows, s = [], {}
+    for k, o in enumerate(f["objects"]):
+        ft = [p["fingertip"]["q"] for p in o["starts"]]
+        ours = [p["ours"]["q"] for p in o["starts"]]
+        diff = [b - a for a, b in zip(ft, ours)]
+        s[o["object"]["paper_name"]] = {"median_q_fingertip": med(ft), "median_q_ours": med(ours),
+                                        "positive_pct": pct(x > 0 for x in diff)}
+        rows.append(["%s (%s)" % ("ABCD"[k], objname(o["object"])), len(ft), f4(med(ft)),
+                     f4(med(ours)), f4(med(diff)),
+                     "%d / %d / %d" % (sum(x > 0 for x in diff), sum(x == 0 for x in diff),
+                                       sum(x < 0 for x in diff)),
+                     "%.0f %% / %.0f %%" % (pct(p["fingertip"]["reachable"] for p in o["starts"]),
+                                           pct(p["ours"]["reachable"] for p in o["starts"])),
+                     sum(p["fingertip"]["missed_contacts"] > 0 for p in o["starts"])])
+    summary["F"] = s
+    return "\n\n".join([
+        "## F. Heuristic initialisation (Sec. V-F, Fig. 11)",
+        "**Setup.** r = 0.33, u = 4. The k-means heuristic (6 clusters of the top level's "
+        "(midpoint, normal), the best grasp of each of the C(6,3) = 20 cluster triples) gives "
+        "20 starts per object; each is refined by ours (adaptive η) and, separately, closed "
+        "onto the input mesh by fingertip closing (each contact approaches along its inward "
+        "normal from outside until it touches the input mesh).",
+        table(["object", "starts", "median Q fingertip (1)", "median Q ours (2)",
+               "median difference (2) − (1)", "difference > 0 / = 0 / < 0",
+               "reachable (1) / (2)", "starts with a missed fingertip"], rows),
+        "**Paper.** \"Automatic fingertip closing generally produces grasps with lower "
+        "quality\"; the per-start difference \"was positive\" \"in the majority of the cases\" "
+        "(Fig. 11; no values in the text).",
+        fig("fig11", "Left: Q of fingertip closing (1) and ours (2) from the same starts; "
+                     "right: the per-start difference."),
+        DISCUSSION["F"],
+    ])
+
+
+def section_g(g, summary):
+    header = ["object → mesh"] + ["r = %g: reachable / force-closed / median Q / median R" % r
+                                  for r in g["bounds"]]
+    rows, s = [], {}
+    for o in g["objects"]:
+        row = [objname(o["object"])]
+        for b in o["bounds"]:
+            runs = b["runs"]
+            q = [r["q"] for r in runs]
+            row.append("%.0f %% / %.0f %% / %s / %.3f" % (
+                pct(r["reachable"] for r in runs), pct(r["force_closed"] for r in runs),
+                f4(med(q)), med([r["reachability"] for r in runs])))
+            s.setdefault(o["object"]["paper_name"], {})[b["r"]] = {
+                "reachable_pct": pct(r["reachable"] for r in runs), "median_q": med(q)}
+        rows.append(row)
+    crow = []
+    for c in g["contacts"]:
+        q = [r["q"] for r in c["runs"]]
+        crow.append([c["contacts"], len(q), f4(med(q)), iqr(q),
+                     "%.0f %%" % pct(r["reachable"] for r in c["runs"]),
+                     "%.2f" % med([r["seconds"] for r in c["runs"]])])
+        s.setdefault("contacts", {})[c["contacts"]] = med(q)
+    summary["G"] = s
+    n = len(g["objects"][0]["bounds"][0]["runs"])
+    return "\n\n".join([
+        "## G. Reachability bound and number of contacts (Sec. V-G, Fig. 12 and 13)",
+        "**Setup.** Adaptive η, u = 4, random starts; r = 0.033, 0.066, 0.2, 0.33 on every "
+        "object, %d runs each (the paper shows examples only). Fig. 12 draws, for each object "
+        "and bound, the first run (by index) whose grasp is reachable and force-closed (else "
+        "run 0) — typical, not the best: its final contacts and the midpoint of each contact "
+        "after every move on every level." % n,
+        table(header, rows),
+        "**Fig. 13:** 3 vs. 4 contacts, %s, r = 0.33:" % objname(g["contacts_object"]),
+        table(["contacts", "runs", "median Q", "IQR", "reachable", "median s/run"], crow),
+        "**Paper.** Despite random initialisation the grasps \"comply to different "
+        "reachability constraints\", often after heavily adjusting the contacts (Fig. 12, "
+        "pictures); Fig. 13: \"grasp quality is improved the more contacts are available\" "
+        "(no values in the text).",
+        fig("fig12", "Examples per object (rows) and reachability bound (columns)."),
+        fig("fig13", "Q with 3 and 4 contacts."),
+        DISCUSSION["G"],
+    ])
+
+
+# One or two sentences per experiment on where and why our numbers differ from the paper's,
+# written after reading the full run's numbers (bench/paper/results/); quick runs print a
+# pointer instead.
+DISCUSSION = {
+    "A": "**Where and why ours differ.** Our reachable shares are lower and noisier than the "
+         "paper's (down to 52 % on the bunny at u = 1 against its \"at least 73 %\", and no "
+         "consistent peak at u = 6–8) because almost every final grasp sits *on* the bound: Eq. 2's "
+         "penalty is soft (θ drops by only about α (R − r) just past r), so a grasp a hair beyond "
+         "r = 0.5 with a higher Q wins; on plane and dinopet every unreachable grasp has "
+         "R ≤ 0.501, and counting R ≤ 1.01 r the shares are 100 % there and 57–100 % (bunny), "
+         "81–100 % (homer). The quality trend agrees with the paper's text: hill climbing on "
+         "the input mesh alone (u = 0) ends mostly in grasps that are not force-closed (32–62 % "
+         "force-closed, median Q of reachable grasps 0–0.12) and one coarsening step already "
+         "lifts the median to 0.19–0.24; beyond u = 1 the median and spread change little and "
+         "not monotonically on our meshes (the bunny's spread is smallest at u = 10), where the "
+         "paper reports a steady gain.",
+    "B": "**Where and why ours differ.** The pattern is the paper's: a random start on the "
+         "input mesh needs by far the most steps (ours: 7.9 on average, 27 at most; paper 10.6 "
+         "and 38), the first coarsening step removes most of that, the top level (100 faces, "
+         "random start) needs about 3.3–4.1 steps in every row (paper 3.4) and the levels in "
+         "between 1.5–3.3 (paper 2.1–3.4). Our level-0 refinement after a single coarsening "
+         "step costs more (6.8 vs. 4.7 average steps) — our bunny has 69k faces, not 52k, so the "
+         "jump from 100 faces is larger. Neighbour counts: a mean of 11.7–12.6 vertex-sharing "
+         "neighbours on every level, flat as the paper says (the paper does not say whether its "
+         "neighbours share a vertex or an edge; with edges every face would have exactly 3).",
+    "C": "**Where and why ours differ.** We do not see the paper's trend: the spread of Q "
+         "(std 0.051–0.063, IQR in the table) is about the same on all four meshes and "
+         "smallest on the bunny, the most complex by face count; only homer, the most "
+         "intricate shape (arms, fingers, head), has a clearly lower median and the widest "
+         "spread. At r = 1.0 reachability never binds, so this is the pure hill-climbing "
+         "landscape of Q on each object; our stand-ins for plane and dinopet are not the paper's "
+         "objects, which may be all of the difference.",
+    "D": "**Where and why ours differ.** Larger neighbourhoods behave as the paper says in "
+         "direction — higher median Q (0.046 at η = 1 and adaptive, 0.052 at η = 2, 0.059 at "
+         "η = 3 and 4), a narrower spread (η = 3 and 4 reached the same grasp from every start "
+         "we ran) and fewer steps (18.0 → 10.0 over all levels) — but the 1st order left only "
+         "6 % of our grasps unstable, not \"many\", and the cost is not \"not dramatically\" "
+         "higher: with vertex-sharing neighbours (SPEC.md) |N^η| grows quickly and a step's "
+         "product is cubic in it, so the candidates per run go from 5.5·10⁴ (η = 1) to "
+         "8.2·10⁷ (η = 4) and exact Q computations from ~1,700 to ~270,000, 7× the paper's "
+         "\"less than 40.000\" (η ≤ 3 stay below it). If the paper's neighbours share an edge, "
+         "its N^4 is far smaller, which would explain the gap. η = 3 and 4 rest on 4 and 2 runs "
+         "only; their grasps end a hair beyond r (0 % strictly reachable at η = 3, cf. A).",
+    "E": "**Where and why ours differ.** Unlike the paper, the sampling baseline wins on our "
+         "plane stand-in: its batches have mean Q 0.0518 against our 0.0491, and ours beats a "
+         "batch in only 33 % of the pairs. The fandisk's reachable grasps at r = 0.133 lie on "
+         "a few flat panels with few distinct normals, so 50,000 samples cover the good ones "
+         "densely, while our runs fall into a few local optima (Q 0.0463 in 42 runs, 0.0537 in "
+         "25; the latter all end 0.03 % beyond r, so they count as unreachable, cf. A). On the "
+         "bunny the solver had the higher median Q (bench/README.md, 20 seeds). Time: a run of "
+         "ours took 0.13 s (median wall) and a sampling batch 2.7 s. The paper's \"below one "
+         "minute\" and 85 s are ~470× and ~30× slower: our Q evaluator is ~130× faster than "
+         "qhull (bench/README.md) and bounds skip most hulls, while most of the baseline's time "
+         "here goes into the ~9.7 million random grasps it draws and rejects as unreachable. "
+         "Ours computed ~1,700 exact Q per run, far below the paper's \"less than 40.000\".",
+    "F": "**Where and why ours differ.** The paper's finding holds on every object: from the "
+         "same k-means start, ours has the higher Q in 79 of the 80 starts (the per-start "
+         "difference is negative once, on dinopet), with medians of 0.15–0.17 against "
+         "0.05–0.09 for fingertip closing. Fingertip closing here keeps the touched face and "
+         "does not optimise anything, so its grasps are also less often reachable on three of "
+         "the four objects; the paper does not give its numbers, so only the direction can be "
+         "compared.",
+    "G": "**Where and why ours differ.** As in the paper's pictures, the contacts move a long "
+         "way from the random start and every final grasp respects the bound closely: over all "
+         "objects and bounds the median R is 0.89–1.01 r and no grasp exceeds 1.042 r. Counted "
+         "strictly (R ≤ r), the share of reachable grasps is 17–100 %, since Eq. 2's penalty is "
+         "soft and most optima sit on the bound (as in A). At r = 0.033 the small bound "
+         "often leaves no force-closed grasp at all (0 % on the plane's flat panels, 17 % on "
+         "dinopet): three contacts that close together cannot resist torques on a nearly flat "
+         "patch; the paper shows only successful examples. Fig. 13 agrees with the paper: 4 "
+         "contacts give a higher median Q (0.218 vs. 0.146), at ~45× the time per run (the "
+         "neighbourhood product has |N|⁴ grasps).",
+}
+
+
+def main():
+    if len(sys.argv) not in (2, 3):
+        sys.exit(__doc__)
+    out = sys.argv[1]
+    raw = sys.argv[2] if len(sys.argv) == 3 else os.path.join(out, "raw")
+    meta = load(raw, "meta")
+    info_path = os.path.join(raw, "run_info.json")
+    info = json.load(open(info_path)) if os.path.isfile(info_path) else {}
+    if meta["quick"]:
+        for k in DISCUSSION:
+            DISCUSSION[k] = ("*Where and why ours differ: see the full run's "
+                             "`bench/paper/results/RESULTS.md`; quick numbers are not comparable.*")
+    summary = {}
+    sections = [section_a(load(raw, "A"), summary), section_b(load(raw, "B"), summary),
+                section_c(load(raw, "C"), summary), section_d(load(raw, "D"), summary),
+                section_e(load(raw, "E"), summary), section_f(load(raw, "F"), summary),
+                section_g(load(raw, "G"), summary)]
+    secs = meta.get("experiment_seconds", {})
+    why = {"bunny": "the paper's own model (another scan resolution)",
+           "plane": "man-made, large flat panels and sharp edges, like an aeroplane model",
+           "dinopet": "a toy animal with legs, ears and horns: the concave one",
+           "homer": "the paper's own model (another resolution)"}
+    faces = {o["object"]["paper_name"]: o["object"]["faces"] for o in load(raw, "A")["objects"]}
+    mapping = table(["paper object (faces)", "played by", "faces", "why"], [
+        ["%s (%s)" % (o["paper_name"], "{:,}".format(o["paper_faces"])), "`%s`" % o["mesh"],
+         "{:,}".format(faces.get(o["paper_name"], 0)),
+         "quick mode: spot simplified to 1,500 faces" if meta["quick"] else why[o["paper_name"]]]
+        for o in meta["objects"]])
+    head = [
+        "# Sec. V of Hang et al. 2014, re-run",
+        "Generated by `bench/paper/run.sh%s` (`render_results.py`); do not edit by hand. "
+        "Every number below is from that run; the paper's are quoted from its text and its "
+        "Fig. 6 table (our copy of the paper has no figure images, so nothing is read off a "
+        "plot)." % (" --quick" if meta["quick"] else ""),
+    ]
+    if meta["quick"]:
+        head.append("**Quick mode** (CI): spot simplified to 1,500 faces plays bunny and "
+                    "plane, a few starts per setting. "
+                    "The numbers only show that the pipeline works; see "
+                    "`bench/paper/results/RESULTS.md` for the full run.")
+    if meta.get("max_starts"):
+        head.append("**Reduced run:** every run count capped at %d." % meta["max_starts"])
+    # How a run departed from the harness's own protocol (written into meta.json by hand when a
+    # run had to be split or cut, so that RESULTS.md says so).
+    for note in meta.get("protocol_notes", []):
+        head.append("**Protocol note.** " + note)
+    head += [
+        "**Run.** Started %s, harness finished %s; harness wall time %.0f s (first start to "
+        "last finish), of which the experiments as reported took %.0f s (%s); plots %s s%s. "
+        "Machine: %s, %d hardware threads, "
+        "shared with other jobs (load average %s at the start, %s at the end), so wall times "
+        "are noisy; %d solver runs at a time. Base seed %d: a re-run reproduces every number "
+        "but the wall times." % (
+            meta["started_utc"], meta.get("finished_utc", "?"), meta.get("total_seconds", 0),
+            sum(secs.values()), ", ".join("%s %.0f s" % kv for kv in secs.items()),
+            info.get("plot_seconds", "?"),
+            ", run.sh in all %s s" % info["total_seconds"]
+            if isinstance(info.get("total_seconds"), (int, float)) else "",
+            info.get("machine", "?"), meta["hardware_threads"], info.get("load_start", "?"),
+            info.get("load_end", "?"), meta["threads"], meta["seed"]),
+        "**Common settings** (Sec. V): μ = 1, k = 8 cone edges, α = 4, m = 3, top level 100 "
+        "faces, 4 coarsening steps, random top-level starts, unless a section says otherwise; "
+        "Q, R and r in the normalised frame (the object fits the unit ball; SPEC.md). "
+        "Reachable means R ≤ r.",
+        "**Objects.** The paper's plane and dinopet are not available; these bundled meshes "
+        "stand in for them:",
+        mapping,
+        "**Reproduce:** `bench/paper/run.sh --out DIR` (full) or `bench/paper/run.sh --quick "
+        "--out DIR` (CI, ctest `paper_experiments_quick`); the harness binary is "
+        "`$PAPER_EXPERIMENTS` or `build/bench/paper/paper_experiments`.",
+    ]
+    text = "\n\n".join(head + sections) + "\n"
+    with open(os.path.join(out, "RESULTS.md"), "w") as fh:
+        fh.write(text)
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1, default=float)
+        fh.write("\n")
+
+
+if __name__ == "__main__":
+    main()
