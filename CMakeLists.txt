@@ -13,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(GRASPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPD_TSAN "Build with ThreadSanitizer (the tsan preset: the tests labelled tsan)" OFF)
 option(GRASPD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GRASPD_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
@@ -21,10 +22,33 @@ option(GRASPD_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # (`{.seed = 1}`), which is how options structs are meant to be used, so that one is off.
 function(graspd_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers)
+  # clang (the fuzz build) does not know g++-only groups named in `#pragma GCC diagnostic`.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_compile_options(${target} PRIVATE -Wno-unknown-warning-option)
+  endif()
 endfunction()
 
 if(GRASPD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(GRASPD_TSAN)
+  if(GRASPD_SANITIZE)
+    message(FATAL_ERROR "GRASPD_TSAN and GRASPD_SANITIZE cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+# libFuzzer targets (tests/fuzz/, scripts/fuzz.sh): clang only; every target is built with
+# ASan + UBSan and libFuzzer's coverage instrumentation. Not part of the normal build.
+option(GRASPD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+if(GRASPD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRASPD_FUZZ=ON needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -50,6 +74,9 @@ if(GRASPD_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(GRASPD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(GRASPD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)

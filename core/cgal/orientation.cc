@@ -131,14 +131,24 @@ double SignedVolumeAbout(const TriangleMesh& mesh, const std::vector<int32_t>& f
 bool OrientClosedWithCgal(TriangleMesh& mesh, const std::vector<int32_t>& faces) {
   SurfaceMesh sm;
   sm.reserve(mesh.vertices.size(), faces.size() * 3 / 2, faces.size());
-  std::vector<SurfaceMesh::Vertex_index> vh;
-  vh.reserve(mesh.vertices.size());
-  for (const Vec3& p : mesh.vertices) vh.push_back(sm.add_vertex(Point(p.x(), p.y(), p.z())));
+  // Only the vertices of `faces`: an isolated vertex (one no face uses, which a mesh may have)
+  // makes orient_to_bound_a_volume dereference its null halfedge (SEGV; issue 6, found by
+  // tests/fuzz/mesh_upload_fuzzer).
+  std::vector<SurfaceMesh::Vertex_index> vh(mesh.vertices.size(), SurfaceMesh::null_vertex());
+  std::vector<int32_t> mesh_vertex;  // of each Surface_mesh vertex
+  const auto vertex = [&](int32_t v) {
+    if (vh[v] == SurfaceMesh::null_vertex()) {
+      const Vec3& p = mesh.vertices[v];
+      vh[v] = sm.add_vertex(Point(p.x(), p.y(), p.z()));
+      mesh_vertex.push_back(v);
+    }
+    return vh[v];
+  };
   std::vector<SurfaceMesh::Face_index> fh;
   fh.reserve(faces.size());
   for (int32_t fi : faces) {
     const auto& f = mesh.faces[fi];
-    const SurfaceMesh::Face_index h = sm.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
+    const SurfaceMesh::Face_index h = sm.add_face(vertex(f[0]), vertex(f[1]), vertex(f[2]));
     if (h == SurfaceMesh::null_face()) return false;  // non-manifold vertex: let the caller decide
     fh.push_back(h);
   }
@@ -151,7 +161,7 @@ bool OrientClosedWithCgal(TriangleMesh& mesh, const std::vector<int32_t>& faces)
     std::array<int32_t, 3> cycle;
     SurfaceMesh::Halfedge_index g = h;
     for (int k = 0; k < 3; ++k) {
-      cycle[k] = static_cast<int32_t>(sm.target(g).idx());
+      cycle[k] = mesh_vertex[sm.target(g).idx()];
       g = sm.next(g);
     }
     for (int k = 0; k < 3; ++k) {

@@ -60,6 +60,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -473,6 +474,15 @@ absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals
           "vertex ", v, " (0-based, in file order) has a non-finite coordinate (", p.x(), ", ",
           p.y(), ", ", p.z(), "); every coordinate must be a finite number"));
     }
+    // Beyond this, squared distances and cross products of the geometry lose all precision or
+    // overflow (1e300 made every face look degenerate): say so instead of a misleading error.
+    constexpr double kMaxCoordinate = 1e15;
+    if (mesh.vertices[v].cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      const Vec3& p = mesh.vertices[v];
+      return absl::InvalidArgumentError(absl::StrCat(
+          "vertex ", v, " (0-based, in file order) has a coordinate beyond +-1e15 (", p.x(), ", ",
+          p.y(), ", ", p.z(), "); rescale the mesh (any unit works: the planner normalises it)"));
+    }
   }
 
   mesh.faces.reserve(static_cast<size_t>(triangles));
@@ -499,10 +509,21 @@ absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals
   }
   for (char u : used) report.unused_vertices += u ? 0 : 1;
   if (report.degenerate_faces == mesh.num_faces()) {
+    // The extent tells a flat or collapsed mesh from one too small for float precision.
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+    Vec3 hi = -lo;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+      if (!used[v]) continue;
+      lo = lo.cwiseMin(mesh.vertices[v]);
+      hi = hi.cwiseMax(mesh.vertices[v]);
+    }
+    const Vec3 span = hi - lo;
     return absl::InvalidArgumentError(absl::StrCat(
         "all ", mesh.num_faces(),
         " faces are degenerate (zero area: repeated or collinear vertices); the mesh has no "
-        "surface to grasp"));
+        "surface to grasp (its used vertices span ",
+        span.x(), " x ", span.y(), " x ", span.z(),
+        "; a mesh that is not flat but tiny needs rescaling: coordinates are read as floats)"));
   }
   return out;
 }
@@ -590,6 +611,15 @@ absl::Status CheckAsciiPlyRecords(absl::string_view data, const std::vector<PlyE
       }
       if (v != values.size())
         return cut(v > values.size() ? "has too few values" : "has too many values");
+      // assimp 5.2 throws on a value its fast_atoreal_move cannot read and leaks the mesh it
+      // was filling (LeakSanitizer, tests/fuzz/mesh_upload_fuzzer): every value is a number.
+      for (absl::string_view value : values) {
+        double x = 0;
+        if (!absl::SimpleAtod(value, &x) || absl::StrContains(value, '(')) {
+          return cut(
+              absl::StrCat("has a value that is not a number (\"", value.substr(0, 20), "\")"));
+        }
+      }
     }
   }
   return absl::OkStatus();
@@ -603,14 +633,46 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
     return absl::InvalidArgumentError(
         "the PLY header is incomplete (no end_header line); upload the whole file");
   }
+  // assimp reads past an end_header that does not end its line as more header, into the
+  // binary data, and crashes (SEGV inside libassimp; tests/fuzz/mesh_upload_fuzzer).
+  const absl::string_view after = bytes.substr(end + 10, 2);
+  if (!absl::StartsWith(after, "\n") && !absl::StartsWith(after, "\r\n")) {
+    return absl::InvalidArgumentError(
+        "the PLY header's end_header is not followed by a line break; the file is malformed");
+  }
   const size_t data_start = std::min(bytes.size(), bytes.find('\n', end) + 1);
   bool binary = false;
   double min_bytes = 0, record = 0;
   std::vector<PlyElement> elements;
+  // Every header line must be one PLY defines: assimp 5.2 gets lost in others and leaks the
+  // mesh it was building (LeakSanitizer, tests/fuzz/mesh_upload_fuzzer).
+  const auto is_type = [](absl::string_view type) {
+    static constexpr absl::string_view kTypes[] = {
+        "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+        "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+    return std::find(std::begin(kTypes), std::end(kTypes), type) != std::end(kTypes);
+  };
+  int64_t line_number = 0;
   for (absl::string_view line : absl::StrSplit(bytes.substr(0, end), '\n')) {
+    ++line_number;
     const std::vector<absl::string_view> t =
         absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
     if (t.empty()) continue;
+    const bool known =
+        (line_number == 1 && t.size() == 1 && (t[0] == "ply" || t[0] == "PLY")) ||
+        t[0] == "comment" || t[0] == "obj_info" ||
+        (t[0] == "format" && t.size() == 3 &&
+         (t[1] == "ascii" || t[1] == "binary_little_endian" || t[1] == "binary_big_endian")) ||
+        (t[0] == "element" && t.size() == 3) ||
+        (t[0] == "property" && t.size() == 3 && is_type(t[1])) ||
+        (t[0] == "property" && t.size() == 5 && t[1] == "list" && is_type(t[2]) && is_type(t[3]));
+    if (!known) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "line ", line_number, " of the PLY header is not a PLY header line (\"",
+          absl::CEscape(line.substr(0, 40)),
+          "\"); expected ply, format, comment, element NAME COUNT, property TYPE NAME or "
+          "property list TYPE TYPE NAME, then end_header"));
+    }
     if (t[0] == "format" && t.size() > 1) binary = t[1] != "ascii";
     if (t[0] == "element" && t.size() > 2) {
       if (!elements.empty()) min_bytes += elements.back().count * record;
@@ -632,6 +694,68 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
 }
 
 // An OFF's declared counts against its size ("x y z" >= 6 bytes, "3 a b c" >= 8 bytes).
+// assimp 5.2's OFF reader replaces a vertex index past the end by the last vertex (one log
+// line, no error), so a broken face would silently become another one, and on face lines it
+// cannot read it writes past its arrays (ASan: SEGV inside libassimp, and CGAL crashing on what
+// it built; found by tests/fuzz/mesh_upload_fuzzer). So an OFF reaches it only if it is
+// well-formed: `vertices` lines of at least 3 numbers, then `faces` lines `n i1 .. in` with
+// 3 <= n <= 9 and every index in range, optionally followed by numbers (a colour).
+// `body` is the text after the counts line.
+absl::Status CheckOffBody(absl::string_view body, int64_t vertices, int64_t faces) {
+  const auto bad = [](int64_t line, absl::string_view what) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("line ", line, " after the OFF counts line ", what,
+                     "; fix the file (vertex lines: X Y Z, face lines: N I1 .. IN with 0-based "
+                     "indices) or upload the whole file"));
+  };
+  int64_t record = 0;
+  int64_t line_number = 0;
+  for (absl::string_view line : absl::StrSplit(body, '\n')) {
+    ++line_number;
+    line = absl::StripAsciiWhitespace(line.substr(0, line.find('#')));
+    if (line.empty()) continue;  // assimp skips blank and comment lines
+    if (record >= vertices + faces) break;
+    const int64_t face = record++ - vertices;
+    const std::vector<absl::string_view> tokens =
+        absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
+    for (absl::string_view token : tokens) {
+      double x = 0;
+      if (!absl::SimpleAtod(token, &x) || absl::StrContains(token, '(')) {
+        return bad(line_number, absl::StrCat("has a value that is not a number (\"",
+                                             token.substr(0, 20), "\")"));
+      }
+    }
+    if (face < 0) {
+      if (tokens.size() < 3) return bad(line_number, "is a vertex with fewer than 3 coordinates");
+      continue;
+    }
+    int64_t corners = 0;
+    if (!absl::SimpleAtoi(tokens[0], &corners) || corners < 3 || corners > 9) {
+      return bad(line_number, absl::StrCat("is face ", face, " with \"", tokens[0].substr(0, 20),
+                                           "\" corners (3 to 9 are read)"));
+    }
+    if (static_cast<int64_t>(tokens.size()) < 1 + corners) {
+      return bad(line_number, absl::StrCat("is face ", face, " with fewer indices than its ",
+                                           corners, " corners"));
+    }
+    for (int64_t k = 1; k <= corners; ++k) {
+      int64_t index = 0;
+      if (!absl::SimpleAtoi(tokens[k], &index) || index < 0 || index >= vertices) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("face ", face, " of the OFF file refers to vertex ",
+                         tokens[k].substr(0, 20), " but the file declares ", vertices,
+                         " vertices (0-based indices); fix the face's indices or the counts line"));
+      }
+    }
+  }
+  if (record < vertices + faces) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the OFF file declares ", vertices, " vertices and ", faces, " faces but has only ", record,
+        " vertex and face lines; it is cut short: upload the whole file or fix the counts"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckOffHeader(absl::string_view bytes) {
   std::vector<double> numbers;
   size_t pos = 0;
@@ -649,34 +773,166 @@ absl::Status CheckOffHeader(absl::string_view bytes) {
         continue;
       }
       keyword = true;
-      if (!absl::SimpleAtod(tok, &x)) return absl::OkStatus();  // let assimp report it
-      numbers.push_back(std::max(0.0, x));
+      int64_t count = 0;
+      if (!absl::SimpleAtoi(tok, &count) || count < 0) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "the OFF header's vertex and face counts must be non-negative integers, not \"",
+            tok.substr(0, 20), "\"; fix the line after OFF (vertices faces edges)"));
+      }
+      numbers.push_back(static_cast<double>(count));
       if (numbers.size() == 2) break;
     }
     pos = eol + 1;
   }
-  if (numbers.size() < 2) return absl::OkStatus();
-  return CountsExceedData("OFF", numbers[0] * 6 + numbers[1] * 8,
-                          pos < bytes.size() ? bytes.size() - pos : 0);
+  if (numbers.size() < 2) {
+    return absl::InvalidArgumentError(
+        "the OFF file has no vertex and face counts after its OFF keyword; upload the whole "
+        "file");
+  }
+  RETURN_IF_ERROR(CountsExceedData("OFF", numbers[0] * 6 + numbers[1] * 8,
+                                   pos < bytes.size() ? bytes.size() - pos : 0));
+  return CheckOffBody(bytes.substr(std::min(pos, bytes.size())), static_cast<int64_t>(numbers[0]),
+                      static_cast<int64_t>(numbers[1]));
 }
 
-// assimp 5.2's ASCII STL reader leaks the mesh it was filling when the text ends inside a
-// facet (seen with LeakSanitizer), so an incomplete ASCII STL never reaches it.
-absl::Status CheckAsciiStl(absl::string_view bytes) {
-  size_t facets = 0, ends = 0;
-  for (size_t p = bytes.find("facet"); p != absl::string_view::npos;
-       p = bytes.find("facet", p + 5)) {
-    const bool is_end = p >= 3 && bytes.substr(p - 3, 3) == "end";
-    (is_end ? ends : facets)++;
+// assimp 5.2's ASCII STL reader leaks the aiMesh and aiNode of a solid whenever it gives up on
+// it (it throws past the raw pointers it keeps in a local vector; seen with LeakSanitizer, and
+// tests/fuzz/mesh_upload_fuzzer found ways round a mere facet count): the text ends inside a
+// facet or right after `vertex` / `normal`, a coordinate it cannot parse (fast_atoreal_move
+// throws), a facet with fewer than 3 vertices or without `normal`, a solid without a complete
+// facet, a solid name of 1024 characters or more. A server leaking on every such upload can be made
+// to run out of memory, so this walks the text as assimp does and lets it see only files it reads
+// through.
+absl::Status CheckAsciiStl(absl::string_view file) {
+  const auto incomplete = [](absl::string_view what) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the ASCII STL file is incomplete or malformed (", what,
+        "); upload the whole file: `solid NAME`, then per triangle `facet normal X Y Z`, "
+        "`outer loop`, three `vertex X Y Z` lines, `endloop`, `endfacet`, and `endsolid` last"));
+  };
+  // assimp reads the text as a C string: it ends at the first NUL.
+  const absl::string_view bytes = file.substr(0, file.find('\0'));
+  // assimp's IsSpaceOrNewLine, and its SkipSpaces (which stays on the line).
+  const auto is_space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f';
+  };
+  const auto is_blank = [](char c) { return c == ' ' || c == '\t'; };
+  size_t pos = 0;
+  const auto at = [&](size_t p) { return p < bytes.size() ? bytes[p] : '\0'; };
+  const auto skip_blanks = [&] {
+    while (is_blank(at(pos))) ++pos;
+  };
+  const auto next_token = [&]() -> absl::string_view {
+    while (is_space(at(pos))) ++pos;
+    const size_t start = pos;
+    while (pos < bytes.size() && !is_space(bytes[pos])) ++pos;
+    return bytes.substr(start, pos - start);
+  };
+  const auto digits = [&] {  // strtoul10_64: throws unless a digit comes first
+    if (!absl::ascii_isdigit(at(pos))) return false;
+    while (absl::ascii_isdigit(at(pos))) ++pos;
+    return true;
+  };
+  // One number as fast_atoreal_move reads it (it throws where this returns false).
+  const auto real = [&] {
+    skip_blanks();
+    if (at(pos) == '-' || at(pos) == '+') ++pos;
+    const absl::string_view word = bytes.substr(pos, 3);
+    if (absl::EqualsIgnoreCase(word, "nan") || absl::EqualsIgnoreCase(word, "inf")) {
+      pos += 3;
+      if (absl::EqualsIgnoreCase(bytes.substr(pos, 5), "inity")) pos += 5;
+      return true;
+    }
+    const bool dot_digit = at(pos) == '.' && absl::ascii_isdigit(at(pos + 1));
+    if (!absl::ascii_isdigit(at(pos)) && !dot_digit) return false;
+    if (at(pos) != '.') digits();
+    if (at(pos) == '.' && absl::ascii_isdigit(at(pos + 1))) {
+      ++pos;
+      digits();
+    } else if (at(pos) == '.') {
+      ++pos;
+    }
+    if (at(pos) == 'e' || at(pos) == 'E') {
+      ++pos;
+      if (at(pos) == '-' || at(pos) == '+') ++pos;
+      if (!digits()) return false;
+    }
+    return true;
+  };
+  const auto three_reals = [&] { return real() && real() && real(); };
+  bool any_solid = false;
+  for (absl::string_view token = next_token(); !token.empty(); token = next_token()) {
+    if (!absl::StartsWith(token, "solid")) {
+      if (!any_solid) return incomplete("it does not start with `solid`");
+      break;  // assimp ignores what follows the last solid
+    }
+    any_solid = true;
+    // The name: what follows "solid" up to the next blank, on the same line.
+    pos = pos - token.size() + 5;
+    skip_blanks();
+    const size_t name_start = pos;
+    while (pos < bytes.size() && !is_space(bytes[pos])) ++pos;
+    if (pos - name_start >= 1024) return incomplete("a solid name of 1024 characters or more");
+    int facets = 0;
+    int vertices = 3;  // of the facet being read; 3 before the first one
+    bool ended = false;
+    for (absl::string_view t = next_token(); !t.empty(); t = next_token()) {
+      if (t == "facet" && pos < bytes.size()) {
+        if (vertices < 3) return incomplete("a facet with fewer than 3 vertices");
+        ++facets;
+        vertices = 0;
+        ++pos;  // assimp skips the character after "facet", then blanks
+        skip_blanks();
+        // Without "normal" assimp stores one normal for the facet instead of three, and gives
+        // up at the end (normals and positions do not match).
+        if (bytes.substr(pos, 6) != "normal") return incomplete("a facet without `normal`");
+        if (pos + 6 >= bytes.size()) return incomplete("it ends inside a facet");
+        pos += 7;
+        if (!three_reals()) return incomplete("a facet normal that is not three numbers");
+      } else if (t == "vertex") {
+        if (vertices >= 3) continue;  // assimp drops a 4th vertex (and any before a facet)
+        if (pos >= bytes.size()) return incomplete("it ends inside a facet");
+        ++pos;  // the character after "vertex"
+        if (!three_reals()) return incomplete("a vertex that is not three numbers");
+        ++vertices;
+      } else if (absl::StartsWith(t, "endsolid")) {
+        pos = std::min(bytes.size(), bytes.find('\n', pos));  // assimp skips the rest of the line
+        ended = true;
+        break;
+      }
+    }
+    if (!ended) return incomplete("there is no final `endsolid` line");
+    if (vertices < 3) return incomplete("a facet with fewer than 3 vertices");
+    if (facets == 0) return incomplete("a solid without facets");
   }
-  const absl::string_view tail = absl::StripTrailingAsciiWhitespace(bytes);
-  const size_t last_line = tail.rfind('\n');
-  const absl::string_view last = absl::StripLeadingAsciiWhitespace(
-      last_line == absl::string_view::npos ? tail : tail.substr(last_line + 1));
-  if (facets != ends || !absl::StartsWith(last, "endsolid")) {
-    return absl::InvalidArgumentError(
-        "the ASCII STL file is incomplete (a facet is not closed or there is no final "
-        "\"endsolid\" line); upload the whole file");
+  return absl::OkStatus();
+}
+
+// assimp 5.2's base64 decoder (glTF data URIs) allocates the output, then throws on a
+// character outside the alphabet and leaks it (LeakSanitizer, tests/fuzz/mesh_upload_fuzzer):
+// every `;base64,` payload must be whole base64 (length a multiple of 4, '=' only at the end).
+absl::Status CheckBase64DataUris(absl::string_view bytes) {
+  for (size_t p = bytes.find(";base64,"); p != absl::string_view::npos;
+       p = bytes.find(";base64,", p + 8)) {
+    const size_t start = p + 8;
+    const size_t end = std::min(bytes.size(), bytes.find('"', start));
+    const absl::string_view data = bytes.substr(start, end - start);
+    size_t padding = 0;
+    bool ok = data.size() % 4 == 0;
+    for (size_t i = 0; ok && i < data.size(); ++i) {
+      const char c = data[i];
+      if (c == '=') {
+        ok = ++padding <= 2;
+      } else {
+        ok = padding == 0 && (absl::ascii_isalnum(c) || c == '+' || c == '/');
+      }
+    }
+    if (!ok) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "the glTF data URI at byte ", start,
+          " is not valid base64 (only A-Z a-z 0-9 + /, '=' padding at the end, a length that is "
+          "a multiple of 4); re-export the file"));
+    }
   }
   return absl::OkStatus();
 }
@@ -687,6 +943,11 @@ absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
   const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 64));
   if (absl::StartsWith(head, "solid") && !IsBinaryStl(bytes)) {
     RETURN_IF_ERROR(CheckAsciiStl(bytes));
+  }
+  if (format == MeshFormat::kGltf || format == MeshFormat::kGlb ||
+      (format == MeshFormat::kAuto &&
+       (absl::StartsWith(head, "{") || absl::StartsWith(bytes, "glTF")))) {
+    RETURN_IF_ERROR(CheckBase64DataUris(bytes));
   }
   if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
     RETURN_IF_ERROR(CheckPlyHeader(bytes));

@@ -51,7 +51,8 @@ absl::StatusOr<GraspFaces> RandomGrasp(const ContactSurface& surface, int m, See
 
 absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level,
                                                      LevelObjective& objective, uint64_t seed,
-                                                     int64_t max_grasps_per_combination) {
+                                                     int64_t max_grasps_per_combination,
+                                                     const StopToken* stop) {
   const ContactSurface& surface = level.contacts;
   const int m = objective.params().contacts;
   const int clusters = std::max(6, m);
@@ -93,6 +94,10 @@ absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level
     std::array<int32_t, kMaxContacts> candidate{}, sorted{};
     std::array<int, kMaxContacts> local{};
     for (int64_t index = 0; index < count; ++index) {
+      if (stop != nullptr && index % 256 == 0 && stop->StopRequested()) {
+        return absl::CancelledError(
+            "the k-means initialisation was stopped (cancelled or past the deadline)");
+      }
       int64_t rest = index;
       for (int i = 0; i < m; ++i) {
         const auto& pool = members[combo[i]];

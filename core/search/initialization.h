@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/common/stop_token.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/search/hill_climbing.h"
 #include "core/search/level_objective.h"
@@ -21,9 +22,14 @@ absl::StatusOr<GraspFaces> RandomGrasp(const ContactSurface& surface, int m, See
 // combination of m clusters, keep the grasp with one face per cluster of highest theta
 // (C(6, 3) = 20 starts for m = 3). Combinations whose product exceeds `max_grasps_per_combination`
 // are searched on that many seeded random picks instead. `objective` must be on `level`.
-absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level,
-                                                     LevelObjective& objective, uint64_t seed,
-                                                     int64_t max_grasps_per_combination = 200'000);
+// Up to C(8, 4) x max_grasps_per_combination evaluations (seconds to minutes for m = 4..5):
+// `stop` (optional) is polled every 256 candidates, and once it fires the call returns
+// Cancelled (a Plan's deadline or cancellation must stop the initialisation too; issue 6).
+constexpr int64_t kKMeansMaxGraspsPerCombination = 200'000;
+absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(
+    const HierarchyLevel& level, LevelObjective& objective, uint64_t seed,
+    int64_t max_grasps_per_combination = kKMeansMaxGraspsPerCombination,
+    const StopToken* stop = nullptr);
 
 // Carries a grasp given on level `from` up to level `to` > from by matching each face to the
 // most similar face of the next coarser level (the inverse direction of Eq. 5); contacts that

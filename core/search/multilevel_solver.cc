@@ -109,7 +109,8 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
       QualityEvaluator evaluator;
       LevelObjective objective(top_level.contacts, params, &evaluator);
       ASSIGN_OR_RETURN(std::vector<GraspFaces> starts,
-                       KMeansStarts(top_level, objective, options.seed));
+                       KMeansStarts(top_level, objective, options.seed,
+                                    kKMeansMaxGraspsPerCombination, options.stop));
       initial = *std::max_element(
           starts.begin(), starts.end(), [&](const GraspFaces& a, const GraspFaces& b) {
             return objective.Evaluate(a).theta < objective.Evaluate(b).theta;

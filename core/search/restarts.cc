@@ -36,7 +36,8 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
     case InitMethod::kKMeans: {
       QualityEvaluator evaluator;
       LevelObjective objective(hierarchy.level(top).contacts, params, &evaluator);
-      ASSIGN_OR_RETURN(starts, KMeansStarts(hierarchy.level(top), objective, options.seed));
+      ASSIGN_OR_RETURN(starts, KMeansStarts(hierarchy.level(top), objective, options.seed,
+                                            kKMeansMaxGraspsPerCombination, options.stop));
       seeds.assign(starts.size(), options.seed);
       break;
     }

@@ -12,7 +12,15 @@ graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)
-graspd_add_test(server_drain_gate_test SOURCES drain_gate_test.cc LIBS graspd_server_core)
+# TLS, mutual TLS and bearer tokens against the real graspd binary (certificates made at test
+# time by tests/make_test_certs.sh with the openssl CLI).
+graspd_add_test(server_tls_auth_test SOURCES tls_auth_test.cc
+  LIBS graspd_client graspd_test_support graspd_test_process TIMEOUT 120)
+target_compile_definitions(server_tls_auth_test PRIVATE
+  GRASPD_MAKE_TEST_CERTS="${PROJECT_SOURCE_DIR}/tests/make_test_certs.sh")
+graspd_add_test(server_security_test SOURCES security_test.cc LIBS graspd_service)
+graspd_add_test(server_drain_gate_test SOURCES drain_gate_test.cc LIBS graspd_server_core
+ )
 # GetServerStats against the real graspd binary (counts, histograms, caches, RSS, stats log).
 graspd_add_test(server_stats_test SOURCES server_stats_test.cc
   LIBS graspd_service graspd_client graspd_test_support graspd_test_process TIMEOUT 180)
@@ -30,3 +38,12 @@ foreach(redis_test server_redis_blob_store_test server_redis_replicas_test)
     target_compile_definitions(${redis_test} PRIVATE GRASPD_REDIS_SERVER="${GRASPD_REDIS_SERVER}")
   endif()
 endforeach()
+# The hostile-input corpus (tests/data/bad_inputs/cases.json) against the real graspd binary.
+graspd_add_test(server_bad_input_corpus_test SOURCES bad_input_corpus_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+# Faults against the real graspd binary: killed clients, SIGTERM under load, upload floods,
+# deadlines. One test kills a real graspctl process mid-stream.
+graspd_add_test(server_fault_test SOURCES fault_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+target_compile_definitions(server_fault_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
+add_dependencies(server_fault_test graspctl)

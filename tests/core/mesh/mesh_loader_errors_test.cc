@@ -3,6 +3,8 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_replace.h"
 #include "core/mesh/mesh_loader.h"
@@ -280,6 +282,77 @@ TEST(MeshLoaderErrorsTest, Issue2AsciiStlCutInsideAFacetIsRefusedBeforeAssimp) {
   const auto ok = LoadMeshFromBytes(whole, {.format = MeshFormat::kStl});
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_EQ(ok->mesh.num_faces(), 1);
+}
+
+// Issue 6 (tests/fuzz/mesh_upload_fuzzer): assimp 5.2 also leaks on ASCII STL that is closed
+// (as many endfacet as facet, endsolid last) but that it gives up on inside: a coordinate it
+// cannot parse, a facet with two vertices. The loader walks the text as assimp does first.
+TEST(MeshLoaderErrorsTest, Issue6AsciiStlAssimpWouldGiveUpOnIsRefusedBeforeAssimp) {
+  const std::string head = "solid s\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n";
+  const std::string tail = "  endloop\n endfacet\nendsolid s\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {head + "   vertex 1 0 0\n   vertex 0 1 banana\n" + tail, "not three numbers"},
+      {head + "   vertex 1 0 0\n" + tail, "fewer than 3 vertices"},
+      {head + "   vertex 1 0 0\n   vertex 0 1 0e\n" + tail, "not three numbers"},
+      {"solid s\n facet normal 0 0 x\n" + tail, "not three numbers"},
+      {"solid s\nendsolid s\n", "without facets"},
+      {"solid " + std::string(1100, 'n') + "\n" + head.substr(8) + "   vertex 1 0 0\n" +
+           "   vertex 0 1 0\n" + tail,
+       "1024"},
+  };
+  for (const auto& [stl, message] : cases) {
+    const absl::Status s = LoadStatus(stl, MeshFormat::kStl);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << stl;
+    EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr(message)) << stl;
+  }
+  // What assimp reads through still loads: exponents, signs, "+", a 4th vertex it drops.
+  const std::string ok =
+      head + "   vertex 1e0 -0 +0\n   vertex .0 1.5E+0 0.\n" + "   vertex 9 9 9\n" + tail;
+  EXPECT_TRUE(LoadStatus(ok, MeshFormat::kStl).ok()) << LoadStatus(ok, MeshFormat::kStl);
+}
+
+// Issue 6 (tests/fuzz/mesh_upload_fuzzer): assimp 5.2 throws on an ASCII PLY value it cannot
+// read as a number and leaks the mesh it was filling.
+TEST(MeshLoaderErrorsTest, Issue6AsciiPlyValueThatIsNotANumberIsRefusedBeforeAssimp) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const absl::Status s = LoadStatus(head + "0 0 0\n1 0 0\n0 q 0\n3 0 1 2\n", MeshFormat::kPly);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("not a number (\"q\")"));
+  EXPECT_TRUE(LoadStatus(head + "0 0 0\n1e0 +0 -0\n.0 1. 0\n3 0 1 2\n", MeshFormat::kPly).ok());
+}
+
+// Issue 6 (tests/fuzz/mesh_upload_fuzzer): a closed mesh with a vertex no face uses made CGAL's
+// orient_to_bound_a_volume read out of bounds (the isolated vertex has no halfedge).
+TEST(MeshLoaderErrorsTest, Issue6ClosedMeshWithAnUnusedVertexLoadsOriented) {
+  const std::string octahedron =
+      "v 5 5 5\nv 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\n"
+      "f 2 4 6\nf 4 3 6\nf 3 5 6\nf 5 2 6\nf 4 2 7\nf 3 4 7\nf 5 3 7\nf 2 5 7\n";
+  const auto loaded = LoadMeshFromBytes(octahedron, {.format = MeshFormat::kObj});
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->report.unused_vertices, 1);
+  EXPECT_TRUE(loaded->report.closed());
+  EXPECT_FALSE(loaded->report.flipped_inside_out);
+  EXPECT_EQ(loaded->report.reoriented_faces, 0);
+}
+
+// Issue 6: assimp's OFF reader silently replaces an out-of-range index by the last vertex.
+TEST(MeshLoaderErrorsTest, Issue6OffIndexOutOfRangeIsRefused) {
+  const absl::Status s =
+      LoadStatus("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 1 2 9\n", MeshFormat::kOff);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()),
+              ::testing::HasSubstr("face 1 of the OFF file refers to vertex 9"));
+}
+
+// Issue 6: coordinates of 1e300 used to be reported as "all faces are degenerate".
+TEST(MeshLoaderErrorsTest, Issue6HugeCoordinatesAskForRescaling) {
+  const absl::Status s =
+      LoadStatus("v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nf 1 2 3\n", MeshFormat::kObj);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("rescale the mesh"));
+  EXPECT_TRUE(LoadStatus("v 0 0 0\nv 1e9 0 0\nv 0 1e9 0\nf 1 2 3\n", MeshFormat::kObj).ok());
 }
 
 }  // namespace

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz/) with clang into build-fuzz/ and runs each one for
+# SECONDS (default 60) on a scratch copy of its committed seed corpus (tests/fuzz/corpus/).
+# Exits 1 if a fuzzer finds a crash, a sanitizer report, a timeout, a leak or an RSS blow-up;
+# the reproducer's path is printed (re-run it: build-fuzz/tests/fuzz/<fuzzer> <file>).
+#
+#   scripts/fuzz.sh            # 60 s per fuzzer
+#   scripts/fuzz.sh 600        # 10 min per fuzzer
+#   FUZZ_JOBS=2 scripts/fuzz.sh   # build parallelism (default 2)
+#
+# Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_OUT_DIR (default $FUZZ_BUILD_DIR/runs:
+# logs, grown corpora and artifacts of this run), FUZZERS (default "mesh_upload_fuzzer
+# request_fuzzer").
+set -euo pipefail
+
+seconds="${1:-60}"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
+out="${FUZZ_OUT_DIR:-$build/runs}"
+jobs="${FUZZ_JOBS:-2}"
+fuzzers=(${FUZZERS:-mesh_upload_fuzzer request_fuzzer})
+
+command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/bootstrap.sh installs it)" >&2; exit 2; }
+
+if [[ ! -f "$build/build.ninja" ]]; then
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DGRASPD_FUZZ=ON -DGRASPD_BUILD_TESTS=OFF -DGRASPD_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+ninja -C "$build" -j "$jobs" "${fuzzers[@]}"
+
+# Per fuzzer: the largest input worth mutating, and how long / how much memory one input may
+# take before it counts as a hang / a blow-up.
+declare -A max_len=([mesh_upload_fuzzer]=16384 [request_fuzzer]=4096)
+export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+
+failed=0
+for fuzzer in "${fuzzers[@]}"; do
+  corpus="$out/$fuzzer/corpus"
+  artifacts="$out/$fuzzer/artifacts/"
+  rm -rf "$out/$fuzzer"
+  mkdir -p "$corpus" "$artifacts"
+  cp "$root/tests/fuzz/corpus/$fuzzer/"* "$corpus/"
+  log="$out/$fuzzer/fuzz.log"
+  echo "fuzz: $fuzzer for ${seconds}s (log $log)"
+  set +e
+  "$build/tests/fuzz/$fuzzer" "$corpus" -max_total_time="$seconds" \
+    -max_len="${max_len[$fuzzer]:-4096}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+    -print_final_stats=1 -artifact_prefix="$artifacts" >"$log" 2>&1
+  rc=$?
+  set -e
+  grep -E "^#[0-9]+.*(DONE|pulse|INITED)" "$log" | tail -n 1 || true
+  if ((rc != 0)) || compgen -G "$artifacts*" >/dev/null; then
+    failed=1
+    echo "fuzz: $fuzzer FAILED (exit $rc); reproducers:" >&2
+    ls -1 "$artifacts" | sed "s|^|  $artifacts|" >&2
+    grep -E "ERROR|SUMMARY|invariant broken|runtime error" "$log" | head -n 20 >&2 || true
+  fi
+done
+exit "$failed"
