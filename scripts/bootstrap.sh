@@ -10,6 +10,14 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf libhiredis-dev redis-server
   python3-matplotlib
 )
+# Only the tests need these, not the image's build stage (GRASPD_BOOTSTRAP_NO_NPM=1).
+TEST_PACKAGES=(
+  chromium python3-pil      # tests/viewer: headless screenshots of the HTML viewer, pixel checks
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer + ASan/UBSan runtimes
+)
+if [[ "${GRASPD_BOOTSTRAP_NO_NPM:-}" != 1 ]]; then
+  PACKAGES+=("${TEST_PACKAGES[@]}")
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -21,7 +29,7 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-# GRASPD_BOOTSTRAP_NO_NPM=1 (docker/Dockerfile's build stage): the apt packages only.
+# GRASPD_BOOTSTRAP_NO_NPM=1 (docker/Dockerfile's build stage): the build's apt packages only.
 if [[ "${GRASPD_BOOTSTRAP_NO_NPM:-}" == 1 ]]; then
   echo "bootstrap: all ${#PACKAGES[@]} packages present (npm skipped: GRASPD_BOOTSTRAP_NO_NPM=1)"
   exit 0
@@ -35,4 +43,6 @@ if ! command -v npm >/dev/null 2>&1; then
 fi
 # The Node.js client's pinned dependencies (client/node/package-lock.json).
 "$(dirname "$0")/install-node-clients.sh"
+# The HTML viewer's pinned three.js + esbuild (client/viewer/package-lock.json).
+"$(dirname "$0")/install-viewer-deps.sh"
 echo "bootstrap: all ${#PACKAGES[@]} packages present, npm $(npm --version)"

@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, lints proto/ with buf, and runs every test (ctest,
-# release build), then the container and compose tests (scripts/container-test.sh and
+# release build; the tests labelled tsan again under ThreadSanitizer; 60 s per libFuzzer target),
+# then the container and compose tests (scripts/container-test.sh and
 # compose-test.sh) and the deploy/ validation (scripts/validate-deploy.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/bootstrap.sh
 scripts/build.sh default
 scripts/lint-proto.sh
-ctest --preset default
+# bootstrap.sh installed chromium: the viewer's screenshot test must run, not skip.
+GRASPD_REQUIRE_CHROMIUM=1 ctest --preset default
+# ThreadSanitizer on the threaded core code (the tests labelled tsan; README "Layout" says why
+# only those).
+scripts/build.sh tsan
+ctest --preset tsan
+# libFuzzer (clang, ASan + UBSan) on the upload -> load -> validate -> hierarchy path and on
+# request decoding, 60 s each (tests/fuzz/README.md).
+scripts/fuzz.sh 60
 # The container image (docker/): build, health, a plan through the Python client, SIGTERM drain.
 # Needs root for podman; GRASPD_CONTAINER_TEST=0 skips it.
 scripts/container-test.sh

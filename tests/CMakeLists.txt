@@ -1,9 +1,12 @@
 # Unit tests per core concept (tests/core/<concept>/) and CLI tests (tests/cli/).
 set(GRASPD_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 
-# graspd_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2 [TIMEOUT seconds])
+# graspd_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2 [TIMEOUT seconds] [LABELS l1 l2])
+# Label `tsan`: the tests the tsan preset runs under ThreadSanitizer. Only code synchronised with
+# std:: primitives qualifies: Debian's abseil is not built with TSan, so absl::Mutex (server/) is
+# invisible to it and every access under one is reported as a race.
 function(graspd_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
@@ -11,7 +14,8 @@ function(graspd_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
 add_library(graspd_test_support STATIC test_support.cc)
@@ -28,6 +32,7 @@ graspd_set_warnings(graspd_test_process)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(viewer)
 add_subdirectory(client)
 add_subdirectory(proto)
 add_subdirectory(server)

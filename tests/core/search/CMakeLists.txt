@@ -4,4 +4,4 @@ target_link_libraries(graspd_search_test_support PUBLIC graspd_test_support)
 graspd_add_test(solver_parameters_test SOURCES solver_parameters_test.cc LIBS graspd_core)
 graspd_add_test(hill_climbing_test SOURCES hill_climbing_test.cc LIBS graspd_search_test_support)
 graspd_add_test(multilevel_solver_test SOURCES multilevel_solver_test.cc
-  LIBS graspd_search_test_support)
+  LIBS graspd_search_test_support LABELS tsan)
