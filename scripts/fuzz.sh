@@ -55,6 +55,14 @@ for fuzzer in "${fuzzers[@]}"; do
     echo "fuzz: $fuzzer FAILED (exit $rc); reproducers:" >&2
     ls -1 "$artifacts" | sed "s|^|  $artifacts|" >&2
     grep -E "ERROR|SUMMARY|invariant broken|runtime error" "$log" | head -n 20 >&2 || true
+    # The stack, and each reproducer as base64: a CI run's build directory is gone afterwards.
+    grep -E "^ +#[0-9]+ " "$log" | head -n 30 >&2 || true
+    for artifact in "$artifacts"*; do
+      [[ -f "$artifact" ]] || continue
+      echo "fuzz: $(basename "$artifact") as base64 (base64 -d > file; then $fuzzer file):" >&2
+      head -c 16384 "$artifact" | base64 -w 0 >&2
+      echo >&2
+    done
   fi
 done
 exit "$failed"

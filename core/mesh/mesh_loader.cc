@@ -36,6 +36,7 @@
 //   like fail instead of reading the server's file system.
 #include "core/mesh/mesh_loader.h"
 
+#include <assimp/BaseImporter.h>
 #include <assimp/config.h>
 #include <assimp/importerdesc.h>
 #include <assimp/scene.h>
@@ -173,22 +174,37 @@ bool IsTextEncoded(MeshFormat format, absl::string_view bytes) {
   }
 }
 
-// The format of the importer assimp used, from its extension list; kAuto if not one of ours.
-MeshFormat FormatOfLastImporter(const Assimp::Importer& importer) {
-  const int index = importer.GetPropertyInteger("importerIndex", -1);
-  if (index < 0) return MeshFormat::kAuto;
-  const aiImporterDesc* desc = importer.GetImporterInfo(static_cast<size_t>(index));
-  if (desc == nullptr || desc->mFileExtensions == nullptr) return MeshFormat::kAuto;
-  const std::vector<std::string> exts =
-      absl::StrSplit(absl::AsciiStrToLower(desc->mFileExtensions), ' ', absl::SkipEmpty());
-  for (const std::string& e : exts) {
-    if (e == "obj") return MeshFormat::kObj;
-    if (e == "ply") return MeshFormat::kPly;
-    if (e == "stl") return MeshFormat::kStl;
-    if (e == "off") return MeshFormat::kOff;
-    if (e == "gltf" || e == "glb") return MeshFormat::kGltf;
+// The format of a file uploaded without one, from its bytes; kAuto if it is none of ours. We
+// decide this ourselves instead of letting assimp sniff: its detection runs the signature checks
+// of some 40 importers, whose parsers read hostile input unguarded (see KeepOnlyImportersFor).
+MeshFormat DetectFormat(absl::string_view bytes) {
+  if (IsBinaryStl(bytes)) return MeshFormat::kStl;
+  if (absl::StartsWith(bytes, "glTF")) return MeshFormat::kGlb;
+  const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 1024));
+  if (absl::StartsWith(head, "{")) return MeshFormat::kGltf;
+  if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) return MeshFormat::kPly;
+  if (absl::StartsWith(head, "solid")) return MeshFormat::kStl;
+  // OFF and its variants (COFF, NOFF, STOFF, 4OFF, ...) name themselves first.
+  const absl::string_view first = head.substr(0, head.find_first_of(" \t\r\n#"));
+  if (first.size() <= 6 && absl::EndsWithIgnoreCase(first, "off")) return MeshFormat::kOff;
+  // OBJ has no magic: a line that starts with one of its statements.
+  for (absl::string_view line : absl::StrSplit(bytes.substr(0, size_t{1} << 16), '\n')) {
+    line = absl::StripLeadingAsciiWhitespace(line);
+    const absl::string_view word = line.substr(0, line.find_first_of(" \t"));
+    if (word.size() < line.size() &&
+        (word == "v" || word == "vt" || word == "vn" || word == "f" || word == "o" || word == "g" ||
+         word == "usemtl" || word == "mtllib")) {
+      return MeshFormat::kObj;
+    }
   }
   return MeshFormat::kAuto;
+}
+
+absl::Status UnknownFormatError(absl::string_view bytes) {
+  return absl::InvalidArgumentError(absl::StrCat(
+      "could not read the mesh: its bytes (starting \"", absl::CHexEscape(bytes.substr(0, 16)),
+      "\") are none of the formats graspd reads: OBJ, PLY, STL, OFF, glTF (buffers embedded as "
+      "data URIs) or GLB. Convert the file to one of them; if it is one, give its format"));
 }
 
 // The first three numbers of a `v` record, exactly as the file writes them (NaN if unreadable).
@@ -236,7 +252,9 @@ std::string PrepareObj(absl::string_view bytes, std::vector<Vec3>* records) {
       ++nv;
       records->push_back(ParseVertexRecord(body.substr(tok_end)));
     }
-    if (!drop) out.append(line.data(), line.size());
+    // Without its indentation: assimp skips an indented statement, so an indented `v` would
+    // shift every `p` we append by one.
+    if (!drop) out.append(body.data(), body.size());
     out.push_back('\n');
     start = end + 1;
   }
@@ -264,19 +282,42 @@ const char* AssimpHint(MeshFormat format) {
   return "";
 }
 
+// Leaves `importer` only the importers that claim `extension`. Otherwise, when those refuse
+// the bytes (two importers claim glTF, and each checks the content first), assimp goes on to
+// sniff them with every other importer it has: an upload hinted as glTF that started with "OFF"
+// reached the OFF reader, which allocated 32 GB for the face count it declared
+// (tests/fuzz/mesh_upload_fuzzer). Now only the parsers we guard ever see an upload.
+void KeepOnlyImportersFor(Assimp::Importer& importer, absl::string_view extension) {
+  std::vector<Assimp::BaseImporter*> others;
+  for (size_t i = 0; i < importer.GetImporterCount(); ++i) {
+    const aiImporterDesc* desc = importer.GetImporterInfo(i);
+    const std::vector<std::string> extensions = absl::StrSplit(
+        absl::AsciiStrToLower(
+            desc != nullptr && desc->mFileExtensions != nullptr ? desc->mFileExtensions : ""),
+        ' ', absl::SkipEmpty());
+    if (std::find(extensions.begin(), extensions.end(), extension) == extensions.end()) {
+      others.push_back(importer.GetImporter(i));
+    }
+  }
+  for (Assimp::BaseImporter* other : others) {
+    importer.UnregisterLoader(other);
+    delete other;  // unregistering hands the importer back to us
+  }
+}
+
 const aiScene* Read(Assimp::Importer& importer, absl::string_view bytes, const char* hint) {
+  KeepOnlyImportersFor(importer, hint);
   importer.SetIOHandler(new NoFileSystem);  // owned by the importer
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
   // No post-processing: we triangulate, join and validate ourselves (see the top of the file).
   return importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0u, hint);
 }
 
-absl::Status ImportError(const Assimp::Importer& importer, MeshFormat format) {
-  const std::string tried = format == MeshFormat::kAuto
-                                ? std::string("any format assimp knows (no format hint given)")
-                                : absl::StrCat("format \"", MeshFormatName(format), "\"");
+absl::Status ImportError(const Assimp::Importer& importer, MeshFormat format, bool detected) {
   return absl::InvalidArgumentError(absl::StrCat(
-      "could not read the mesh: assimp failed with ", tried, ": ", importer.GetErrorString(),
+      "could not read the mesh: assimp failed with format \"", MeshFormatName(format), "\"",
+      detected ? " (detected from the bytes; no format given)" : "", ": ",
+      importer.GetErrorString(),
       ". Upload a complete OBJ, PLY, STL, OFF, glTF (buffers embedded as data URIs) or GLB "
       "file, and give the right format (or none to let the loader detect it)"));
 }
@@ -939,22 +980,26 @@ absl::Status CheckBase64DataUris(absl::string_view bytes) {
 
 // Inputs known to hang assimp 5.2, leak inside it, or make it allocate far more than the file
 // could hold (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
+// `format` is the one assimp will be told (never kAuto): only that format's importers run.
 absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
   const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 64));
-  if (absl::StartsWith(head, "solid") && !IsBinaryStl(bytes)) {
-    RETURN_IF_ERROR(CheckAsciiStl(bytes));
-  }
-  if (format == MeshFormat::kGltf || format == MeshFormat::kGlb ||
-      (format == MeshFormat::kAuto &&
-       (absl::StartsWith(head, "{") || absl::StartsWith(bytes, "glTF")))) {
-    RETURN_IF_ERROR(CheckBase64DataUris(bytes));
-  }
-  if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
-    RETURN_IF_ERROR(CheckPlyHeader(bytes));
-  }
-  if (format == MeshFormat::kOff ||
-      (format == MeshFormat::kAuto && head.substr(0, 8).find("OFF") != absl::string_view::npos)) {
-    RETURN_IF_ERROR(CheckOffHeader(bytes));
+  switch (format) {
+    case MeshFormat::kStl:  // assimp reads it as ASCII if it is not binary and starts so
+      if (absl::StartsWith(head, "solid") && !IsBinaryStl(bytes)) return CheckAsciiStl(bytes);
+      return absl::OkStatus();
+    case MeshFormat::kGltf:
+    case MeshFormat::kGlb:
+      return CheckBase64DataUris(bytes);
+    case MeshFormat::kPly:  // assimp gives up on a file without the magic by itself
+      if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
+        return CheckPlyHeader(bytes);
+      }
+      return absl::OkStatus();
+    case MeshFormat::kOff:
+      return CheckOffHeader(bytes);
+    case MeshFormat::kObj:
+    case MeshFormat::kAuto:
+      return absl::OkStatus();
   }
   return absl::OkStatus();
 }
@@ -964,8 +1009,10 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
     return absl::InvalidArgumentError(
         "the mesh file is empty (0 bytes); upload the file's contents");
   }
-  RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, options.format));
-  MeshFormat format = options.format;
+  const MeshFormat format =
+      options.format == MeshFormat::kAuto ? DetectFormat(bytes) : options.format;
+  if (format == MeshFormat::kAuto) return UnknownFormatError(bytes);
+  RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, format));
   Assimp::Importer importer;
   const aiScene* scene = nullptr;
   std::string obj_bytes;
@@ -974,20 +1021,11 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
     obj_bytes = PrepareObj(bytes, &obj_records);
     scene = Read(importer, obj_bytes, "obj");
   } else {
-    // assimp's content sniffing does not recognise binary STL or GLB without a file name.
-    const char* hint = AssimpHint(format);
-    if (format == MeshFormat::kAuto && bytes.substr(0, 4) == "glTF") hint = "glb";
-    if (format == MeshFormat::kAuto && IsBinaryStl(bytes)) hint = "stl";
-    scene = Read(importer, bytes, hint);
-    if (scene != nullptr && format == MeshFormat::kAuto) {
-      format = FormatOfLastImporter(importer);
-      if (format == MeshFormat::kObj) {  // read again the way we read OBJ
-        obj_bytes = PrepareObj(bytes, &obj_records);
-        scene = Read(importer, obj_bytes, "obj");
-      }
-    }
+    scene = Read(importer, bytes, AssimpHint(format));
   }
-  if (scene == nullptr) return ImportError(importer, options.format);
+  if (scene == nullptr) {
+    return ImportError(importer, format, options.format == MeshFormat::kAuto);
+  }
   const bool is_obj = format == MeshFormat::kObj;
   ASSIGN_OR_RETURN(LoadedMesh loaded, BuildMesh(*scene, IsTextEncoded(format, bytes),
                                                 is_obj ? &obj_records : nullptr, options));

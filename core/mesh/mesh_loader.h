@@ -14,7 +14,7 @@
 namespace graspd {
 
 struct LoadMeshOptions {
-  MeshFormat format = MeshFormat::kAuto;  // a hint; kAuto lets assimp sniff the bytes
+  MeshFormat format = MeshFormat::kAuto;  // kAuto: detected from the bytes (six formats only)
   int64_t max_faces = 5'000'000;          // larger meshes are rejected (ResourceExhausted)
 };
 

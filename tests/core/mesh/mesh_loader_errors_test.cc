@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "core/mesh/mesh_loader.h"
 #include "gmock/gmock.h"
@@ -51,7 +52,8 @@ TEST(MeshLoaderErrorsTest, GarbageBytesInEveryFormat) {
     }
   }
   const absl::Status s = LoadStatus("this is not a mesh\x01\x02\x03", MeshFormat::kAuto);
-  EXPECT_THAT(s.message(), AllOf(HasSubstr("could not read the mesh"), HasSubstr("assimp")));
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("could not read the mesh"),
+                                 HasSubstr("none of the formats graspd reads")));
   const absl::Status p = LoadStatus("this is not a mesh\x01\x02", MeshFormat::kPly);
   EXPECT_THAT(p.message(), AllOf(HasSubstr("format \"ply\""), HasSubstr("assimp")));
 }
@@ -165,6 +167,40 @@ TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
     }
   }
   EXPECT_TRUE(LoadStatus("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff).ok());
+}
+
+// tests/fuzz/mesh_upload_fuzzer: with a glTF hint, assimp sniffed the bytes with all its other
+// importers once both glTF importers refused them, and the OFF reader allocated 32 GB for the
+// declared face count. Only the given format's importers may read an upload.
+TEST(MeshLoaderErrorsTest, Issue6OnlyTheGivenFormatsImportersReadTheBytes) {
+  const std::string off = "OFF\n3 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  for (MeshFormat f : {MeshFormat::kGltf, MeshFormat::kGlb, MeshFormat::kStl, MeshFormat::kPly}) {
+    const absl::Status s = LoadStatus(off, f);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << MeshFormatName(f) << ": " << s;
+    EXPECT_THAT(s.message(),
+                HasSubstr(absl::StrCat("assimp failed with format \"", MeshFormatName(f), "\"")));
+  }
+  // Detected as OFF (any case), so the OFF checks run.
+  for (const char* keyword : {"OFF", "off", "COFF"}) {
+    const absl::Status s = LoadStatus(absl::StrCat(keyword, off.substr(3)), MeshFormat::kAuto);
+    EXPECT_THAT(s.message(), HasSubstr("declares more elements than the file holds")) << s;
+  }
+}
+
+// Without a format, the loader picks one of the six formats graspd reads from the bytes; the
+// other formats assimp knows are refused, not parsed (their readers are not guarded).
+TEST(MeshLoaderErrorsTest, Issue6DetectionKnowsOnlyOurFormats) {
+  const std::string directx =
+      "xof 0303txt 0032\nMesh {\n 3;\n 0.0;0.0;0.0;,\n 1.0;0.0;0.0;,\n 0.0;1.0;0.0;;\n 1;\n"
+      " 3;0,1,2;;\n}\n";
+  const absl::Status s = LoadStatus(directx, MeshFormat::kAuto);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("none of the formats graspd reads"),
+                                 HasSubstr("xof 0303txt"), HasSubstr("give its format")));
+  // OBJ has no magic number: a statement at the start of a line is enough.
+  // Indented statements too (assimp alone would skip an indented `v`).
+  EXPECT_TRUE(LoadStatus("# a triangle\n\n  v 0 0 0\nv 1 0 0\n\tv 0 1 0\n f 1 2 3\n").ok());
+  EXPECT_TRUE(LoadStatus("o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").ok());
 }
 
 TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {
