@@ -1,8 +1,9 @@
 // Faults against the real graspd binary, each with a pass condition a user would check: a
-// client process killed mid-stream (its worker is freed, memory does not grow), SIGTERM during
-// 20 concurrent streams (every stream ends within the grace period, OK or UNAVAILABLE, none
-// hangs), a flood of uploads beyond the mesh cache budget (evictions, bounded memory, the plans
-// in flight still succeed), and deadlines from 1 ms to minutes.
+// client process killed mid-stream (its worker is freed, memory does not grow), a hung client
+// (reaped by keepalive within a ping period plus its timeout), SIGTERM during 20 concurrent
+// streams (every stream ends within the grace period, OK or UNAVAILABLE, none hangs), a flood of
+// uploads beyond the mesh cache budget (evictions, bounded memory, the plans in flight still
+// succeed), and deadlines from 1 ms to minutes.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -10,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <mutex>
@@ -160,6 +162,53 @@ TEST(FaultTest, AClientKilledMidStreamFreesItsWorkerAndMemoryStaysFlat) {
   const int64_t growth = server.Stats().rss_bytes() - baseline_rss;
   EXPECT_LT(growth, 32 * kMiB) << "RSS grew by " << growth << " bytes after " << kKills
                                << " killed clients";
+}
+
+// A client that hangs (SIGSTOP: its kernel still ACKs TCP, but nothing answers HTTP/2 pings)
+// holds its connection and its worker until keepalive reaps it: the server's ping goes
+// unacknowledged for --keepalive_timeout_seconds and the transport is closed, which cancels the
+// plan. A client that is merely slow to need its answer is not affected.
+TEST(FaultTest, KeepaliveReapsAHungClientAndSparesHealthyLongCalls) {
+  constexpr int kKeepaliveSeconds = 2;
+  constexpr int kTimeoutSeconds = 2;
+  Server server;
+  ASSERT_TRUE(server.Start({"--workers", "1", "--queue", "0", "--keepalive_seconds",
+                            std::to_string(kKeepaliveSeconds), "--keepalive_timeout_seconds",
+                            std::to_string(kTimeoutSeconds)}));
+  const std::string mesh_id = server.Upload(SpotBytes());
+
+  // Healthy: a plan that spans several keepalive periods completes.
+  const Clock::time_point healthy_start = Clock::now();
+  EXPECT_TRUE(server.Plan(PlanOn(mesh_id, 60), std::chrono::minutes(5)).ok());
+  const double healthy_s = std::chrono::duration<double>(Clock::now() - healthy_start).count();
+
+  const pid_t client =
+      SpawnGraspctl({"plan", SpotPath(), "--server", server.process.address(), "--restarts",
+                     "10000", "--r", "0.3", "--timeout", "600"});  // minutes of work
+  ASSERT_GT(client, 0);
+  const bool solving = WaitUntil([&] { return server.Stats().worker_pool().active() == 1; });
+  kill(client, SIGSTOP);
+  const Clock::time_point stopped = Clock::now();
+  const bool reaped = solving && WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(30));
+  const double reaped_after_s = std::chrono::duration<double>(Clock::now() - stopped).count();
+  kill(client, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(waitpid(client, &status, 0), client);
+  ASSERT_TRUE(solving) << "the client's plan never started";
+  EXPECT_TRUE(reaped) << "the hung client still held its worker 30 s after it stopped";
+  // It took an unanswered ping: at least the timeout (minus polling slack), at most a keepalive
+  // period plus the timeout plus a solver step and scheduling.
+  EXPECT_GE(reaped_after_s, kTimeoutSeconds - 0.5);
+  EXPECT_LT(reaped_after_s, kKeepaliveSeconds + kTimeoutSeconds + 10.0);
+  const std::string log = server.process.Log();
+  const size_t last_plan = log.rfind("rpc=Plan");
+  ASSERT_NE(last_plan, std::string::npos) << log;
+  EXPECT_TRUE(absl::StartsWith(log.substr(log.find("status=", last_plan), 16), "status=CANCELLED"))
+      << log;
+  // The only worker takes the next call at once.
+  EXPECT_TRUE(server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60)).ok());
+  std::printf("healthy plan %.1f s with %d s keepalive; hung client reaped after %.1f s\n",
+              healthy_s, kKeepaliveSeconds, reaped_after_s);
 }
 
 TEST(FaultTest, SigtermDuringTwentyStreamsEndsEveryStreamWithinTheGracePeriod) {
