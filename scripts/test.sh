@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, lints proto/ with buf, and runs every test (ctest,
-# release build; the tests labelled tsan again under ThreadSanitizer; 60 s per libFuzzer target),
+# release build; all again under ASan + UBSan; the tests labelled tsan under ThreadSanitizer;
+# 60 s per libFuzzer target),
 # then the container and compose tests (scripts/container-test.sh and
 # compose-test.sh) and the deploy/ validation (scripts/validate-deploy.sh).
 set -euo pipefail
@@ -10,6 +11,10 @@ scripts/build.sh default
 scripts/lint-proto.sh
 # bootstrap.sh installed chromium: the viewer's screenshot test must run, not skip.
 GRASPD_REQUIRE_CHROMIUM=1 ctest --preset default
+# Every unit and integration test again under AddressSanitizer + UndefinedBehaviorSanitizer
+# (graspd processes stopped with SIGTERM there, so LeakSanitizer checks them at exit).
+scripts/build.sh asan
+ctest --preset asan
 # ThreadSanitizer on the threaded core code (the tests labelled tsan; README "Layout" says why
 # only those).
 scripts/build.sh tsan

@@ -24,6 +24,19 @@ constexpr std::chrono::seconds kExitTimeout{10};
 }  // namespace
 
 GraspdProcess::~GraspdProcess() {
+#if defined(__SANITIZE_ADDRESS__)
+  // In the asan build, stop graspd as an operator would, so that LeakSanitizer runs at its exit
+  // and a leak (exit code 23, the report on its stderr) fails the test; SIGKILL skips that. A
+  // graspd still draining after 10 s is killed below without a verdict.
+  if (running()) {
+    const int status = SignalAndWait(SIGTERM);
+    if (status != -1 && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      ADD_FAILURE() << "graspd exited with wait status " << status
+                    << " after SIGTERM under ASan/LSan: a leak or a sanitizer report\n"
+                    << Log();
+    }
+  }
+#endif
   Kill();
   if (!log_file_.empty()) std::remove(log_file_.c_str());
 }

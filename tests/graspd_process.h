@@ -1,5 +1,6 @@
 // A real graspd server process for integration tests: started on a free 127.0.0.1 port (via
-// --port_file), stopped by signal, killed when the object goes away. Every wait is bounded.
+// --port_file), stopped by signal, killed when the object goes away (in the asan build: stopped
+// with SIGTERM first, and a non-zero exit, e.g. a leak, fails the test). Every wait is bounded.
 //
 //   GraspdProcess server;
 //   ASSERT_TRUE(server.Start({"--workers", "2"}));

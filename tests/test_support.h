@@ -55,4 +55,14 @@ inline bool WithinReferenceTolerance(double x, double ref) {
 // Scales iteration counts of the expensive property tests: GRASPD_TEST_SCALE (default 1).
 double TestScale();
 
+// False in the AddressSanitizer build (the asan preset), whose quarantine holds on to freed
+// memory (256 MiB by default): there a process's RSS says nothing about leaks, and
+// LeakSanitizer checks for them instead. Tests bound RSS growth only where this is true.
+constexpr bool kRssShowsLeaks =
+#if defined(__SANITIZE_ADDRESS__)
+    false;
+#else
+    true;
+#endif
+
 }  // namespace graspd::testing

@@ -408,9 +408,11 @@ TEST_F(BadInputCorpusTest, MemoryReturnsToBaselineOverRepeatedPasses) {
   const int64_t growth = after->rss_bytes() - baseline->rss_bytes();
   std::cout << "graspd RSS " << baseline->rss_bytes() / 1024 << " KiB -> "
             << after->rss_bytes() / 1024 << " KiB after " << kPasses << " passes\n";
-  EXPECT_LT(growth, kSlackBytes) << "RSS " << baseline->rss_bytes() << " -> " << after->rss_bytes()
-                                 << " bytes over " << kPasses << " passes of " << cases_.size()
-                                 << " cases";
+  if (graspd::testing::kRssShowsLeaks) {
+    EXPECT_LT(growth, kSlackBytes)
+        << "RSS " << baseline->rss_bytes() << " -> " << after->rss_bytes() << " bytes over "
+        << kPasses << " passes of " << cases_.size() << " cases";
+  }
   EXPECT_TRUE(StillServes(*stub_));
 }
 

@@ -160,8 +160,10 @@ TEST(FaultTest, AClientKilledMidStreamFreesItsWorkerAndMemoryStaysFlat) {
   EXPECT_EQ(cancelled, kKills) << log;
   // Each killed call held a stream, a solver and its restarts' results: none of it stays.
   const int64_t growth = server.Stats().rss_bytes() - baseline_rss;
-  EXPECT_LT(growth, 32 * kMiB) << "RSS grew by " << growth << " bytes after " << kKills
-                               << " killed clients";
+  if (graspd::testing::kRssShowsLeaks) {
+    EXPECT_LT(growth, 32 * kMiB) << "RSS grew by " << growth << " bytes after " << kKills
+                                 << " killed clients";
+  }
 }
 
 // A client that hangs (SIGSTOP: its kernel still ACKs TCP, but nothing answers HTTP/2 pings)
@@ -339,8 +341,10 @@ TEST(FaultTest, AFloodOfUploadsBeyondTheMeshBudgetEvictsAndThePlansInFlightSucce
   EXPECT_GE(meshes.evictions(), uploaded - kMeshBudget / per_mesh);
   EXPECT_LE(meshes.bytes_used(), kMeshBudget);
   const int64_t growth = stats.rss_bytes() - baseline_rss;
-  EXPECT_LT(growth, 8 * kMiB) << "RSS grew by " << growth << " bytes over " << kFloods * flood_size
-                              << " uploads";
+  if (graspd::testing::kRssShowsLeaks) {
+    EXPECT_LT(growth, 8 * kMiB) << "RSS grew by " << growth << " bytes over "
+                                << kFloods * flood_size << " uploads";
+  }
 }
 
 TEST(FaultTest, DeadlinesFromOneMillisecondToMinutesAreHonoured) {

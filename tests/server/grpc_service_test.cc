@@ -707,7 +707,9 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 10);
   std::unique_ptr<v1::GraspPlanner::Stub> stub = server.NewStub(args);
   grpc::ClientContext context;
-  SetDeadline(&context);
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::duration_cast<std::chrono::milliseconds>(stall) +
+                       kCallTimeout);  // the stall comes on top of the solve
   std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> reader = stub->Plan(&context, request);
   std::vector<v1::PlanResponse> messages;
   v1::PlanResponse message;
@@ -761,7 +763,9 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
 // ---------------------------------------------------------------------------------------------
 
 TEST(GrpcServiceDrainTest, WhileDrainingNewCallsAreUnavailableAndTheInFlightPlanCompletes) {
-  constexpr int kGraceSeconds = 8;
+  // An upper bound: graspd exits as soon as the plan is done (1-2 s in the release build, ~10 s
+  // under ASan).
+  constexpr int kGraceSeconds = 60;
   ServerProcess server;
   ASSERT_TRUE(server.Start({"--grace_seconds", std::to_string(kGraceSeconds)}, true));
   v1::UploadMeshResponse uploaded;
