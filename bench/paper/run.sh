@@ -7,7 +7,8 @@
 #            fresh temp dir with --quick)
 # --raw DIR  the harness's JSON (default: DIR/raw)
 # --quick    spot simplified to 1,500 faces, a few starts: the CI check (ctest
-#            paper_experiments_quick). The full run takes about half an hour on 2 cores.
+#            paper_experiments_quick). The full run takes ~5 min on 2 idle cores (281 s),
+#            ~20 min on a loaded machine.
 # Every run ends with check_outputs.py (shape and invariants); its exit status is run.sh's.
 # Builds nothing: the harness is $PAPER_EXPERIMENTS, else build/bench/paper/paper_experiments.
 set -euo pipefail
