@@ -42,7 +42,7 @@ if ! command -v npm >/dev/null 2>&1; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
 fi
 # The Node.js client's pinned dependencies (client/node/package-lock.json).
-"$(dirname "$0")/install-node-clients.sh"
+"$(dirname "$0")/install-npm-deps.sh" client/node
 # The HTML viewer's pinned three.js + esbuild (client/viewer/package-lock.json).
-"$(dirname "$0")/install-viewer-deps.sh"
+"$(dirname "$0")/install-npm-deps.sh" client/viewer
 echo "bootstrap: all ${#PACKAGES[@]} packages present, npm $(npm --version)"

@@ -29,10 +29,10 @@ endif()
 #    script scripts/bootstrap.sh runs, a no-op when they are already there.
 set(viewer_npm_stamp ${CMAKE_CURRENT_BINARY_DIR}/npm-ci.stamp)
 add_custom_command(OUTPUT ${viewer_npm_stamp}
-  COMMAND ${PROJECT_SOURCE_DIR}/scripts/install-viewer-deps.sh
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/install-npm-deps.sh client/viewer
   COMMAND ${CMAKE_COMMAND} -E touch ${viewer_npm_stamp}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
-    ${PROJECT_SOURCE_DIR}/scripts/install-viewer-deps.sh
+    ${PROJECT_SOURCE_DIR}/scripts/install-npm-deps.sh
   COMMENT "viewer: npm ci (three, esbuild)" VERBATIM)
 
 # 2. esbuild: one self-contained bundle, and the same bytes as C++ (raw-string chunks).

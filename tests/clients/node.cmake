@@ -1,7 +1,8 @@
 # The Node.js client (client/node) against a real graspd: node_client_test (node --test) and
 # node_example_test (examples/plan_grasp.js on spot). The fixture node_client_deps fails at once,
 # with the fix, when node is missing or client/node/node_modules is missing or older than
-# package-lock.json (scripts/install-node-clients.sh installs it); the other two then do not run.
+# package-lock.json (scripts/install-npm-deps.sh client/node installs it); the other two then do
+# not run.
 find_program(GRASPD_NODE node)
 set(graspd_node_client_dir ${PROJECT_SOURCE_DIR}/client/node)
 
@@ -11,12 +12,12 @@ if(GRASPD_NODE)
     "d='${graspd_node_client_dir}'\n"
     "for m in @grpc/grpc-js @grpc/proto-loader\n"
     "do [[ -f \"$d/node_modules/$m/package.json\" ]] || {\n"
-    "  echo \"$d/node_modules lacks $m: run scripts/install-node-clients.sh\" >&2\n"
+    "  echo \"$d/node_modules lacks $m: run scripts/install-npm-deps.sh client/node\" >&2\n"
     "  exit 1\n"
     "}\n"
     "done\n"
     "if [[ \"$d/package-lock.json\" -nt \"$d/node_modules/.package-lock.json\" ]]\n"
-    "then echo \"$d/node_modules is older than package-lock.json: run scripts/install-node-clients.sh\" >&2\n"
+    "then echo \"$d/node_modules is older than package-lock.json: run scripts/install-npm-deps.sh client/node\" >&2\n"
     "  exit 1\n"
     "fi\n"
     "echo \"node $(${GRASPD_NODE} --version), client/node dependencies present\"\n")
