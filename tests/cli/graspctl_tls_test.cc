@@ -1,6 +1,5 @@
 // graspctl against a graspd with mutual TLS and a bearer token: --tls-ca, --tls-cert,
 // --tls-key, --token-file (and $GRASPD_TOKEN) on the remote subcommands, health included.
-#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include "gtest/gtest.h"
 #include "tests/cli/run_graspctl.h"
 #include "tests/graspd_process.h"
+#include "tests/test_certs.h"
 #include "tests/test_support.h"
 
 namespace graspd {
@@ -25,16 +25,13 @@ constexpr char kToken[] = "graspctl-test-token-9c2e";
 class GraspctlTlsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "graspctl_tls_" + std::to_string(getpid());
-    const std::string command =
-        std::string("bash '") + GRASPD_MAKE_TEST_CERTS + "' '" + dir_ + "' >/dev/null 2>&1";
-    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    ASSERT_TRUE(::graspd::testing::MakeTestCerts("graspctl_tls", &dir_));
     std::ofstream(dir_ + "/token") << kToken << "\n";
     ASSERT_TRUE(server_.Start({"--workers", "1", "--tls_cert_file", dir_ + "/server.pem",
                                "--tls_key_file", dir_ + "/server.key", "--tls_client_ca_file",
                                dir_ + "/ca.pem", "--auth_token_file", dir_ + "/token"}));
   }
-  void TearDown() override { (void)std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  void TearDown() override { ::graspd::testing::RemoveTestCerts(dir_); }
 
   std::string Server() const { return " --server " + server_.address() + " --timeout 20"; }
   std::string Tls() const {

@@ -27,6 +27,7 @@
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "tests/graspd_process.h"
+#include "tests/test_certs.h"
 #include "tests/test_support.h"
 
 namespace graspd {
@@ -46,14 +47,11 @@ constexpr char kWrongToken[] = "wrong-token-0000";
 class TlsAuthTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "tls_auth_" + std::to_string(getpid());
-    const std::string command =
-        std::string("bash '") + GRASPD_MAKE_TEST_CERTS + "' '" + dir_ + "' >/dev/null 2>&1";
-    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    ASSERT_TRUE(testing::MakeTestCerts("tls_auth", &dir_));
     token_file_ = dir_ + "/tokens";
     std::ofstream(token_file_) << "# test tokens\n" << kToken << "\n\n  " << kSecondToken << "\n";
   }
-  void TearDown() override { (void)std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  void TearDown() override { testing::RemoveTestCerts(dir_); }
 
   std::string File(const std::string& name) const { return dir_ + "/" + name; }
   std::vector<std::string> TlsFlags() const {
