@@ -606,12 +606,67 @@ absl::Status CountsExceedData(absl::string_view what, double min_bytes, size_t a
       " bytes follow the header); fix the element counts or upload the whole file"));
 }
 
-// One element of a PLY header: its name, count, and per property whether it is a list.
+// One property of a PLY element: a scalar of `value_size` bytes, or a list, whose length is an
+// integer of `count_size` bytes followed by that many values of `value_size` bytes.
+struct PlyProperty {
+  bool is_list = false;
+  int count_size = 0;
+  bool count_signed = false;
+  int value_size = 0;
+};
+
+// One element of a PLY header: its name, count and properties.
 struct PlyElement {
   std::string name;
   double count = 0;
-  std::vector<bool> is_list;
+  std::vector<PlyProperty> properties;
 };
+
+// A binary PLY's records against its bytes, list lengths included: assimp allocates a list
+// from the length it reads before it looks at how many bytes are left (a face of length
+// 0x7fffffff made it allocate 32 GB; tests/fuzz/mesh_upload_fuzzer).
+absl::Status CheckBinaryPlyRecords(absl::string_view data, const std::vector<PlyElement>& elements,
+                                   bool big_endian) {
+  size_t pos = 0;
+  for (const PlyElement& element : elements) {
+    if (element.properties.empty()) continue;  // nothing to read, whatever the count
+    for (double i = 0; i < element.count; ++i) {
+      const auto cut = [&](absl::string_view why) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "the binary PLY's ", element.name, " ", static_cast<int64_t>(i), " of ",
+            static_cast<int64_t>(element.count), " ", why,
+            "; the file is cut short or its element counts or list lengths are wrong: upload the "
+            "whole file or fix them"));
+      };
+      for (const PlyProperty& property : element.properties) {
+        uint64_t values = 1;
+        if (property.is_list) {
+          if (data.size() - pos < static_cast<size_t>(property.count_size)) {
+            return cut("is cut short");
+          }
+          uint64_t length = 0;
+          for (int b = 0; b < property.count_size; ++b) {
+            const int k = big_endian ? b : property.count_size - 1 - b;
+            length = (length << 8) | static_cast<unsigned char>(data[pos + k]);
+          }
+          pos += property.count_size;
+          if (property.count_signed && (length >> (8 * property.count_size - 1)) != 0) {
+            return cut("has a list with a negative length");
+          }
+          values = length;
+        }
+        const uint64_t need = values * static_cast<uint64_t>(property.value_size);
+        if (need > data.size() - pos) {
+          return cut(absl::StrCat("needs ", need, " more bytes for ",
+                                  property.is_list ? "a list of " : "a value of ", values,
+                                  " values, but only ", data.size() - pos, " are left"));
+        }
+        pos += need;
+      }
+    }
+  }
+  return absl::OkStatus();
+}
 
 // An ASCII PLY's records, one per line, each with exactly the values its element's properties
 // need: assimp fills the records of a file cut short with zeros instead of failing.
@@ -640,9 +695,9 @@ absl::Status CheckAsciiPlyRecords(absl::string_view data, const std::vector<PlyE
       const std::vector<absl::string_view> values =
           absl::StrSplit(*line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
       size_t v = 0;
-      for (bool is_list : element.is_list) {
+      for (const PlyProperty& property : element.properties) {
         if (v >= values.size()) return cut("has too few values");
-        if (!is_list) {
+        if (!property.is_list) {
           ++v;
           continue;
         }
@@ -682,7 +737,7 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
         "the PLY header's end_header is not followed by a line break; the file is malformed");
   }
   const size_t data_start = std::min(bytes.size(), bytes.find('\n', end) + 1);
-  bool binary = false;
+  bool binary = false, big_endian = false;
   double min_bytes = 0, record = 0;
   std::vector<PlyElement> elements;
   // Every header line must be one PLY defines: assimp 5.2 gets lost in others and leaks the
@@ -714,23 +769,51 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
           "\"); expected ply, format, comment, element NAME COUNT, property TYPE NAME or "
           "property list TYPE TYPE NAME, then end_header"));
     }
-    if (t[0] == "format" && t.size() > 1) binary = t[1] != "ascii";
+    if (t[0] == "format" && t.size() > 1) {
+      binary = t[1] != "ascii";
+      big_endian = t[1] == "binary_big_endian";
+    }
     if (t[0] == "element" && t.size() > 2) {
       if (!elements.empty()) min_bytes += elements.back().count * record;
+      // assimp reads the count's leading digits ("200000000images0" is 2e8), so only a plain
+      // decimal is taken: anything else would dodge the size check below (a 3.2 GB
+      // allocation, tests/fuzz/mesh_upload_fuzzer).
+      const absl::string_view digits = t[2];
+      if (digits.size() > 18 || !std::all_of(digits.begin(), digits.end(), absl::ascii_isdigit)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("line ", line_number, " of the PLY header gives element \"",
+                         absl::CEscape(t[1].substr(0, 20)), "\" the count \"",
+                         absl::CEscape(digits.substr(0, 20)),
+                         "\"; an element count is a non-negative decimal integer"));
+      }
       double c = 0;
-      if (!absl::SimpleAtod(t[2], &c) || c < 0) c = 0;
+      (void)absl::SimpleAtod(digits, &c);
       elements.push_back({.name = std::string(t[1]), .count = c});
       record = 0;
     }
     if (t[0] == "property" && t.size() > 2 && !elements.empty()) {
       // binary: the fixed size, or a list's count; ascii: at least one digit and a separator
-      record += !binary ? 2 : (t[1] == "list" ? PlyTypeSize(t[2]) : PlyTypeSize(t[1]));
-      elements.back().is_list.push_back(t[1] == "list");
+      const bool is_list = t[1] == "list";
+      if (is_list &&
+          (t[2] == "float" || t[2] == "float32" || t[2] == "double" || t[2] == "float64")) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "line ", line_number, " of the PLY header gives a list a ", t[2],
+            " length; a list's length type is an integer type (uchar, ushort, uint, ...)"));
+      }
+      record += !binary ? 2 : (is_list ? PlyTypeSize(t[2]) : PlyTypeSize(t[1]));
+      elements.back().properties.push_back({
+          .is_list = is_list,
+          .count_size = is_list ? PlyTypeSize(t[2]) : 0,
+          .count_signed = is_list && !absl::StartsWith(t[2], "u"),
+          .value_size = PlyTypeSize(is_list ? t[3] : t[1]),
+      });
     }
   }
   if (!elements.empty()) min_bytes += elements.back().count * record;
   RETURN_IF_ERROR(CountsExceedData("PLY", min_bytes, bytes.size() - data_start));
-  if (!binary) RETURN_IF_ERROR(CheckAsciiPlyRecords(bytes.substr(data_start), elements));
+  const absl::string_view data = bytes.substr(data_start);
+  RETURN_IF_ERROR(binary ? CheckBinaryPlyRecords(data, elements, big_endian)
+                         : CheckAsciiPlyRecords(data, elements));
   return absl::OkStatus();
 }
 

@@ -156,6 +156,49 @@ TEST(MeshLoaderErrorsTest, BinaryPlyWhoseCountsLie) {
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
 }
 
+// A binary PLY triangle whose face list length is `length` (as `length_type`), the bytes
+// after it unchanged.
+std::string BinaryPlyTriangle(const std::string& length_type, uint64_t length,
+                              const std::string& face_count = "1") {
+  std::string ply = absl::StrCat(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face ",
+      face_count, "\nproperty list ", length_type, " int vertex_indices\nend_header\n");
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  ply.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  const int size = length_type == "uchar" || length_type == "char" ? 1 : 4;
+  for (int b = 0; b < size; ++b) ply.push_back(static_cast<char>((length >> (8 * b)) & 0xff));
+  const int32_t corners[3] = {0, 1, 2};
+  ply.append(reinterpret_cast<const char*>(corners), sizeof(corners));
+  return ply;
+}
+
+// tests/fuzz/mesh_upload_fuzzer: assimp reads the leading digits of an element count
+// ("200000000images0" is 2e8 faces, 3.2 GB) and allocates a list from the length it reads,
+// however few bytes are left (a face of 0x7fffffff corners, 32 GB). Both are refused first.
+TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
+  ASSERT_TRUE(LoadStatus(BinaryPlyTriangle("uchar", 3), MeshFormat::kPly).ok());
+  ASSERT_TRUE(LoadStatus(BinaryPlyTriangle("uint", 3), MeshFormat::kAuto).ok());
+  for (const char* count : {"200000000images0", "1e9", "-3", "0x10"}) {
+    const absl::Status s = LoadStatus(BinaryPlyTriangle("uchar", 3, count), MeshFormat::kPly);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << count;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("element \"face\""), HasSubstr(count),
+                                   HasSubstr("non-negative decimal integer")));
+  }
+  for (uint64_t length : {uint64_t{0x7fffffff}, uint64_t{0xffffffff}, uint64_t{4}}) {
+    const absl::Status s = LoadStatus(BinaryPlyTriangle("uint", length), MeshFormat::kPly);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << length;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("binary PLY's face 0 of 1"),
+                                   HasSubstr(absl::StrCat("a list of ", length, " values"))));
+  }
+  const absl::Status negative = LoadStatus(BinaryPlyTriangle("int", 0xffffffff), MeshFormat::kPly);
+  EXPECT_THAT(negative.message(), HasSubstr("negative length")) << negative;
+  std::string float_length = BinaryPlyTriangle("uint", 3);
+  float_length.replace(float_length.find("list uint"), 9, "list float");
+  EXPECT_THAT(LoadStatus(float_length, MeshFormat::kPly).message(),
+              HasSubstr("a list's length type is an integer type"));
+}
+
 TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
   for (const char* off : {"OFF\n2000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
                           "OFF\n3 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",

@@ -33,18 +33,19 @@ def obj(vertices, faces, extra=""):
     return "\n".join(lines) + "\n" + extra
 
 
-def ply_header(fmt, nv, nf):
+def ply_header(fmt, nv, nf, length_type="uchar"):
     return (f"ply\nformat {fmt} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n"
-            f"property float z\nelement face {nf}\nproperty list uchar int vertex_indices\n"
+            f"property float z\nelement face {nf}\nproperty list {length_type} int vertex_indices\n"
             "end_header\n").encode()
 
 
-def ply_binary(vertices, faces, nv=None, nf=None, corners=3):
+def ply_binary(vertices, faces, nv=None, nf=None, corners=3, length_type="uchar"):
     body = b"".join(struct.pack("<3f", *v) for v in vertices)
+    length_format = {"uchar": "<B", "uint": "<I"}[length_type]
     for face in faces:
-        body += struct.pack("<B", corners) + struct.pack(f"<{len(face)}i", *face)
+        body += struct.pack(length_format, corners) + struct.pack(f"<{len(face)}i", *face)
     return ply_header("binary_little_endian", len(vertices) if nv is None else nv,
-                      len(faces) if nf is None else nf) + body
+                      len(faces) if nf is None else nf, length_type) + body
 
 
 def normal(a, b, c):
@@ -180,6 +181,11 @@ def main():
     write("ply_binary_negative_index.ply", ply_binary(OCTA_V, OCTA_F[:-1] + [(0, 3, -5)]))
     write("ply_binary_nan.ply", ply_binary(OCTA_V[:-1] + [(float("nan"), 0, -1)], OCTA_F))
     write("ply_binary_huge_list.ply", ply_binary(OCTA_V, [(0, 2, 4)], corners=255))
+    # Found by the fuzzer: assimp allocated from the length it read (0x7fffffff corners: 32 GB)
+    # and from the leading digits of a count ("200000000images0": 3.2 GB).
+    write("ply_binary_list_length_lies.ply",
+          ply_binary(OCTA_V, [(0, 2, 4)], corners=0x7FFFFFFF, length_type="uint"))
+    write("ply_element_count_not_a_number.ply", ply_binary(OCTA_V, OCTA_F, nf="200000000images0"))
     # --- STL -------------------------------------------------------------------------------
     write("stl_binary_lying_count.stl", stl_binary(octa_tris, count=100_000_000))
     write("stl_binary_truncated.stl", stl_binary(octa_tris)[:-25])
