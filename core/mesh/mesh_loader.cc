@@ -1061,6 +1061,55 @@ absl::Status CheckBase64DataUris(absl::string_view bytes) {
   return absl::OkStatus();
 }
 
+// The JSON of a glTF, or of a GLB's first chunk (at byte 20 in both GLB versions, its length at
+// byte 12).
+absl::string_view GltfJson(absl::string_view bytes) {
+  if (!absl::StartsWith(bytes, "glTF")) return bytes;
+  if (bytes.size() < 20) return {};
+  uint32_t length = 0;
+  for (int b = 3; b >= 0; --b) length = (length << 8) | static_cast<unsigned char>(bytes[12 + b]);
+  return bytes.substr(20, length);
+}
+
+// Two traps in assimp 5.2's glTF readers, found by probing what the fuzzer's 16 KiB inputs
+// cannot reach or did not yet:
+//  * its JSON parser (rapidjson) recurses per nesting level: 300,000 nested objects (a 2 MB
+//    upload) overflow the stack and crash the server, so nesting deeper than kMaxGltfDepth
+//    (real files need < 10) is refused;
+//  * it overflows a heap buffer on a sparse accessor whose count exceeds its data (ASan), so
+//    sparse accessors, a compression feature static meshes do not need, are refused.
+constexpr int kMaxGltfDepth = 64;
+
+absl::Status CheckGltfJson(absl::string_view bytes) {
+  const absl::string_view json = GltfJson(bytes);
+  int depth = 0;
+  for (size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '{' || c == '[') {
+      if (++depth > kMaxGltfDepth) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("the glTF JSON nests objects and arrays more than ", kMaxGltfDepth,
+                         " deep (at byte ", i, "); no glTF needs that: re-export the file"));
+      }
+    } else if (c == '}' || c == ']') {
+      --depth;
+    } else if (c == '"') {
+      const size_t start = ++i;
+      while (i < json.size() && json[i] != '"') i += json[i] == '\\' ? 2 : 1;
+      const absl::string_view text = json.substr(start, i - start);
+      size_t next = i + 1;
+      while (next < json.size() && absl::ascii_isspace(json[next])) ++next;
+      if (text == "sparse" && next < json.size() && json[next] == ':') {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "the glTF has a sparse accessor (at byte ", start - 1,
+            "), which graspd does not read (assimp 5.2 mishandles them); re-export the mesh "
+            "without sparse accessors (most exporters write plain ones by default)"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 // Inputs known to hang assimp 5.2, leak inside it, or make it allocate far more than the file
 // could hold (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
 // `format` is the one assimp will be told (never kAuto): only that format's importers run.
@@ -1072,6 +1121,7 @@ absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
       return absl::OkStatus();
     case MeshFormat::kGltf:
     case MeshFormat::kGlb:
+      RETURN_IF_ERROR(CheckGltfJson(bytes));
       return CheckBase64DataUris(bytes);
     case MeshFormat::kPly:  // assimp gives up on a file without the magic by itself
       if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
@@ -1092,8 +1142,14 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
     return absl::InvalidArgumentError(
         "the mesh file is empty (0 bytes); upload the file's contents");
   }
-  const MeshFormat format =
-      options.format == MeshFormat::kAuto ? DetectFormat(bytes) : options.format;
+  MeshFormat format = options.format == MeshFormat::kAuto ? DetectFormat(bytes) : options.format;
+  // glTF comes as text or as binary (GLB); a client naming either gets the one its bytes are,
+  // since assimp's glTF importers read only the flavour of the name they are given.
+  if (format == MeshFormat::kGltf && absl::StartsWith(bytes, "glTF")) format = MeshFormat::kGlb;
+  if (format == MeshFormat::kGlb &&
+      absl::StartsWith(absl::StripLeadingAsciiWhitespace(bytes), "{")) {
+    format = MeshFormat::kGltf;
+  }
   if (format == MeshFormat::kAuto) return UnknownFormatError(bytes);
   RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, format));
   Assimp::Importer importer;

@@ -328,6 +328,65 @@ TEST(MeshLoaderErrorsTest, TooManyFaces) {
   EXPECT_TRUE(LoadStatus(pentagon, MeshFormat::kObj, 3).ok());
 }
 
+// `glb` (version 2) with its JSON chunk replaced by `json`; the chunks after it unchanged.
+std::string WithGlbJson(const std::string& glb, std::string json) {
+  const auto u32_at = [&](size_t at) {
+    uint32_t v = 0;
+    for (int b = 3; b >= 0; --b) v = (v << 8) | static_cast<unsigned char>(glb[at + b]);
+    return v;
+  };
+  const auto u32 = [](size_t v) {
+    std::string out(4, '\0');
+    for (int b = 0; b < 4; ++b) out[b] = static_cast<char>((v >> (8 * b)) & 0xff);
+    return out;
+  };
+  const std::string rest = glb.substr(20 + u32_at(12));
+  json.resize((json.size() + 3) / 4 * 4, ' ');
+  return absl::StrCat(glb.substr(0, 8), u32(20 + json.size() + rest.size()), u32(json.size()),
+                      "JSON", json, rest);
+}
+
+// Probing assimp 5.2's glTF readers beyond the fuzzer's 16 KiB inputs: 300,000 nested objects
+// overflowed the stack (a server crash from a 2 MB upload), and a sparse accessor whose count
+// exceeds its data overflowed a heap buffer (ASan). Both are refused before assimp.
+TEST(MeshLoaderErrorsTest, Issue6GltfNestingAndSparseAccessorsAreRefusedBeforeAssimp) {
+  const std::string cube = ReadTestMesh("cube.obj");
+  const std::string glb = ExportWithAssimp(cube, "glb2");
+  const std::string glb_json = glb.substr(20, glb.find("BIN", 20) - 24);
+  ASSERT_EQ(glb_json.front(), '{');
+  for (const bool binary : {false, true}) {
+    const std::string json = binary ? glb_json : ExportWithAssimp(cube, "gltf2");
+    const size_t accessor = json.find("\"componentType\"");
+    ASSERT_NE(accessor, std::string::npos);
+    // The file with `member` added to its first accessor.
+    const auto with = [&](absl::string_view member) {
+      std::string out = json;
+      out.insert(accessor, absl::StrCat(member, ","));
+      return binary ? WithGlbJson(glb, out) : out;
+    };
+    const std::string sparse = with(
+        "\"sparse\" : {\"count\": 2000000000, \"indices\": {\"bufferView\": 0, \"componentType\": "
+        "5123}, \"values\": {\"bufferView\": 0}}");
+    std::string deep = "1";
+    for (int i = 0; i < 300000; ++i) deep = absl::StrCat("{\"a\":", deep, "}");
+    for (MeshFormat f : {MeshFormat::kGltf, MeshFormat::kGlb, MeshFormat::kAuto}) {
+      const std::string name = absl::StrCat(binary ? "glb" : "gltf", " as ", MeshFormatName(f));
+      EXPECT_TRUE(LoadStatus(with("\"name\": \"x\""), f).ok()) << name;
+      // "sparse" as a value, and moderate nesting, are fine.
+      EXPECT_TRUE(LoadStatus(with("\"name\": \"sparse\""), f).ok()) << name;
+      const absl::Status nested =
+          LoadStatus(with("\"extras\": {\"a\": {\"b\": {\"c\": [[1]]}}}"), f);
+      EXPECT_TRUE(nested.ok()) << name << ": " << nested;
+      const absl::Status s = LoadStatus(sparse, f);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << name;
+      EXPECT_THAT(s.message(), HasSubstr("sparse accessor")) << name;
+      const absl::Status d = LoadStatus(with(absl::StrCat("\"extras\": ", deep)), f);
+      EXPECT_EQ(d.code(), absl::StatusCode::kInvalidArgument) << name;
+      EXPECT_THAT(d.message(), HasSubstr("nests objects and arrays more than 64 deep")) << name;
+    }
+  }
+}
+
 TEST(MeshLoaderErrorsTest, ExternalFilesAreNeverOpened) {
   // An OBJ naming a material library and a glTF naming an external buffer: neither is read from
   // disk. The OBJ still loads (materials do not matter), the glTF fails with assimp's message.

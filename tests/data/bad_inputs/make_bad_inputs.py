@@ -217,7 +217,16 @@ def main():
     write("gltf_index_out_of_range.gltf", gltf_json(data_uri, len(buf)).replace(data_uri, "data:application/octet-stream;base64," + base64.b64encode(octa_buffer(OCTA_F[:-1] + [(0, 3, 4000)])).decode()))
     # A character outside base64 in the data URI: assimp's decoder threw and leaked its buffer.
     write("gltf_bad_base64.gltf", gltf_json(data_uri[:60] + "~" + data_uri[61:], len(buf)))
+    # Found by probing assimp's glTF reader: a sparse accessor whose count exceeds its data
+    # overflowed a heap buffer (ASan), and deep nesting overflows its recursive JSON parser's
+    # stack (300,000 levels; the loader refuses more than 64, so 1,000 shows the refusal).
+    sparse = {"sparse": {"count": 2_000_000_000, "indices": {"bufferView": 1, "componentType": 5125},
+                         "values": {"bufferView": 0}}}
+    write("gltf_sparse_accessor.gltf", gltf_json(data_uri, len(buf), extra_accessor=sparse))
+    deep = gltf_json(data_uri, len(buf))
+    write("gltf_nested_1000_deep.gltf", deep[:-1] + ',"extras":' + "[" * 1000 + "]" * 1000 + "}")
     good_glb = glb(gltf_json(None, len(buf)), buf)
+    write("glb_sparse_accessor.glb", glb(gltf_json(None, len(buf), extra_accessor=sparse), buf))
     write("glb_truncated.glb", good_glb[: len(good_glb) // 2])
     write("glb_lying_length.glb", glb(gltf_json(None, len(buf)), buf, declared_length=0x7FFFFFFF))
     write("glb_bad_magic.glb", b"glTX" + good_glb[4:])
