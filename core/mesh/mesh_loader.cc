@@ -68,6 +68,7 @@
 #include "absl/strings/str_split.h"
 #include "core/cgal/orientation.h"
 #include "core/common/status_macros.h"
+#include "core/mesh/gltf_checks.h"
 
 namespace graspd {
 namespace {
@@ -245,9 +246,11 @@ std::string PrepareObj(absl::string_view bytes, std::vector<Vec3>* records) {
     while (tok_end < body.size() && !absl::ascii_isspace(static_cast<unsigned char>(body[tok_end])))
       ++tok_end;
     const absl::string_view token = body.substr(0, tok_end);
-    const bool drop = token == "o" || token == "g" || token == "s" || token == "usemtl" ||
-                      token == "usemap" || token == "mtllib" || token == "maplib" || token == "l" ||
-                      token == "p";
+    // Only the statements of a polygon mesh reach assimp. Its parser picks a statement by the
+    // first letter, so any other line could still act ("ou 0" opened an object, and together
+    // with a one-corner face made assimp leak its mesh; tests/fuzz/mesh_upload_fuzzer), and
+    // objects, groups, materials, lines and points do not matter to a grasp.
+    const bool drop = token != "v" && token != "vt" && token != "vn" && token != "f";
     if (token == "v") {
       ++nv;
       records->push_back(ParseVertexRecord(body.substr(tok_end)));
@@ -398,6 +401,13 @@ std::array<uint64_t, 3> PositionKey(const Vec3& p) {
   return k;
 }
 
+absl::Status NoTrianglesError() {
+  return absl::InvalidArgumentError(
+      "the file has no triangles; it must contain faces (polygons of at least three "
+      "vertices), not only points or lines. If it is not in the format given, give the right "
+      "one or none");
+}
+
 // obj_records: for OBJ, the exact coordinates of its `v` records (PrepareObj), else null.
 absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals,
                                      const std::vector<Vec3>* obj_records,
@@ -433,12 +443,7 @@ absl::StatusOr<LoadedMesh> BuildMesh(const aiScene& scene, bool restore_decimals
       if (face.mNumIndices >= 3) triangles += face.mNumIndices - 2;
     }
   }
-  if (triangles == 0) {
-    return absl::InvalidArgumentError(
-        "the file has no triangles; it must contain faces (polygons of at least three "
-        "vertices), not only points or lines. If it is not in the format given, give the right "
-        "one or none");
-  }
+  if (triangles == 0) return NoTrianglesError();
   if (triangles > options.max_faces) {
     return absl::ResourceExhaustedError(
         absl::StrCat("the mesh has ", triangles, " triangles, more than the limit of ",
@@ -1061,67 +1066,20 @@ absl::Status CheckBase64DataUris(absl::string_view bytes) {
   return absl::OkStatus();
 }
 
-// The JSON of a glTF, or of a GLB's first chunk (at byte 20 in both GLB versions, its length at
-// byte 12).
-absl::string_view GltfJson(absl::string_view bytes) {
-  if (!absl::StartsWith(bytes, "glTF")) return bytes;
-  if (bytes.size() < 20) return {};
-  uint32_t length = 0;
-  for (int b = 3; b >= 0; --b) length = (length << 8) | static_cast<unsigned char>(bytes[12 + b]);
-  return bytes.substr(20, length);
-}
-
-// Two traps in assimp 5.2's glTF readers, found by probing what the fuzzer's 16 KiB inputs
-// cannot reach or did not yet:
-//  * its JSON parser (rapidjson) recurses per nesting level: 300,000 nested objects (a 2 MB
-//    upload) overflow the stack and crash the server, so nesting deeper than kMaxGltfDepth
-//    (real files need < 10) is refused;
-//  * it overflows a heap buffer on a sparse accessor whose count exceeds its data (ASan), so
-//    sparse accessors, a compression feature static meshes do not need, are refused.
-constexpr int kMaxGltfDepth = 64;
-
-absl::Status CheckGltfJson(absl::string_view bytes) {
-  const absl::string_view json = GltfJson(bytes);
-  int depth = 0;
-  for (size_t i = 0; i < json.size(); ++i) {
-    const char c = json[i];
-    if (c == '{' || c == '[') {
-      if (++depth > kMaxGltfDepth) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("the glTF JSON nests objects and arrays more than ", kMaxGltfDepth,
-                         " deep (at byte ", i, "); no glTF needs that: re-export the file"));
-      }
-    } else if (c == '}' || c == ']') {
-      --depth;
-    } else if (c == '"') {
-      const size_t start = ++i;
-      while (i < json.size() && json[i] != '"') i += json[i] == '\\' ? 2 : 1;
-      const absl::string_view text = json.substr(start, i - start);
-      size_t next = i + 1;
-      while (next < json.size() && absl::ascii_isspace(json[next])) ++next;
-      if (text == "sparse" && next < json.size() && json[next] == ':') {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "the glTF has a sparse accessor (at byte ", start - 1,
-            "), which graspd does not read (assimp 5.2 mishandles them); re-export the mesh "
-            "without sparse accessors (most exporters write plain ones by default)"));
-      }
-    }
-  }
-  return absl::OkStatus();
-}
-
 // Inputs known to hang assimp 5.2, leak inside it, or make it allocate far more than the file
 // could hold (which the kernel's overcommit turns into an OOM kill instead of std::bad_alloc).
 // `format` is the one assimp will be told (never kAuto): only that format's importers run.
-absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format) {
+absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format, int64_t max_faces) {
   const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 64));
   switch (format) {
     case MeshFormat::kStl:  // assimp reads it as ASCII if it is not binary and starts so
       if (absl::StartsWith(head, "solid") && !IsBinaryStl(bytes)) return CheckAsciiStl(bytes);
       return absl::OkStatus();
+    case MeshFormat::kGlb:  // assimp gives up on a file without the magic by itself
+      if (!absl::StartsWith(bytes, "glTF")) return absl::OkStatus();
+      [[fallthrough]];
     case MeshFormat::kGltf:
-    case MeshFormat::kGlb:
-      RETURN_IF_ERROR(CheckGltfJson(bytes));
+      RETURN_IF_ERROR(CheckGltfStructure(bytes, max_faces));
       return CheckBase64DataUris(bytes);
     case MeshFormat::kPly:  // assimp gives up on a file without the magic by itself
       if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
@@ -1151,13 +1109,17 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
     format = MeshFormat::kGltf;
   }
   if (format == MeshFormat::kAuto) return UnknownFormatError(bytes);
-  RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, format));
+  RETURN_IF_ERROR(CheckKnownAssimpTraps(bytes, format, options.max_faces));
   Assimp::Importer importer;
   const aiScene* scene = nullptr;
   std::string obj_bytes;
   std::vector<Vec3> obj_records;
   if (format == MeshFormat::kObj) {
     obj_bytes = PrepareObj(bytes, &obj_records);
+    // Only `f` statements start with 'f' there; without any, assimp would only say "too small".
+    if (!absl::StartsWith(obj_bytes, "f") && !absl::StrContains(obj_bytes, "\nf")) {
+      return NoTrianglesError();
+    }
     scene = Read(importer, obj_bytes, "obj");
   } else {
     scene = Read(importer, bytes, AssimpHint(format));

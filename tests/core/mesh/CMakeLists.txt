@@ -15,3 +15,4 @@ graspd_add_test(mesh_loader_errors_test SOURCES mesh_loader_errors_test.cc
   LIBS graspd_mesh_test_util assimp::assimp)
 graspd_add_test(mesh_orientation_test SOURCES mesh_orientation_test.cc
   LIBS graspd_mesh_test_util graspd_cgal)
+graspd_add_test(gltf_checks_test SOURCES gltf_checks_test.cc LIBS graspd_mesh)

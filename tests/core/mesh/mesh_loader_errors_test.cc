@@ -217,12 +217,14 @@ TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
 // declared face count. Only the given format's importers may read an upload.
 TEST(MeshLoaderErrorsTest, Issue6OnlyTheGivenFormatsImportersReadTheBytes) {
   const std::string off = "OFF\n3 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-  for (MeshFormat f : {MeshFormat::kGltf, MeshFormat::kGlb, MeshFormat::kStl, MeshFormat::kPly}) {
+  for (MeshFormat f : {MeshFormat::kGlb, MeshFormat::kStl, MeshFormat::kPly}) {
     const absl::Status s = LoadStatus(off, f);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << MeshFormatName(f) << ": " << s;
     EXPECT_THAT(s.message(),
                 HasSubstr(absl::StrCat("assimp failed with format \"", MeshFormatName(f), "\"")));
   }
+  // glTF is JSON, which the loader parses itself first (tests/core/mesh/gltf_checks_test.cc).
+  EXPECT_THAT(LoadStatus(off, MeshFormat::kGltf).message(), HasSubstr("is not valid JSON"));
   // Detected as OFF (any case), so the OFF checks run.
   for (const char* keyword : {"OFF", "off", "COFF"}) {
     const absl::Status s = LoadStatus(absl::StrCat(keyword, off.substr(3)), MeshFormat::kAuto);
@@ -244,6 +246,22 @@ TEST(MeshLoaderErrorsTest, Issue6DetectionKnowsOnlyOurFormats) {
   // Indented statements too (assimp alone would skip an indented `v`).
   EXPECT_TRUE(LoadStatus("# a triangle\n\n  v 0 0 0\nv 1 0 0\n\tv 0 1 0\n f 1 2 3\n").ok());
   EXPECT_TRUE(LoadStatus("o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").ok());
+}
+
+// tests/fuzz/mesh_upload_fuzzer: assimp's OBJ parser picks a statement by its first letter, and
+// "ou 0" (an object, to it) after a one-corner face made it leak its mesh (LeakSanitizer; the
+// asan preset runs this test under it). Only v, vt, vn and f lines reach assimp now.
+TEST(MeshLoaderErrorsTest, Issue6ObjStatementsOtherThanGeometryNeverReachAssimp) {
+  const absl::Status s = LoadStatus("v 0 0 0\nf 1\nou 0\nv", MeshFormat::kObj);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  // Unknown and ignored statements change nothing about the mesh.
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const LoadedMesh plain = LoadOrFail(tri, {.format = MeshFormat::kObj});
+  const LoadedMesh noisy = LoadOrFail(absl::StrCat("ou 0\ngx y\nmtllib a.mtl\nusemtl m\n", tri,
+                                                   "vp 0.5\nl 1 2\np 3\ncstype bezier\n"),
+                                      {.format = MeshFormat::kObj});
+  EXPECT_EQ(noisy.mesh.vertices, plain.mesh.vertices);
+  EXPECT_EQ(noisy.mesh.faces, plain.mesh.faces);
 }
 
 TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {

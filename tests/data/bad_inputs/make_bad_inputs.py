@@ -225,6 +225,10 @@ def main():
     write("gltf_sparse_accessor.gltf", gltf_json(data_uri, len(buf), extra_accessor=sparse))
     deep = gltf_json(data_uri, len(buf))
     write("gltf_nested_1000_deep.gltf", deep[:-1] + ',"extras":' + "[" * 1000 + "]" * 1000 + "}")
+    # Nodes sharing children: assimp builds a node once per path to it (2^30 here, > 4 GB).
+    dag = json.loads(gltf_json(data_uri, len(buf)))
+    dag["nodes"] = [{"children": [i + 1, i + 1]} for i in range(30)] + [{"mesh": 0}]
+    write("gltf_node_dag_bomb.gltf", json.dumps(dag, separators=(",", ":")))
     good_glb = glb(gltf_json(None, len(buf)), buf)
     write("glb_sparse_accessor.glb", glb(gltf_json(None, len(buf), extra_accessor=sparse), buf))
     write("glb_truncated.glb", good_glb[: len(good_glb) // 2])

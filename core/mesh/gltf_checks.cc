@@ -1,0 +1,256 @@
+#include "core/mesh/gltf_checks.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <exception>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "nlohmann/json.hpp"
+
+namespace graspd {
+namespace {
+
+using Json = nlohmann::json;
+
+// The JSON of a glTF, or of a GLB's first chunk: at byte 20 in both GLB versions, its length
+// at byte 12. Exporters pad the chunk with spaces or NULs, which assimp's parser stops at.
+absl::string_view JsonText(absl::string_view bytes, bool* binary) {
+  *binary = absl::StartsWith(bytes, "glTF");
+  if (!*binary) return bytes;
+  if (bytes.size() < 20) return {};
+  uint32_t length = 0;
+  for (int b = 3; b >= 0; --b) length = (length << 8) | static_cast<unsigned char>(bytes[12 + b]);
+  absl::string_view json = bytes.substr(20, length);
+  while (!json.empty() && (json.back() == '\0' || absl::ascii_isspace(json.back()))) {
+    json.remove_suffix(1);
+  }
+  return json;
+}
+
+// Before parsing: assimp's parser recurses once per level, and so would destroying a DOM.
+absl::Status CheckDepth(absl::string_view json) {
+  int depth = 0;
+  for (size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '"') {  // skip the string, escapes included
+      for (++i; i < json.size() && json[i] != '"'; ++i) i += json[i] == '\\' ? 1 : 0;
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxGltfJsonDepth) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("the glTF JSON nests objects and arrays more than ", kMaxGltfJsonDepth,
+                         " deep (at byte ", i, "); no glTF needs that: re-export the file"));
+      }
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Parses `json`, refusing duplicate keys: nlohmann keeps the last of them and assimp's
+// rapidjson the first, so a duplicate would let the document we check differ from the one
+// assimp reads.
+absl::StatusOr<Json> Parse(absl::string_view json, bool binary) {
+  const char* what = binary ? "the GLB's JSON chunk" : "the glTF";
+  std::vector<std::unordered_set<std::string>> keys;
+  std::string duplicate;
+  const Json::parser_callback_t on_event = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) keys.emplace_back();
+    if (event == Json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == Json::parse_event_t::key && !keys.empty() && parsed.is_string() &&
+        !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty()) {
+      duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
+  Json doc;
+  try {
+    doc = Json::parse(json.begin(), json.end(), on_event);
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, " is not valid JSON (", absl::string_view(e.what()).substr(0, 200),
+        "); upload the whole file, re-export it, or give its real format if it is not glTF"));
+  }
+  if (!duplicate.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " has the key \"", duplicate.substr(0, 40),
+                     "\" twice in one object; JSON readers disagree on which one counts, so "
+                     "graspd reads neither: re-export the file"));
+  }
+  if (!doc.is_object()) {
+    return absl::InvalidArgumentError(absl::StrCat(what, " is not a JSON object"));
+  }
+  return doc;
+}
+
+// A glTF collection: an array in version 2 (ids are indices), an object in version 1 (ids are
+// keys). Entries in document order.
+std::vector<std::pair<std::string, const Json*>> Items(const Json& doc, const char* name) {
+  std::vector<std::pair<std::string, const Json*>> out;
+  const auto it = doc.find(name);
+  if (it == doc.end()) return out;
+  if (it->is_array()) {
+    for (size_t i = 0; i < it->size(); ++i) out.emplace_back(std::to_string(i), &(*it)[i]);
+  } else if (it->is_object()) {
+    for (const auto& [key, value] : it->items()) out.emplace_back(key, &value);
+  }
+  return out;
+}
+
+// A reference to an entry of a collection (an index or an id); nullopt if it is neither, which
+// assimp reports itself.
+std::optional<std::string> Ref(const Json& v) {
+  if (v.is_number_unsigned()) return std::to_string(v.get<uint64_t>());
+  if (v.is_string()) return v.get<std::string>();
+  return std::nullopt;
+}
+
+// The node graph must be disjoint trees: assimp builds a node once per path to it.
+absl::Status CheckNodeTrees(const Json& doc) {
+  const auto nodes = Items(doc, "nodes");
+  std::unordered_map<std::string, size_t> index;
+  for (size_t i = 0; i < nodes.size(); ++i) index.emplace(nodes[i].first, i);
+  const auto error = [](const std::string& what) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the glTF's ", what,
+        "; glTF nodes form disjoint trees (every node has at most one parent, none is its own "
+        "ancestor, a scene lists its roots once): fix the file or re-export it"));
+  };
+  const auto name = [&](size_t i) { return absl::StrCat("node ", nodes[i].first.substr(0, 40)); };
+  std::vector<std::optional<size_t>> parent(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (!nodes[i].second->is_object()) continue;
+    const auto children = nodes[i].second->find("children");
+    if (children == nodes[i].second->end() || !children->is_array()) continue;
+    for (const Json& child : *children) {
+      const std::optional<std::string> ref = Ref(child);
+      const auto c = ref ? index.find(*ref) : index.end();
+      if (c == index.end()) continue;  // a missing node: assimp refuses the file
+      if (c->second == i) return error(absl::StrCat(name(i), " is its own child"));
+      if (parent[c->second] == i) {
+        return error(
+            absl::StrCat(name(c->second), " is listed twice among the children of ", name(i)));
+      }
+      if (parent[c->second]) {
+        return error(absl::StrCat(name(c->second), " is a child of both ", name(*parent[c->second]),
+                                  " and ", name(i)));
+      }
+      parent[c->second] = i;
+    }
+  }
+  // With at most one parent each, the graph is a forest unless walking up meets the walk.
+  std::vector<char> state(nodes.size(), 0);  // 0 unseen, 1 on the current walk, 2 done
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    std::vector<size_t> walk;
+    std::optional<size_t> j = i;
+    while (j && state[*j] == 0) {
+      state[*j] = 1;
+      walk.push_back(*j);
+      j = parent[*j];
+    }
+    if (j && state[*j] == 1) return error(absl::StrCat(name(*j), " is its own ancestor"));
+    for (size_t k : walk) state[k] = 2;
+  }
+  for (const auto& [scene_id, scene] : Items(doc, "scenes")) {
+    if (!scene->is_object()) continue;
+    const auto roots = scene->find("nodes");
+    if (roots == scene->end() || !roots->is_array()) continue;
+    std::unordered_set<size_t> seen;
+    for (const Json& root : *roots) {
+      const std::optional<std::string> ref = Ref(root);
+      const auto r = ref ? index.find(*ref) : index.end();
+      if (r == index.end()) continue;
+      if (!seen.insert(r->second).second) {
+        return error(
+            absl::StrCat("scene ", scene_id.substr(0, 40), " lists ", name(r->second), " twice"));
+      }
+      if (parent[r->second]) {
+        return error(absl::StrCat("scene ", scene_id.substr(0, 40), " lists ", name(r->second),
+                                  " as a root, but it is a child of ", name(*parent[r->second])));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Sparse accessors are refused, and the elements of the accessors the primitives name (each
+// time they are named: assimp copies them per primitive) must fit the budget of max_faces.
+absl::Status CheckAccessors(const Json& doc, int64_t max_faces) {
+  std::unordered_map<std::string, uint64_t> count;
+  for (const auto& [id, accessor] : Items(doc, "accessors")) {
+    if (!accessor->is_object()) continue;
+    if (accessor->contains("sparse")) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "the glTF's accessor ", id.substr(0, 40),
+          " is sparse, which graspd does not read (assimp 5.2 mishandles sparse accessors); "
+          "re-export the mesh without them (exporters write plain accessors by default)"));
+    }
+    const auto c = accessor->find("count");
+    if (c != accessor->end() && c->is_number_unsigned()) count[id] = c->get<uint64_t>();
+  }
+  double elements = 0;
+  const auto add = [&](const Json& ref) {
+    const std::optional<std::string> id = Ref(ref);
+    const auto it = id ? count.find(*id) : count.end();
+    if (it != count.end()) elements += static_cast<double>(it->second);
+  };
+  const auto add_all = [&](const Json& attributes) {
+    if (!attributes.is_object()) return;
+    for (const auto& [semantic, ref] : attributes.items()) add(ref);
+  };
+  size_t num_primitives = 0;
+  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
+    if (!mesh->is_object()) continue;
+    const auto primitives = mesh->find("primitives");
+    if (primitives == mesh->end() || !primitives->is_array()) continue;
+    num_primitives += primitives->size();
+    if (num_primitives > kMaxGltfPrimitives) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "the glTF has more than ", kMaxGltfPrimitives,
+          " primitives (each becomes a mesh of its own while loading); merge them into fewer "
+          "primitives, or send the mesh as OBJ, PLY, STL or OFF"));
+    }
+    for (const Json& primitive : *primitives) {
+      if (!primitive.is_object()) continue;
+      if (const auto i = primitive.find("indices"); i != primitive.end()) add(*i);
+      if (const auto a = primitive.find("attributes"); a != primitive.end()) add_all(*a);
+      if (const auto t = primitive.find("targets"); t != primitive.end() && t->is_array()) {
+        for (const Json& target : *t) add_all(target);
+      }
+    }
+  }
+  // Indices (3 per face) and a few attributes of up to 3 vertices per face, with room to spare.
+  const double budget = 16.0 * static_cast<double>(std::max<int64_t>(max_faces, 0)) + 1e6;
+  if (elements > budget) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the glTF's primitives name accessors of ", static_cast<int64_t>(elements),
+        " elements in all (an accessor counts once per primitive naming it: it is copied for "
+        "each), more than the ",
+        static_cast<int64_t>(budget), " a mesh of at most ", max_faces,
+        " triangles needs; send a smaller mesh, or ask the operator to raise --max_faces"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces) {
+  bool binary = false;
+  const absl::string_view json = JsonText(bytes, &binary);
+  if (absl::Status s = CheckDepth(json); !s.ok()) return s;
+  absl::StatusOr<Json> doc = Parse(json, binary);
+  if (!doc.ok()) return doc.status();
+  if (absl::Status s = CheckNodeTrees(*doc); !s.ok()) return s;
+  return CheckAccessors(*doc, max_faces);
+}
+
+}  // namespace graspd

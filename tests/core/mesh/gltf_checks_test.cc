@@ -1,0 +1,187 @@
+// The glTF structure checks (core/mesh/gltf_checks.h) on small hand-written documents, and
+// the bombs they exist for through the whole loader.
+#include "core/mesh/gltf_checks.h"
+
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "core/mesh/mesh_loader.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace graspd {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+// A one-triangle glTF 2 document with its buffer as a data URI (positions 0,0,0 1,0,0 0,1,0
+// and indices 0 1 2); `nodes` and `meshes` replace the defaults when given.
+std::string Gltf(const std::string& nodes = R"([{"mesh": 0}])",
+                 const std::string& scenes = R"([{"nodes": [0]}])",
+                 const std::string& meshes =
+                     R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])",
+                 const std::string& accessor_extra = "") {
+  return absl::StrCat(
+      R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": )", scenes, R"(, "nodes": )", nodes,
+      R"(, "meshes": )", meshes,
+      R"(, "buffers": [{"byteLength": 42, "uri": "data:application/octet-stream;base64,)",
+      "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIA", R"("}],)",
+      R"( "bufferViews": [{"buffer": 0, "byteLength": 36}, )",
+      R"({"buffer": 0, "byteOffset": 36, "byteLength": 6}],)",
+      R"( "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",)",
+      R"( "min": [0, 0, 0], "max": [1, 1, 0])", accessor_extra, R"(},)",
+      R"( {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]})");
+}
+
+absl::Status Check(const std::string& json, int64_t max_faces = 1000) {
+  return CheckGltfStructure(json, max_faces);
+}
+
+TEST(GltfChecksTest, AWellFormedDocumentPassesAndLoads) {
+  EXPECT_TRUE(Check(Gltf()).ok()) << Check(Gltf());
+  const auto loaded = LoadMeshFromBytes(Gltf(), {.format = MeshFormat::kGltf});
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->mesh.num_faces(), 1);
+  // Trees of nodes, instancing a mesh more than once, are fine.
+  const std::string tree = R"([{"children": [1, 2]}, {"mesh": 0}, {"mesh": 0, "children": [3]},
+                               {"mesh": 0, "translation": [0, 0, 1]}])";
+  EXPECT_TRUE(Check(Gltf(tree)).ok()) << Check(Gltf(tree));
+}
+
+// Shared children: assimp builds a node once per path to it, so 30 nodes each naming the next
+// twice are 2^30 nodes (more than 4 GB from a 1.3 KB upload).
+TEST(GltfChecksTest, NodesMustFormDisjointTrees) {
+  struct Case {
+    std::string nodes, scenes, message;
+  };
+  for (const Case& c : {
+           Case{R"([{"children": [2]}, {"children": [2]}, {"mesh": 0}])", R"([{"nodes": [0, 1]}])",
+                "node 2 is a child of both node 0 and node 1"},
+           Case{R"([{"children": [1, 1]}, {"mesh": 0}])", R"([{"nodes": [0]}])",
+                "node 1 is listed twice among the children of node 0"},
+           Case{R"([{"mesh": 0, "children": [0]}])", R"([{"nodes": [0]}])",
+                "node 0 is its own child"},
+           Case{R"([{"mesh": 0, "children": [1]}, {"children": [0]}])", R"([{"nodes": []}])",
+                "is its own ancestor"},
+           Case{R"([{"mesh": 0}])", R"([{"nodes": [0, 0]}])", "scene 0 lists node 0 twice"},
+           Case{R"([{"children": [1]}, {"mesh": 0}])", R"([{"nodes": [0, 1]}])",
+                "scene 0 lists node 1 as a root, but it is a child of node 0"},
+       }) {
+    const absl::Status s = Check(Gltf(c.nodes, c.scenes));
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.nodes;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr(c.message), HasSubstr("disjoint trees"))) << c.nodes;
+  }
+  // The bomb itself, through the loader: refused at once instead of exhausting memory.
+  std::string chain = "[";
+  for (int i = 0; i < 30; ++i)
+    absl::StrAppend(&chain, R"({"children": [)", i + 1, ",", i + 1, "]},");
+  absl::StrAppend(&chain, R"({"mesh": 0}])");
+  const auto loaded = LoadMeshFromBytes(Gltf(chain), {.format = MeshFormat::kAuto});
+  EXPECT_EQ(loaded.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(loaded.status().message(), HasSubstr("listed twice among the children"));
+}
+
+// glTF 1.0 keeps its collections in objects and refers to entries by id.
+TEST(GltfChecksTest, VersionOneIdsAreCheckedToo) {
+  const std::string v1 = R"({"asset": {"version": "1.0"}, "scene": "s", "scenes": {"s": {"nodes":
+      ["a", "b"]}}, "nodes": {"a": {"children": ["c"]}, "b": {"children": ["c"]}, "c": {}}})";
+  EXPECT_THAT(Check(v1).message(), HasSubstr("node c is a child of both node a and node b"));
+  std::string tree = v1;
+  absl::StrReplaceAll({{R"("b": {"children": ["c"]})", R"("b": {})"}}, &tree);
+  EXPECT_TRUE(Check(tree).ok()) << Check(tree);
+}
+
+TEST(GltfChecksTest, SparseAccessorsAreRefused) {
+  const std::string sparse =
+      Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])",
+           R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])",
+           R"(, "sparse": {"count": 2000000000, "indices": {"bufferView": 1, "componentType": 5123},
+         "values": {"bufferView": 0}})");
+  const absl::Status s = Check(sparse);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("accessor 0 is sparse"));
+}
+
+// assimp copies an accessor into every primitive naming it: 2,000 primitives naming the same
+// accessors are 2,000 copies, from 70 bytes of JSON each.
+TEST(GltfChecksTest, AccessorsCopiedPerPrimitiveMustFitTheFaceBudget) {
+  std::string primitives = "[{\"primitives\": [";
+  for (int i = 0; i < 2000; ++i) {
+    absl::StrAppend(&primitives, i ? "," : "",
+                    R"({"attributes": {"POSITION": 0, "NORMAL": 0}, "indices": 1})");
+  }
+  absl::StrAppend(&primitives, "]}]");
+  std::string many = Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])", primitives);
+  // Declared counts are what assimp sizes its copies by (before it finds the buffer short).
+  absl::StrReplaceAll({{R"("count": 3, "type": "VEC3")", R"("count": 600, "type": "VEC3")"}},
+                      &many);
+  // 2,000 x (600 + 600 + 3) = 2,406,000 elements: more than 16 x 1,000 + 1e6, fewer than
+  // 16 x 100,000 + 1e6.
+  const absl::Status s = Check(many, 1000);
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
+  EXPECT_THAT(s.message(),
+              AllOf(HasSubstr("2406000 elements"), HasSubstr("1016000"), HasSubstr("--max_faces")));
+  EXPECT_TRUE(Check(many, 100'000).ok());
+}
+
+TEST(GltfChecksTest, PrimitivesAreCapped) {
+  const auto with_primitives = [](size_t n) {
+    std::string primitives = "[{\"primitives\": [";
+    for (size_t i = 0; i < n; ++i) absl::StrAppend(&primitives, i ? "," : "", "{}");
+    return Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])", absl::StrCat(primitives, "]}]"));
+  };
+  EXPECT_TRUE(Check(with_primitives(kMaxGltfPrimitives)).ok());
+  const absl::Status s = Check(with_primitives(kMaxGltfPrimitives + 1));
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
+  EXPECT_THAT(s.message(), HasSubstr("more than 65536 primitives"));
+}
+
+TEST(GltfChecksTest, DuplicateKeysAreRefused) {
+  // nlohmann keeps the last key, assimp's rapidjson the first: a decoy after the real nodes.
+  std::string doubled = Gltf(R"([{"children": [1, 1]}, {"mesh": 0}])");
+  doubled.insert(doubled.size() - 1, R"(, "nodes": [{"mesh": 0}])");
+  const absl::Status s = Check(doubled);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("has the key \"nodes\" twice in one object"));
+  // The same key in different objects is normal.
+  EXPECT_TRUE(Check(Gltf(R"([{"mesh": 0, "name": "a"}, {"name": "b"}])")).ok());
+}
+
+TEST(GltfChecksTest, NotJsonAndTooDeepAreRefusedWithWhere) {
+  const absl::Status cut = Check(Gltf().substr(0, 80));
+  EXPECT_EQ(cut.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(cut.message(), AllOf(HasSubstr("the glTF is not valid JSON"), HasSubstr("parse")));
+  const std::string deep = absl::StrCat(R"({"asset": {"version": "2.0"}, "extras": )",
+                                        std::string(65, '['), std::string(65, ']'), "}");
+  // The outer object is level 1, so the 64th '[' is level 65.
+  EXPECT_THAT(Check(deep).message(),
+              HasSubstr(absl::StrCat("more than 64 deep (at byte ", deep.find('[') + 63, ")")));
+  // Brackets inside strings are text, not nesting.
+  const std::string text = absl::StrCat(R"({"asset": {"version": "2.0", "generator": ")",
+                                        std::string(100, '['), R"(\"]"}})");
+  EXPECT_TRUE(Check(text).ok()) << Check(text);
+}
+
+TEST(GltfChecksTest, GlbJsonChunkIsCheckedAndItsPaddingIgnored) {
+  const auto glb = [](std::string json, char pad) {
+    while (json.size() % 4 != 0) json.push_back(pad);
+    std::string out = "glTF";
+    for (uint32_t v : {uint32_t{2}, static_cast<uint32_t>(20 + json.size()),
+                       static_cast<uint32_t>(json.size())}) {
+      for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
+    }
+    return absl::StrCat(out, "JSON", json);
+  };
+  for (char pad : {' ', '\0'}) {
+    EXPECT_TRUE(Check(glb(Gltf() + " ", pad)).ok()) << Check(glb(Gltf() + " ", pad));
+    const absl::Status s = Check(glb(Gltf(R"([{"mesh": 0, "children": [0]}])") + " ", pad));
+    EXPECT_THAT(s.message(), HasSubstr("node 0 is its own child"));
+  }
+  EXPECT_THAT(Check(glb("{\"asset\": ", ' ')).message(),
+              HasSubstr("the GLB's JSON chunk is not valid JSON"));
+}
+
+}  // namespace
+}  // namespace graspd
