@@ -128,7 +128,11 @@ TEST(FaultTest, AClientKilledMidStreamFreesItsWorkerAndMemoryStaysFlat) {
   Server server;
   ASSERT_TRUE(server.Start({"--workers", "1", "--queue", "0"}));
   const std::string mesh_id = server.Upload(SpotBytes());
-  ASSERT_TRUE(server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60)).ok());  // warm-up
+  // The upload's worker answers before it returns to the pool; with no queue, a Plan sent in
+  // that instant is refused (RESOURCE_EXHAUSTED), so wait for it to be back.
+  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));
+  const grpc::Status warm_up = server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60));
+  ASSERT_TRUE(warm_up.ok()) << warm_up.error_code() << ": " << warm_up.error_message();
   const int64_t baseline_rss = server.Stats().rss_bytes();
   ASSERT_GT(baseline_rss, 0);
 
@@ -178,6 +182,7 @@ TEST(FaultTest, KeepaliveReapsAHungClientAndSparesHealthyLongCalls) {
                             std::to_string(kKeepaliveSeconds), "--keepalive_timeout_seconds",
                             std::to_string(kTimeoutSeconds)}));
   const std::string mesh_id = server.Upload(SpotBytes());
+  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));  // see above
 
   // Healthy: a plan that spans several keepalive periods completes.
   const Clock::time_point healthy_start = Clock::now();
