@@ -728,8 +728,16 @@ absl::Status CheckAsciiPlyRecords(absl::string_view data, const std::vector<PlyE
 
 // A PLY's declared element counts against the bytes after its header.
 absl::Status CheckPlyHeader(absl::string_view bytes) {
-  const size_t end = bytes.substr(0, 1 << 20).find("end_header");
+  // end_header must be a line of its own: glued to a property line ("...
+  // vertex_indices*end_header") assimp reads it as part of the property's name and goes on reading
+  // header lines from the binary data (SEGV inside libassimp; tests/fuzz/mesh_upload_fuzzer).
+  size_t end = bytes.substr(0, 1 << 20).find("\nend_header");
+  if (end != absl::string_view::npos) ++end;
   if (end == absl::string_view::npos) {
+    if (absl::StrContains(bytes.substr(0, 1 << 20), "end_header")) {
+      return absl::InvalidArgumentError(
+          "the PLY header's end_header does not start a line of its own; the file is malformed");
+    }
     // A PLY whose header is cut short makes assimp's PLY parser loop forever.
     return absl::InvalidArgumentError(
         "the PLY header is incomplete (no end_header line); upload the whole file");

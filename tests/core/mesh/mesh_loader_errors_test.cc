@@ -185,6 +185,12 @@ TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
     EXPECT_THAT(s.message(), AllOf(HasSubstr("element \"face\""), HasSubstr(count),
                                    HasSubstr("non-negative decimal integer")));
   }
+  // tests/fuzz/mesh_upload_fuzzer: end_header glued to the last property line made assimp read
+  // the binary data as header (SEGV).
+  std::string glued = BinaryPlyTriangle("uchar", 3);
+  glued.replace(glued.find("indices\nend_header"), 8, "indices*");
+  EXPECT_THAT(LoadStatus(glued, MeshFormat::kPly).message(),
+              HasSubstr("end_header does not start a line of its own"));
   for (uint64_t length : {uint64_t{0x7fffffff}, uint64_t{0xffffffff}, uint64_t{4}}) {
     const absl::Status s = LoadStatus(BinaryPlyTriangle("uint", length), MeshFormat::kPly);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << length;

@@ -2,6 +2,7 @@
 """Writes the hostile mesh files of tests/data/bad_inputs/ (run from anywhere; idempotent).
 
 Not written here: off_fuzz_assimp_segv.off, ply_end_header_glued.ply, ply_bad_header_line.ply,
+ply_end_header_glued_to_property.ply,
 inputs tests/fuzz/mesh_upload_fuzzer found (they crashed or leaked inside assimp), kept as found.
 
 cases.json says what the server must answer to each; tests/server/bad_input_corpus_test.cc
