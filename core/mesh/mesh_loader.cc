@@ -231,35 +231,62 @@ Vec3 ParseVertexRecord(absl::string_view rest) {
 
 // The OBJ as we hand it to assimp (see the top of this file); also reads the `v` records'
 // coordinates exactly.
-std::string PrepareObj(absl::string_view bytes, std::vector<Vec3>* records) {
+//
+// Only the statements of a polygon mesh reach assimp, one per line, in plain text. Its parser
+// picks a statement by the first letter and also ends a line at NUL, '\r' or '\f', so anything
+// else could still act: "ou 0", or "o 4" after a NUL inside an `f` line, opened an object,
+// which after a one-corner face made assimp leak its mesh (tests/fuzz/mesh_upload_fuzzer).
+// Objects, groups, materials, lines and points do not matter to a grasp anyway.
+absl::StatusOr<std::string> PrepareObj(absl::string_view bytes, std::vector<Vec3>* records) {
   std::string out;
   out.reserve(bytes.size() + 16);
   records->clear();
   int64_t nv = 0;
+  int64_t line_number = 0;
   size_t start = 0;
+  std::string joined;  // a statement continued over lines ending in a backslash
   while (start < bytes.size()) {
-    size_t end = bytes.find('\n', start);
+    // Lines end at "\n", "\r\n" or "\r".
+    size_t end = bytes.find_first_of("\r\n", start);
     if (end == absl::string_view::npos) end = bytes.size();
-    const absl::string_view line = bytes.substr(start, end - start);
+    absl::string_view line = bytes.substr(start, end - start);
+    start = end + (bytes.substr(end, 2) == "\r\n" ? 2 : 1);
+    ++line_number;
+    if (absl::EndsWith(line, "\\")) {  // continued on the next line
+      joined.append(line.data(), line.size() - 1);
+      joined.push_back(' ');
+      if (start < bytes.size()) continue;
+      line = {};
+    }
+    if (!joined.empty()) {
+      joined.append(line.data(), line.size());
+      line = joined;
+    }
     const absl::string_view body = absl::StripLeadingAsciiWhitespace(line);
     size_t tok_end = 0;
     while (tok_end < body.size() && !absl::ascii_isspace(static_cast<unsigned char>(body[tok_end])))
       ++tok_end;
     const absl::string_view token = body.substr(0, tok_end);
-    // Only the statements of a polygon mesh reach assimp. Its parser picks a statement by the
-    // first letter, so any other line could still act ("ou 0" opened an object, and together
-    // with a one-corner face made assimp leak its mesh; tests/fuzz/mesh_upload_fuzzer), and
-    // objects, groups, materials, lines and points do not matter to a grasp.
-    const bool drop = token != "v" && token != "vt" && token != "vn" && token != "f";
-    if (token == "v") {
-      ++nv;
-      records->push_back(ParseVertexRecord(body.substr(tok_end)));
+    if (token == "v" || token == "vt" || token == "vn" || token == "f") {
+      for (size_t i = 0; i < body.size(); ++i) {
+        const unsigned char c = static_cast<unsigned char>(body[i]);
+        if ((c < 0x20 && c != '\t') || c > 0x7e) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "line ", line_number, " of the OBJ (a `", token, "` statement) has the byte 0x",
+              absl::Hex(c, absl::kZeroPad2), " at column ", i + 1,
+              "; OBJ geometry is plain text: fix or re-export the file"));
+        }
+      }
+      if (token == "v") {
+        ++nv;
+        records->push_back(ParseVertexRecord(body.substr(tok_end)));
+      }
+      // Without its indentation: assimp skips an indented statement, so an indented `v` would
+      // shift every `p` we append by one.
+      out.append(body.data(), body.size());
     }
-    // Without its indentation: assimp skips an indented statement, so an indented `v` would
-    // shift every `p` we append by one.
-    if (!drop) out.append(body.data(), body.size());
     out.push_back('\n');
-    start = end + 1;
+    joined.clear();
   }
   for (int64_t i = 1; i <= nv; ++i) absl::StrAppend(&out, "p ", i, "\n");
   return out;
@@ -1123,7 +1150,7 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
   std::string obj_bytes;
   std::vector<Vec3> obj_records;
   if (format == MeshFormat::kObj) {
-    obj_bytes = PrepareObj(bytes, &obj_records);
+    ASSIGN_OR_RETURN(obj_bytes, PrepareObj(bytes, &obj_records));
     // Only `f` statements start with 'f' there; without any, assimp would only say "too small".
     if (!absl::StartsWith(obj_bytes, "f") && !absl::StrContains(obj_bytes, "\nf")) {
       return NoTrianglesError();

@@ -268,6 +268,23 @@ TEST(MeshLoaderErrorsTest, Issue6ObjStatementsOtherThanGeometryNeverReachAssimp)
                                       {.format = MeshFormat::kObj});
   EXPECT_EQ(noisy.mesh.vertices, plain.mesh.vertices);
   EXPECT_EQ(noisy.mesh.faces, plain.mesh.faces);
+  // assimp also ends a line at NUL ("o 4" after it leaked the same way): geometry lines must
+  // be plain text; \r\n, lone \r and backslash continuations are lines as the OBJ spec says.
+  const std::string nul("v 0 0 0\nv\nf 1\0o 4", 16);
+  const absl::Status s2 = LoadStatus(nul, MeshFormat::kAuto);
+  EXPECT_THAT(s2.message(),
+              AllOf(HasSubstr("line 3 of the OBJ (a `f` statement) has the byte 0x00"),
+                    HasSubstr("column 4")))
+      << s2;
+  EXPECT_THAT(LoadStatus("v 0 0 0\nv 1 0 0\fo 1\nv 0 1 0\nf 1 2 3\n").message(),
+              HasSubstr("byte 0x0c"));
+  for (const char* variant :
+       {"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r",
+        "v 0 0 0\nv 1 \\\n0 0\nv 0 1 0\nf 1 \\\r\n 2 3\n"}) {
+    const LoadedMesh m = LoadOrFail(variant, {.format = MeshFormat::kObj});
+    EXPECT_EQ(m.mesh.vertices, plain.mesh.vertices) << variant;
+    EXPECT_EQ(m.mesh.faces, plain.mesh.faces) << variant;
+  }
 }
 
 TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {
@@ -391,8 +408,9 @@ TEST(MeshLoaderErrorsTest, Issue6GltfNestingAndSparseAccessorsAreRefusedBeforeAs
     const std::string sparse = with(
         "\"sparse\" : {\"count\": 2000000000, \"indices\": {\"bufferView\": 0, \"componentType\": "
         "5123}, \"values\": {\"bufferView\": 0}}");
-    std::string deep = "1";
-    for (int i = 0; i < 300000; ++i) deep = absl::StrCat("{\"a\":", deep, "}");
+    std::string deep;
+    for (int i = 0; i < 300000; ++i) deep += "{\"a\":";
+    deep += "1" + std::string(300000, '}');
     for (MeshFormat f : {MeshFormat::kGltf, MeshFormat::kGlb, MeshFormat::kAuto}) {
       const std::string name = absl::StrCat(binary ? "glb" : "gltf", " as ", MeshFormatName(f));
       EXPECT_TRUE(LoadStatus(with("\"name\": \"x\""), f).ok()) << name;
