@@ -10,7 +10,12 @@
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_OUT_DIR (default $FUZZ_BUILD_DIR/runs:
 # logs, grown corpora and artifacts of this run), FUZZERS (default "mesh_upload_fuzzer
-# request_fuzzer").
+# request_fuzzer"), FUZZ_SEED (libFuzzer's -seed; default: a random one).
+#
+# CI runs `FUZZ_SEED=1 scripts/fuzz.sh 60`: with a fixed seed the same binary explores the same
+# inputs in the same order, so a CI failure reproduces exactly and the gate does not fail at
+# random on unchanged code. Exploration with fresh seeds (and -fork) is development work; what
+# it finds becomes a seed in tests/fuzz/corpus/ (tests/fuzz/README.md).
 set -euo pipefail
 
 seconds="${1:-60}"
@@ -46,7 +51,7 @@ for fuzzer in "${fuzzers[@]}"; do
   set +e
   "$build/tests/fuzz/$fuzzer" "$corpus" -max_total_time="$seconds" \
     -max_len="${max_len[$fuzzer]:-4096}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-    -print_final_stats=1 -artifact_prefix="$artifacts" >"$log" 2>&1
+    -print_final_stats=1 -seed="${FUZZ_SEED:-0}" -artifact_prefix="$artifacts" >"$log" 2>&1
   rc=$?
   set -e
   grep -E "^#[0-9]+.*(DONE|pulse|INITED)" "$log" | tail -n 1 || true

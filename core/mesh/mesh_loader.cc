@@ -183,7 +183,7 @@ MeshFormat DetectFormat(absl::string_view bytes) {
   if (absl::StartsWith(bytes, "glTF")) return MeshFormat::kGlb;
   const absl::string_view head = absl::StripLeadingAsciiWhitespace(bytes.substr(0, 1024));
   if (absl::StartsWith(head, "{")) return MeshFormat::kGltf;
-  if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) return MeshFormat::kPly;
+  if (absl::StartsWithIgnoreCase(head, "ply")) return MeshFormat::kPly;
   if (absl::StartsWith(head, "solid")) return MeshFormat::kStl;
   // OFF and its variants (COFF, NOFF, STOFF, 4OFF, ...) name themselves first.
   const absl::string_view first = head.substr(0, head.find_first_of(" \t\r\n#"));
@@ -795,7 +795,7 @@ absl::Status CheckPlyHeader(absl::string_view bytes) {
         absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
     if (t.empty()) continue;
     const bool known =
-        (line_number == 1 && t.size() == 1 && (t[0] == "ply" || t[0] == "PLY")) ||
+        (line_number == 1 && t.size() == 1 && absl::EqualsIgnoreCase(t[0], "ply")) ||
         t[0] == "comment" || t[0] == "obj_info" ||
         (t[0] == "format" && t.size() == 3 &&
          (t[1] == "ascii" || t[1] == "binary_little_endian" || t[1] == "binary_big_endian")) ||
@@ -1116,10 +1116,9 @@ absl::Status CheckKnownAssimpTraps(absl::string_view bytes, MeshFormat format, i
     case MeshFormat::kGltf:
       RETURN_IF_ERROR(CheckGltfStructure(bytes, max_faces));
       return CheckBase64DataUris(bytes);
-    case MeshFormat::kPly:  // assimp gives up on a file without the magic by itself
-      if (absl::StartsWith(head, "ply") || absl::StartsWith(head, "PLY")) {
-        return CheckPlyHeader(bytes);
-      }
+    case MeshFormat::kPly:  // assimp gives up on a file without the magic by itself, and
+                            // takes it in any case ("plY" went unchecked, and leaked)
+      if (absl::StartsWithIgnoreCase(head, "ply")) return CheckPlyHeader(bytes);
       return absl::OkStatus();
     case MeshFormat::kOff:
       return CheckOffHeader(bytes);

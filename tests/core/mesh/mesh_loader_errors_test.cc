@@ -185,6 +185,16 @@ TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
     EXPECT_THAT(s.message(), AllOf(HasSubstr("element \"face\""), HasSubstr(count),
                                    HasSubstr("non-negative decimal integer")));
   }
+  // The CI fuzz run: assimp takes the magic in any case, and "plY" skipped our checks (an ASCII
+  // value that is not a number then leaked inside assimp). The checks run for any PLY now.
+  std::string ascii = absl::StrCat(
+      "plY\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_TRUE(LoadStatus(ascii, MeshFormat::kPly).ok()) << LoadStatus(ascii, MeshFormat::kPly);
+  EXPECT_TRUE(LoadStatus(ascii, MeshFormat::kAuto).ok());
+  ascii.replace(ascii.find("1 0 0\n"), 6, "1 0 0\x01v 1 0 0\n");
+  EXPECT_THAT(LoadStatus(ascii, MeshFormat::kPly).message(), HasSubstr("has too many values"));
   // tests/fuzz/mesh_upload_fuzzer: end_header glued to the last property line made assimp read
   // the binary data as header (SEGV).
   std::string glued = BinaryPlyTriangle("uchar", 3);
