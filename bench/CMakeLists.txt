@@ -15,6 +15,17 @@ add_executable(solver_benchmark solver_benchmark.cc)
 target_link_libraries(solver_benchmark PRIVATE graspd_core graspd_bench_support)
 graspd_set_warnings(solver_benchmark)
 
+# 2..8 contacts: the automatic neighbourhood against K-contact moves and the full product.
+add_executable(contacts_benchmark contacts_benchmark.cc)
+target_link_libraries(contacts_benchmark PRIVATE graspd_core graspd_bench_support)
+graspd_set_warnings(contacts_benchmark)
+
+# Quality against time: sampling, single runs, restarts and budget planning on the same seeds.
+add_executable(quality_time_benchmark quality_time_benchmark.cc)
+target_link_libraries(quality_time_benchmark PRIVATE graspd_core graspd_bench_support
+  nlohmann_json::nlohmann_json)
+graspd_set_warnings(quality_time_benchmark)
+
 # Mesh hierarchy build times and scaling (core/hierarchy); see the usage at the top of the file.
 add_executable(hierarchy_benchmark hierarchy_benchmark.cc)
 target_link_libraries(hierarchy_benchmark PRIVATE graspd_hierarchy graspd_cgal graspd_bench_support)

@@ -427,6 +427,7 @@ struct PlanJob {
   MeshFormat inline_format = MeshFormat::kAuto;
   SolverParameters params;
   RestartOptions restart_options;
+  PlanBudget budget;  // active: plan within it instead of restart_options.restarts runs
   Clock::time_point submitted;
 };
 
@@ -469,8 +470,17 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
               absl::StrCat("restarts = ", restarts, " is out of range: it must be from 1 to ",
                            service.options().max_restarts)};
     }
-    job.restart_options.init =
+    absl::StatusOr<InitMethod> init =
         InitMethodFromProto(request.init_method(), request.initial_faces_size() > 0);
+    if (!init.ok()) return ToGrpcStatus(init.status());
+    job.restart_options.init = *init;
+    if (request.has_budget()) {
+      absl::StatusOr<PlanBudget> budget = PlanBudgetFromProto(request.budget());
+      if (!budget.ok()) return ToGrpcStatus(budget.status());
+      job.budget = *budget;
+      const absl::Status starts = CheckBudgetStarts(*init, restarts);
+      if (!starts.ok()) return ToGrpcStatus(starts);
+    }
     if (request.initial_faces_size() > 0 && job.restart_options.init != InitMethod::kGiven) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "initial_faces is only used with INIT_METHOD_GIVEN: leave init_method unset (or "
@@ -512,8 +522,12 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
                 "PlanRequest names no mesh: set mesh_id or inline_mesh"};
     }
     job.restart_options.stop = &stream_->stop();
-    stream_->SetParamsDigest(PlanParamsDigest(job.params, job.restart_options));
+    stream_->SetParamsDigest(PlanParamsDigest(job.params, job.restart_options, job.budget));
     stream_->AddLogField("restarts", absl::StrCat(restarts));
+    if (job.budget.active()) {
+      stream_->AddLogField("budget",
+                           absl::StrCat(job.budget.seconds, "s/", job.budget.evaluations, "evals"));
+    }
     CopyDeadline(context, &stream_->stop());
     job.submitted = Clock::now();
     auto shared_job = std::make_shared<PlanJob>(std::move(job));
@@ -617,8 +631,45 @@ void RunPlan(PlanJob& job) {
     };
     const Clock::time_point solve_start = Clock::now();
     PoolExecutor executor(&service.pool());
-    absl::StatusOr<RestartsResult> result =
-        RunRestarts(**hierarchy, job.params, job.restart_options, executor, on_level);
+    absl::StatusOr<RestartsResult> result;
+    std::optional<v1::BudgetReport> budget_report;
+    if (job.budget.active()) {
+      auto on_best = [&](const BestUpdate& best) {
+        try {
+          v1::PlanResponse message;
+          v1::BestUpdate& update = *message.mutable_best_update();
+          update.set_run(best.run);
+          update.set_start(InitMethodToProto(best.start));
+          GraspToProto(best.grasp, update.mutable_grasp());
+          update.set_elapsed_seconds(best.elapsed_seconds);
+          update.set_evaluations(best.evaluations);
+          stream.PushUpdate(std::move(message));
+        } catch (...) {
+          callback_failed = true;
+          stop.RequestStop();
+        }
+      };
+      BudgetOptions options{.seed = job.restart_options.seed,
+                            .budget = job.budget,
+                            .initial_faces = job.restart_options.initial_faces,
+                            .workers = service.pool().threads(),
+                            .stop = &stop};
+      absl::StatusOr<BudgetResult> planned =
+          PlanWithinBudget(**hierarchy, job.params, options, executor, on_level, on_best);
+      if (planned.ok()) {
+        budget_report.emplace();
+        budget_report->set_runs(static_cast<int32_t>(planned->runs.runs.size()));
+        budget_report->set_discarded_runs(planned->discarded_runs);
+        budget_report->set_evaluations(planned->evaluations);
+        budget_report->set_coarse_evaluations(planned->coarse_evaluations);
+        budget_report->set_seconds(planned->seconds);
+        result = std::move(planned->runs);
+      } else {
+        result = planned.status();
+      }
+    } else {
+      result = RunRestarts(**hierarchy, job.params, job.restart_options, executor, on_level);
+    }
     const double solve_seconds = SecondsSince(solve_start);
     stream.AddLogField("solve_ms", Millis(solve_seconds));
     if (callback_failed) {
@@ -632,6 +683,8 @@ void RunPlan(PlanJob& job) {
     out.set_mesh_id(record.id);
     GraspToProto(result->best().final_grasp, out.mutable_best());
     out.set_best_run(result->best_run);
+    out.set_warning(AnswerWarning(*result, job.params));
+    if (budget_report.has_value()) *out.mutable_budget() = *budget_report;
     for (const RunResult& run : result->runs) RunResultToProto(run, out.add_runs());
     out.set_hierarchy_from_cache(from_cache);
     out.set_queue_seconds(queue_seconds);
@@ -770,6 +823,7 @@ grpc::Status Evaluate(GraspPlannerService& service, const v1::EvaluateGraspReque
   grasp.set_reachability(metrics.reachability);
   grasp.set_theta(metrics.theta);
   grasp.set_force_closed(metrics.force_closed);
+  grasp.set_reachable(metrics.reachability <= params->reach_bound);
   return grpc::Status::OK;
 }
 

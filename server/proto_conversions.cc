@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "absl/strings/str_cat.h"
+
 namespace graspd::server {
 
 absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParameters& proto) {
@@ -17,6 +19,24 @@ absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParam
   if (proto.has_top_faces()) p.top_faces = proto.top_faces();
   if (proto.has_eta()) p.eta = proto.eta();
   if (proto.has_adaptive()) p.adaptive = proto.adaptive();
+  switch (proto.reach_mode()) {
+    case v1::REACH_MODE_UNSPECIFIED:
+    case v1::REACH_MODE_STRICT:
+      p.reach_mode = ReachMode::kStrict;
+      break;
+    case v1::REACH_MODE_PAPER:
+      p.reach_mode = ReachMode::kPaper;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("reach_mode = ", static_cast<int>(proto.reach_mode()),
+                       " is not a ReachMode: give REACH_MODE_STRICT (1), REACH_MODE_PAPER (2) or "
+                       "leave it unset"));
+  }
+  if (proto.has_max_moved_contacts()) p.max_moved_contacts = proto.max_moved_contacts();
+  if (proto.has_max_candidates_per_step()) {
+    p.max_candidates_per_step = proto.max_candidates_per_step();
+  }
   const absl::Status status = ValidateSolverParameters(p);
   if (!status.ok()) return status;
   return p;
@@ -37,17 +57,58 @@ absl::StatusOr<QualityParameters> QualityParametersFromProto(
   return QualityParameters{.friction = p.friction, .alpha = p.alpha, .reach_bound = p.reach_bound};
 }
 
-InitMethod InitMethodFromProto(v1::InitMethod method, bool has_initial_faces) {
+absl::StatusOr<InitMethod> InitMethodFromProto(v1::InitMethod method, bool has_initial_faces) {
   switch (method) {
+    case v1::INIT_METHOD_UNSPECIFIED:
+      return has_initial_faces ? InitMethod::kGiven : InitMethod::kRandom;
     case v1::INIT_METHOD_RANDOM:
       return InitMethod::kRandom;
     case v1::INIT_METHOD_KMEANS:
       return InitMethod::kKMeans;
     case v1::INIT_METHOD_GIVEN:
       return InitMethod::kGiven;
+    case v1::INIT_METHOD_COARSE_BEST:
+      return InitMethod::kCoarseBest;
+    case v1::INIT_METHOD_POLISH:
+      return absl::InvalidArgumentError(
+          "init_method POLISH only reports a budget's refinement: give RANDOM, KMEANS, GIVEN, "
+          "COARSE_BEST or leave it unset");
     default:
-      return has_initial_faces ? InitMethod::kGiven : InitMethod::kRandom;
+      return absl::InvalidArgumentError(absl::StrCat(
+          "init_method = ", static_cast<int>(method),
+          " is not an InitMethod: give RANDOM (1), KMEANS (2), GIVEN (3), COARSE_BEST (4) or "
+          "leave it unset"));
   }
+}
+
+v1::InitMethod InitMethodToProto(InitMethod method) {
+  switch (method) {
+    case InitMethod::kRandom:
+      return v1::INIT_METHOD_RANDOM;
+    case InitMethod::kKMeans:
+      return v1::INIT_METHOD_KMEANS;
+    case InitMethod::kGiven:
+      return v1::INIT_METHOD_GIVEN;
+    case InitMethod::kCoarseBest:
+      return v1::INIT_METHOD_COARSE_BEST;
+    case InitMethod::kPolish:
+      return v1::INIT_METHOD_POLISH;
+  }
+  return v1::INIT_METHOD_UNSPECIFIED;
+}
+
+absl::StatusOr<PlanBudget> PlanBudgetFromProto(const v1::PlanBudget& proto) {
+  PlanBudget budget;
+  budget.seconds = proto.seconds();
+  budget.evaluations = proto.evaluations();
+  const absl::Status status = ValidatePlanBudget(budget);
+  if (!status.ok()) return status;
+  if (!budget.active()) {
+    return absl::InvalidArgumentError(
+        "budget has neither seconds nor evaluations above 0: set one (or both), or leave the "
+        "budget unset to run `restarts` runs");
+  }
+  return budget;
 }
 
 MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name) {
@@ -93,6 +154,7 @@ void GraspToProto(const GraspReport& grasp, v1::Grasp* out) {
   out->set_reachability(grasp.reachability);
   out->set_theta(grasp.theta);
   out->set_force_closed(grasp.force_closed);
+  out->set_reachable(grasp.reachable);
 }
 
 void LevelUpdateToProto(const LevelReport& report, v1::LevelUpdate* out) {
@@ -119,6 +181,7 @@ void RunResultToProto(const RunResult& run, v1::RunResult* out) {
   GraspToProto(run.final_grasp, out->mutable_final_grasp());
   EvaluationsToProto(run.counters, out->mutable_evaluations());
   out->set_seconds(run.seconds);
+  out->set_start(InitMethodToProto(run.start));
 }
 
 void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out) {

@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "core/mesh/mesh_format.h"
 #include "core/quality/contact_wrenches.h"
+#include "core/search/budget_planner.h"
 #include "core/search/multilevel_solver.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
@@ -36,7 +37,12 @@ absl::StatusOr<QualityParameters> QualityParametersFromProto(
     const v1::GraspQualityParameters& proto);
 
 // kRandom / kKMeans / kGiven; UNSPECIFIED means kGiven iff `has_initial_faces`.
-InitMethod InitMethodFromProto(v1::InitMethod method, bool has_initial_faces);
+// InvalidArgument for a value the enum does not have.
+absl::StatusOr<InitMethod> InitMethodFromProto(v1::InitMethod method, bool has_initial_faces);
+v1::InitMethod InitMethodToProto(InitMethod method);
+// Unset fields are 0 (no limit); InvalidArgument for a budget message with neither field above
+// 0 or a value out of range (ValidatePlanBudget).
+absl::StatusOr<PlanBudget> PlanBudgetFromProto(const v1::PlanBudget& proto);
 
 // The format hint: `format` if given, else guessed from `file_name` (kAuto if unknown).
 MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name);

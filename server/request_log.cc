@@ -39,6 +39,10 @@ absl::string_view InitName(InitMethod init) {
       return "kmeans";
     case InitMethod::kGiven:
       return "given";
+    case InitMethod::kCoarseBest:
+      return "coarse";
+    case InitMethod::kPolish:
+      return "polish";
   }
   return "unknown";
 }
@@ -68,14 +72,22 @@ std::string ChooseRequestId(std::optional<absl::string_view> client_id) {
   return NewRequestId();
 }
 
-std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options) {
+std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options,
+                                const PlanBudget& budget) {
   std::string text = absl::StrCat(
       "plan/1 m=", params.contacts, " ", Friction(params.friction), " alpha=", Number(params.alpha),
       " r=", Number(params.reach_bound), " u=", params.coarsening_steps, " o=", params.top_faces,
       " eta=", params.eta, " adaptive=", params.adaptive ? 1 : 0,
       " max_candidates=", params.max_candidates_per_step, " max_steps=", params.max_steps_per_level,
-      " init=", InitName(options.init), " seed=", options.seed);
-  if (options.init == InitMethod::kRandom) absl::StrAppend(&text, " restarts=", options.restarts);
+      " reach=", params.reach_mode == ReachMode::kStrict ? "strict" : "paper",
+      " moved=", params.max_moved_contacts, " init=", InitName(options.init),
+      " seed=", options.seed);
+  if (budget.active()) {
+    absl::StrAppend(&text, " budget_s=", Number(budget.seconds),
+                    " budget_evals=", budget.evaluations);
+  } else if (options.init == InitMethod::kRandom) {
+    absl::StrAppend(&text, " restarts=", options.restarts);
+  }
   if (options.init == InitMethod::kGiven) {
     absl::StrAppend(&text, " faces=", absl::StrJoin(options.initial_faces, ","));
   }
@@ -88,8 +100,9 @@ std::string CanonicalQualityParams(const FrictionModel& friction, double alpha,
                       " r=", Number(reach_bound));
 }
 
-std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options) {
-  return Digest(CanonicalPlanParams(params, options));
+std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options,
+                             const PlanBudget& budget) {
+  return Digest(CanonicalPlanParams(params, options, budget));
 }
 
 std::string QualityParamsDigest(const FrictionModel& friction, double alpha, double reach_bound) {

@@ -19,6 +19,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "core/quality/contact_wrenches.h"
+#include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 
@@ -46,11 +47,13 @@ inline constexpr size_t kParamsDigestLength = 12;
 // one: the first kParamsDigestLength hex digits of SHA-256 of a canonical text. For Plan, the
 // restart options are normalised as the solver uses them (`restarts` only counts for random
 // initialisation, `initial_faces` only for given faces; the stop token is ignored).
-std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options);
+std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options,
+                             const PlanBudget& budget = {});
 std::string QualityParamsDigest(const FrictionModel& friction, double alpha, double reach_bound);
 
 // The canonical texts behind the digests (for tests and debugging).
-std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options);
+std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options,
+                                const PlanBudget& budget = {});
 std::string CanonicalQualityParams(const FrictionModel& friction, double alpha, double reach_bound);
 
 // One finished request.

@@ -15,7 +15,7 @@ constexpr int kCoarseningSteps[] = {0, 1, 2, 3, 4, 6, 8, 10};
 Json LevelsSweep(const HarnessConfig& config, MeshCache& cache, const PaperObject& object) {
   Json settings = Json::array();
   for (int u : kCoarseningSteps) {
-    SolverParameters params;
+    SolverParameters params = PaperSolverParameters();
     params.reach_bound = 0.5;
     params.eta = 1;
     params.adaptive = false;  // "only the 1st-order neighborhood is considered"

@@ -7,7 +7,7 @@
 namespace graspd::paper {
 
 Json RunObjects(const HarnessConfig& config, MeshCache& cache, const std::map<std::string, Json>&) {
-  SolverParameters params;
+  SolverParameters params = PaperSolverParameters();
   params.reach_bound = 1.0;
   params.eta = 1;
   params.adaptive = false;

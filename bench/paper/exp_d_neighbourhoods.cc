@@ -25,7 +25,7 @@ Json RunNeighbourhoods(const HarnessConfig& config, MeshCache& cache,
   const PaperObject object = StandIn(config, "plane");
   Json out = Json::array();
   for (const Setting& s : settings) {
-    SolverParameters params;
+    SolverParameters params = PaperSolverParameters();
     params.reach_bound = 0.133;
     params.eta = s.eta;
     params.adaptive = s.adaptive;

@@ -53,7 +53,7 @@ Json BatchesJson(const std::vector<SamplingResult>& batches, const SolverParamet
 
 Json RunSampling(const HarnessConfig& config, MeshCache& cache,
                  const std::map<std::string, Json>&) {
-  SolverParameters params;
+  SolverParameters params = PaperSolverParameters();
   params.reach_bound = 0.133;
   params.eta = 1;
   params.adaptive = true;

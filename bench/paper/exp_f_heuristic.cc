@@ -12,7 +12,7 @@ namespace graspd::paper {
 
 Json RunHeuristic(const HarnessConfig& config, MeshCache& cache,
                   const std::map<std::string, Json>&) {
-  SolverParameters params;
+  SolverParameters params = PaperSolverParameters();
   params.reach_bound = 0.33;
   params.eta = 1;
   params.adaptive = true;

@@ -12,7 +12,7 @@ namespace {
 constexpr double kBounds[] = {0.033, 0.066, 0.2, 0.33};
 
 SolverParameters AdaptiveParams(const HarnessConfig& config, double r, int contacts) {
-  SolverParameters params;
+  SolverParameters params = PaperSolverParameters();
   params.reach_bound = r;
   params.contacts = contacts;
   params.eta = 1;

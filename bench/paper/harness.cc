@@ -97,6 +97,13 @@ double Round(double value) {
   return std::round(value * scale) / scale;
 }
 
+SolverParameters PaperSolverParameters() {
+  SolverParameters params;
+  params.reach_mode = ReachMode::kPaper;
+  params.max_moved_contacts = kMaxContacts;
+  return params;
+}
+
 Json ParamsJson(const SolverParameters& params) {
   return {{"contacts", params.contacts},
           {"mu", params.friction.mu},
@@ -106,7 +113,9 @@ Json ParamsJson(const SolverParameters& params) {
           {"coarsening_steps", params.coarsening_steps},
           {"top_faces", params.top_faces},
           {"eta", params.eta},
-          {"adaptive", params.adaptive}};
+          {"adaptive", params.adaptive},
+          {"reach_mode", params.reach_mode == ReachMode::kPaper ? "paper" : "strict"},
+          {"max_moved_contacts", params.max_moved_contacts}};
 }
 
 Json HierarchyJson(const MeshHierarchy& hierarchy) {

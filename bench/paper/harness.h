@@ -73,6 +73,12 @@ std::vector<RunResult> RunRandomStarts(const MeshHierarchy& hierarchy,
 // "theta never decreases" survives it).
 double Round(double value);
 
+// The solver as the paper describes it, which every experiment starts from: the soft penalty of
+// Eq. 2 with the climb's end returned as it is (ReachMode::kPaper), and the full product of
+// Eq. 4 in every step however large (max_moved_contacts = 8). The service's defaults (strict
+// reachability, moves of fewer contacts for m >= 4) are measured in experiment H.
+SolverParameters PaperSolverParameters();
+
 Json ParamsJson(const SolverParameters& params);
 Json HierarchyJson(const MeshHierarchy& hierarchy);
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "client/graspctl/command_line.h"
+#include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 
@@ -28,7 +29,7 @@ int RunViewCommand(const std::vector<std::string>& args);
 std::set<std::string> RemoteValueFlags();
 // graspctl plan MESH --server HOST:PORT ...: what `plan` does, solved by the server.
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
-                  const RestartOptions& options);
+                  const RestartOptions& options, const PlanBudget& budget);
 // graspctl upload MESH [--format F] [--json OUT]: stores the mesh, prints its id and stats.
 int RunUploadCommand(const std::vector<std::string>& args);
 // graspctl evaluate MESH --faces F1,F2,... [quality parameters] [--json OUT]: Q, R, theta.

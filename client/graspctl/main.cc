@@ -11,7 +11,10 @@ constexpr const char* kUsage =
     R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
 
 usage (in-process):
-  graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans] [--json OUT]
+  graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans|coarse]
+                [--json OUT]
+  graspctl plan MESH [parameters] --budget SECONDS [--budget-evals N] [--seed S]
+      (anytime: runs from diverse starts until the budget is spent; prints each new best)
   graspctl sample MESH --samples N [parameters] [--seed S] [--json OUT]
   graspctl quality FILE.json
   graspctl plan MESH ... --html OUT.html   (also: a self-contained 3-D viewer page)
@@ -32,6 +35,11 @@ parameters (paper defaults):
   --contacts M (3)  --mu MU (1)  --r R (0.5)  --alpha A (4)  --cone-edges K (8)
   --levels U (4)  --top-faces O (100)  --eta E (1)  --no-adaptive  --threads T (cores)
   --faces F1,F2,...  (initial faces on the input mesh; implies --init given)
+  --reach strict|paper (strict: the best evaluated grasp with R <= r; paper: the climb's end,
+      R <= r or not)
+  --max-moved K (0: automatic)  contacts one hill-climbing step may move; K >= M is the paper's
+      full product; 0: full for M <= 3, 3 for M = 4, 2 for M >= 5
+  --max-candidates N (2e7)  a step with more grasps fails (INVALID_ARGUMENT)
 )";
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "client/graspctl/commands.h"
@@ -12,6 +13,7 @@
 #include "client/graspctl/result_json.h"
 #include "client/graspctl/solver_flags.h"
 #include "core/baselines/random_sampling.h"
+#include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 
 namespace graspd::cli {
@@ -33,13 +35,15 @@ int RunPlanCommand(const std::vector<std::string>& args) {
 
   auto options = ParseRestartOptions(*cl);
   if (!options.ok()) return Fail("plan", options.status());
+  auto budget = ParsePlanBudget(*cl, *options);
+  if (!budget.ok()) return Fail("plan", budget.status());
   if (cl->Has("html") && !ViewerAvailable()) return Fail("plan", ViewerUnavailableError());
   if (cl->Has("html") && cl->Has("server")) {
     std::cerr << "graspctl plan: --html needs the hierarchy, which stays on the server: write "
                  "--json PLAN.json and run graspctl view PLAN.json MESH --html OUT.html\n";
     return 2;
   }
-  if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options);
+  if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options, *budget);
   auto threads = cl->GetInt("threads", std::max(1u, std::thread::hardware_concurrency()));
   if (!threads.ok()) return Fail("plan", threads.status());
 
@@ -55,15 +59,40 @@ int RunPlanCommand(const std::vector<std::string>& args) {
     std::lock_guard<std::mutex> lock(print_mutex);
     std::cout << LevelLine(level) << std::endl;
   };
-  ThreadExecutor executor(static_cast<int>(std::clamp<int64_t>(*threads, 1, 256)));
+  const int workers = static_cast<int>(std::clamp<int64_t>(*threads, 1, 256));
+  ThreadExecutor executor(workers);
   const auto start = std::chrono::steady_clock::now();
-  auto result = RunRestarts(hierarchy, *params, *options, executor, on_level);
+  absl::StatusOr<RestartsResult> result;
+  std::optional<BudgetResult> budget_result;
+  if (budget->active()) {
+    // Hundreds of runs: one line per new best instead of one per level.
+    auto on_best = [&](const BestUpdate& best) {
+      std::lock_guard<std::mutex> lock(print_mutex);
+      std::cout << BestUpdateLine(best) << std::endl;
+    };
+    auto planned = PlanWithinBudget(hierarchy, *params,
+                                    {.seed = options->seed,
+                                     .budget = *budget,
+                                     .initial_faces = options->initial_faces,
+                                     .workers = workers},
+                                    executor, nullptr, on_best);
+    if (!planned.ok()) return Fail("plan", planned.status());
+    result = planned->runs;
+    budget_result = std::move(*planned);
+    std::cout << BudgetLine(*budget_result) << "\n";
+  } else {
+    result = RunRestarts(hierarchy, *params, *options, executor, on_level);
+  }
   if (!result.ok()) return Fail("plan", result.status());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << BestLine(result->best_run, result->best().final_grasp, seconds) << "\n";
-  const nlohmann::json plan = PlanJson(
-      SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds), *params, *result, seconds);
+  if (const std::string warning = AnswerWarning(*result, *params); !warning.empty()) {
+    std::cerr << "graspctl plan: warning: " << warning << "\n";
+  }
+  nlohmann::json plan = PlanJson(SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds),
+                                 *params, *result, seconds);
+  if (budget_result.has_value()) plan["budget"] = BudgetJson(*budget, *budget_result);
   if (cl->Has("json")) {
     const std::string out = cl->GetString("json", "");
     if (!WriteJsonFile(out, plan)) {

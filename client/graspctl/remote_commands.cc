@@ -145,6 +145,10 @@ v1::InitMethod InitMethodToProto(InitMethod init) {
       return v1::INIT_METHOD_KMEANS;
     case InitMethod::kGiven:
       return v1::INIT_METHOD_GIVEN;
+    case InitMethod::kCoarseBest:
+      return v1::INIT_METHOD_COARSE_BEST;
+    case InitMethod::kPolish:  // never a request's
+      break;
     case InitMethod::kRandom:
       break;
   }
@@ -166,7 +170,7 @@ std::set<std::string> RemoteValueFlags() {
 }
 
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
-                  const RestartOptions& options) {
+                  const RestartOptions& options, const PlanBudget& budget) {
   auto client_options = ClientOptionsFrom(cl);
   if (!client_options.ok()) return Fail("plan", client_options.status());
   absl::StatusOr<GraspdClient> connected = Connect(cl, *client_options);
@@ -182,12 +186,27 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
   for (int32_t face : options.initial_faces) request.add_initial_faces(face);
   request.set_restarts(options.restarts);
   request.set_seed(options.seed);
+  if (budget.active()) {
+    request.mutable_budget()->set_seconds(budget.seconds);
+    request.mutable_budget()->set_evaluations(budget.evaluations);
+  }
 
   std::cout << "mesh " << mesh_file << " (id " << mesh->id().substr(0, 12) << "): planning on "
             << client.address() << std::endl;
-  auto plan = client.Plan(*mesh, request, [](const v1::LevelUpdate& update) {
-    std::cout << LevelLine(client::LevelReportFromProto(update)) << std::endl;
-  });
+  // With a budget (hundreds of runs): one line per new best instead of one per level.
+  auto on_level = [&](const v1::LevelUpdate& update) {
+    if (!budget.active()) std::cout << LevelLine(client::LevelReportFromProto(update)) << std::endl;
+  };
+  auto on_best = [](const v1::BestUpdate& update) {
+    BestUpdate best;
+    best.run = update.run();
+    best.start = client::InitMethodFromProto(update.start());
+    best.grasp = client::GraspReportFromProto(update.grasp());
+    best.elapsed_seconds = update.elapsed_seconds();
+    best.evaluations = update.evaluations();
+    std::cout << BestUpdateLine(best) << std::endl;
+  };
+  auto plan = client.Plan(*mesh, request, on_level, on_best);
   if (!plan.ok()) return Fail("plan", plan.status());
   const v1::PlanResult& result = plan->result;
   std::cout << absl::StrFormat(
@@ -198,6 +217,17 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
       plan->request_id.empty() ? "" : ", request " + plan->request_id);
   const RestartsResult restarts = RestartsFromProto(*plan);
   std::cout << BestLine(result.best_run(), restarts.best().final_grasp, plan->seconds) << "\n";
+  if (!result.warning().empty()) {
+    std::cerr << "graspctl plan: warning: " << result.warning() << "\n";
+  }
+  if (result.has_budget()) {
+    std::cout << absl::StrFormat(
+        "budget: %d runs counted (%d finished past the budget, not counted), %lld evaluations "
+        "(%lld in the coarse search), %.3f s\n",
+        result.budget().runs(), result.budget().discarded_runs(),
+        static_cast<long long>(result.budget().evaluations()),
+        static_cast<long long>(result.budget().coarse_evaluations()), result.budget().seconds());
+  }
   if (!cl.Has("json")) return 0;
 
   // The mesh's stats for the "mesh" object (a plan does not return them).
@@ -213,6 +243,16 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                   {"build_seconds", result.build_seconds()},
                   {"solve_seconds", result.solve_seconds()},
                   {"request_id", plan->request_id}};
+  if (result.has_budget()) {
+    const v1::BudgetReport& b = result.budget();
+    j["budget"] = {{"seconds_asked", budget.seconds},
+                   {"evaluations_asked", budget.evaluations},
+                   {"runs", b.runs()},
+                   {"discarded_runs", b.discarded_runs()},
+                   {"evaluations", b.evaluations()},
+                   {"coarse_evaluations", b.coarse_evaluations()},
+                   {"seconds", b.seconds()}};
+  }
   return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
 }
 

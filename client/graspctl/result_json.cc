@@ -26,7 +26,10 @@ nlohmann::json ParametersJson(const SolverParameters& p) {
           {"levels", p.coarsening_steps},
           {"top_faces", p.top_faces},
           {"eta", p.eta},
-          {"adaptive", p.adaptive}};
+          {"adaptive", p.adaptive},
+          {"reach_mode", p.reach_mode == ReachMode::kPaper ? "paper" : "strict"},
+          {"max_moved_contacts", p.max_moved_contacts},
+          {"max_candidates_per_step", p.max_candidates_per_step}};
 }
 
 MeshSummary SummarizeHierarchy(const std::string& file, const MeshHierarchy& h,
@@ -65,7 +68,8 @@ nlohmann::json GraspJson(const GraspReport& g) {
           {"Q", g.q},
           {"R", g.reachability},
           {"theta", g.theta},
-          {"force_closed", g.force_closed}};
+          {"force_closed", g.force_closed},
+          {"reachable", g.reachable}};
 }
 
 nlohmann::json LevelJson(const LevelReport& l) {
@@ -96,6 +100,7 @@ nlohmann::json RunJson(const RunResult& run) {
   final_grasp["seconds"] = run.seconds;
   return {{"run", run.run},
           {"seed", run.seed},
+          {"start", StartName(run.start)},
           {"initial_top_faces", run.initial_top},
           {"levels", levels},
           {"final", final_grasp},
@@ -136,9 +141,54 @@ std::string LevelLine(const LevelReport& l) {
 }
 
 std::string BestLine(int best_run, const GraspReport& best, double seconds) {
-  return absl::StrFormat("best run %d: faces %s  Q %g  R %g  theta %g  %s  (%g s)", best_run,
+  return absl::StrFormat("best run %d: faces %s  Q %g  R %g  theta %g  %s  %s  (%g s)", best_run,
                          absl::StrJoin(best.faces, " "), best.q, best.reachability, best.theta,
-                         best.force_closed ? "force-closed" : "NOT force-closed", seconds);
+                         best.force_closed ? "force-closed" : "NOT force-closed",
+                         best.reachable ? "reachable" : "UNREACHABLE", seconds);
+}
+
+std::string StartName(InitMethod start) {
+  switch (start) {
+    case InitMethod::kRandom:
+      return "random";
+    case InitMethod::kKMeans:
+      return "kmeans";
+    case InitMethod::kGiven:
+      return "given";
+    case InitMethod::kCoarseBest:
+      return "coarse";
+    case InitMethod::kPolish:
+      return "polish";
+  }
+  return "unknown";
+}
+
+std::string BestUpdateLine(const BestUpdate& best) {
+  const GraspReport& g = best.grasp;
+  return absl::StrFormat(
+      "best so far: run %d (%s start)  faces %s  Q %.6f  R %.4f  theta %+.6f  %s  %s  evals %lld  "
+      "%.3fs",
+      best.run, StartName(best.start), absl::StrJoin(g.faces, " "), g.q, g.reachability, g.theta,
+      g.force_closed ? "force-closed" : "not-closed", g.reachable ? "reachable" : "unreachable",
+      static_cast<long long>(best.evaluations), best.elapsed_seconds);
+}
+
+std::string BudgetLine(const BudgetResult& r) {
+  return absl::StrFormat(
+      "budget: %d runs counted (%d finished past the budget, not counted), %lld evaluations (%lld "
+      "in the coarse search), %.3f s",
+      static_cast<int>(r.runs.runs.size()), r.discarded_runs, static_cast<long long>(r.evaluations),
+      static_cast<long long>(r.coarse_evaluations), r.seconds);
+}
+
+nlohmann::json BudgetJson(const PlanBudget& budget, const BudgetResult& r) {
+  return {{"seconds_asked", budget.seconds},
+          {"evaluations_asked", budget.evaluations},
+          {"runs", r.runs.runs.size()},
+          {"discarded_runs", r.discarded_runs},
+          {"evaluations", r.evaluations},
+          {"coarse_evaluations", r.coarse_evaluations},
+          {"seconds", r.seconds}};
 }
 
 }  // namespace graspd::cli

@@ -6,6 +6,7 @@
 
 #include "core/baselines/random_sampling.h"
 #include "core/hierarchy/mesh_hierarchy.h"
+#include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "nlohmann/json.hpp"
 
@@ -45,5 +46,13 @@ nlohmann::json SampleJson(const MeshSummary& mesh, const SolverParameters& param
 std::string LevelLine(const LevelReport& level);
 // The closing line of a plan: the best run's final grasp and the wall time.
 std::string BestLine(int best_run, const GraspReport& best, double seconds);
+
+// Budget planning: one line per new best, the budget's summary, and its JSON object
+// (`budget`: seconds, evaluations asked; runs, discarded_runs, evaluations, coarse_evaluations,
+// seconds spent).
+std::string StartName(InitMethod start);
+std::string BestUpdateLine(const BestUpdate& best);
+std::string BudgetLine(const BudgetResult& result);
+nlohmann::json BudgetJson(const PlanBudget& budget, const BudgetResult& result);
 
 }  // namespace graspd::cli

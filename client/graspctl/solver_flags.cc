@@ -15,8 +15,9 @@
 namespace graspd::cli {
 
 std::set<std::string> SolverValueFlags() {
-  return {"contacts", "mu",  "r",   "alpha",  "cone-edges", "levels", "top-faces",
-          "eta",      "rho", "com", "format", "json",       "seed",   "threads"};
+  return {"contacts",  "mu",      "r",     "alpha",     "cone-edges",    "levels",
+          "top-faces", "eta",     "rho",   "com",       "format",        "json",
+          "seed",      "threads", "reach", "max-moved", "max-candidates"};
 }
 std::set<std::string> SolverSwitches() { return {"no-adaptive"}; }
 
@@ -38,6 +39,19 @@ absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl) {
   p.coarsening_steps = clamp(u);
   p.eta = clamp(eta);
   p.adaptive = !cl.Has("no-adaptive");
+  const std::string reach = cl.GetString("reach", "strict");
+  if (reach == "strict") {
+    p.reach_mode = ReachMode::kStrict;
+  } else if (reach == "paper") {
+    p.reach_mode = ReachMode::kPaper;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--reach must be strict or paper, not \"", reach, "\""));
+  }
+  ASSIGN_OR_RETURN(int64_t moved, cl.GetInt("max-moved", p.max_moved_contacts));
+  p.max_moved_contacts = clamp(moved);
+  ASSIGN_OR_RETURN(p.max_candidates_per_step,
+                   cl.GetInt("max-candidates", p.max_candidates_per_step));
   if (cl.Has("com")) {
     std::vector<std::string> parts = absl::StrSplit(cl.GetString("com", ""), ',');
     double xyz[3];
@@ -64,7 +78,21 @@ absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::str
   return faces;
 }
 
-std::set<std::string> RestartValueFlags() { return {"init", "restarts", "faces"}; }
+std::set<std::string> RestartValueFlags() {
+  return {"init", "restarts", "faces", "budget", "budget-evals"};
+}
+
+absl::StatusOr<PlanBudget> ParsePlanBudget(const CommandLine& cl, const RestartOptions& options) {
+  PlanBudget budget;
+  ASSIGN_OR_RETURN(budget.seconds, cl.GetDouble("budget", 0.0));
+  ASSIGN_OR_RETURN(budget.evaluations, cl.GetInt("budget-evals", 0));
+  if ((cl.Has("budget") || cl.Has("budget-evals")) && !budget.active()) {
+    return absl::InvalidArgumentError("--budget and --budget-evals must be above 0");
+  }
+  RETURN_IF_ERROR(ValidatePlanBudget(budget));
+  if (budget.active()) RETURN_IF_ERROR(CheckBudgetStarts(options.init, options.restarts));
+  return budget;
+}
 
 absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl) {
   RestartOptions options;
@@ -73,11 +101,13 @@ absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl) {
     options.init = InitMethod::kRandom;
   } else if (init == "kmeans") {
     options.init = InitMethod::kKMeans;
+  } else if (init == "coarse") {
+    options.init = InitMethod::kCoarseBest;
   } else if (init == "given") {
     options.init = InitMethod::kGiven;
     ASSIGN_OR_RETURN(options.initial_faces, ParseFaceList("faces", cl.GetString("faces", "")));
   } else {
-    return absl::InvalidArgumentError("--init must be random, kmeans or given");
+    return absl::InvalidArgumentError("--init must be random, kmeans, coarse or given");
   }
   ASSIGN_OR_RETURN(int64_t seed, cl.GetInt("seed", 0));
   ASSIGN_OR_RETURN(int64_t restarts, cl.GetInt("restarts", 1));

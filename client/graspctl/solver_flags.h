@@ -8,6 +8,7 @@
 #include "client/graspctl/command_line.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
+#include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 
@@ -23,9 +24,13 @@ absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl);
 // "F1,F2,..." as face indices. InvalidArgument naming `flag` otherwise.
 absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::string& text);
 
-// --init random|kmeans|given, --faces, --seed, --restarts (plan, in-process or on a server).
+// --init random|kmeans|coarse|given, --faces, --seed, --restarts, --budget, --budget-evals
+// (plan, in-process or on a server).
 std::set<std::string> RestartValueFlags();
 absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl);
+// --budget SECONDS and --budget-evals N; inactive if neither is given. InvalidArgument for a
+// value out of range or a budget with --restarts / --init kmeans|coarse.
+absl::StatusOr<PlanBudget> ParsePlanBudget(const CommandLine& cl, const RestartOptions& options);
 
 struct LoadedHierarchy {
   MeshHierarchy hierarchy;

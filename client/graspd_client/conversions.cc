@@ -59,6 +59,10 @@ void SolverParametersToProto(const SolverParameters& p, v1::SolverParameters* ou
   out->set_top_faces(static_cast<int32_t>(p.top_faces));
   out->set_eta(p.eta);
   out->set_adaptive(p.adaptive);
+  out->set_reach_mode(p.reach_mode == ReachMode::kPaper ? v1::REACH_MODE_PAPER
+                                                        : v1::REACH_MODE_STRICT);
+  out->set_max_moved_contacts(p.max_moved_contacts);
+  out->set_max_candidates_per_step(p.max_candidates_per_step);
 }
 
 void QualityParametersToProto(const SolverParameters& p, v1::GraspQualityParameters* out) {
@@ -68,6 +72,21 @@ void QualityParametersToProto(const SolverParameters& p, v1::GraspQualityParamet
   out->set_torque_scale(p.friction.torque_scale);
   out->set_alpha(p.alpha);
   out->set_reach_bound(p.reach_bound);
+}
+
+InitMethod InitMethodFromProto(v1::InitMethod method) {
+  switch (method) {
+    case v1::INIT_METHOD_KMEANS:
+      return InitMethod::kKMeans;
+    case v1::INIT_METHOD_GIVEN:
+      return InitMethod::kGiven;
+    case v1::INIT_METHOD_COARSE_BEST:
+      return InitMethod::kCoarseBest;
+    case v1::INIT_METHOD_POLISH:
+      return InitMethod::kPolish;
+    default:
+      return InitMethod::kRandom;
+  }
 }
 
 GraspReport GraspReportFromProto(const v1::Grasp& g) {
@@ -81,6 +100,7 @@ GraspReport GraspReportFromProto(const v1::Grasp& g) {
   out.reachability = g.reachability();
   out.theta = g.theta();
   out.force_closed = g.force_closed();
+  out.reachable = g.reachable();
   return out;
 }
 
@@ -107,6 +127,7 @@ RunResult RunResultFromProto(const v1::RunResult& r) {
   out.seed = r.seed();
   out.initial_top.assign(r.initial_top().faces().begin(), r.initial_top().faces().end());
   out.final_grasp = GraspReportFromProto(r.final_grasp());
+  out.start = InitMethodFromProto(r.start());
   out.counters = CountersFromProto(r.evaluations());
   out.seconds = r.seconds();
   return out;

@@ -17,6 +17,8 @@ void SolverParametersToProto(const SolverParameters& params, v1::SolverParameter
 // The Q, R and theta parameters of `params` (EvaluateGrasp).
 void QualityParametersToProto(const SolverParameters& params, v1::GraspQualityParameters* out);
 
+// Where a run started (RunResult.start, BestUpdate.start); unset or unknown reads as random.
+InitMethod InitMethodFromProto(v1::InitMethod method);
 GraspReport GraspReportFromProto(const v1::Grasp& grasp);
 LevelReport LevelReportFromProto(const v1::LevelUpdate& update);
 // The run's outcome; RunResult::levels is left empty (the levels arrive as LevelUpdates).

@@ -154,7 +154,8 @@ absl::StatusOr<v1::UploadMeshResponse> GraspdClient::Upload(const MeshSource& me
 }
 
 absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& request,
-                                                   const LevelUpdateCallback& on_level) const {
+                                                   const LevelUpdateCallback& on_level,
+                                                   const BestUpdateCallback& on_best) const {
   const Clock::time_point start = Clock::now();
   grpc::ClientContext context;
   Prepare(&context);
@@ -166,6 +167,9 @@ absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& reques
     if (message.has_level_update()) {
       if (on_level) on_level(message.level_update());
       outcome.updates.push_back(std::move(*message.mutable_level_update()));
+    } else if (message.has_best_update()) {
+      if (on_best) on_best(message.best_update());
+      outcome.best_updates.push_back(std::move(*message.mutable_best_update()));
     } else if (message.has_result()) {
       outcome.result = std::move(*message.mutable_result());
       has_result = true;
@@ -183,15 +187,16 @@ absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& reques
 }
 
 absl::StatusOr<PlanOutcome> GraspdClient::Plan(const MeshSource& mesh, v1::PlanRequest request,
-                                               const LevelUpdateCallback& on_level) const {
+                                               const LevelUpdateCallback& on_level,
+                                               const BestUpdateCallback& on_best) const {
   const Clock::time_point start = Clock::now();
   request.set_mesh_id(mesh.id());
-  absl::StatusOr<PlanOutcome> outcome = PlanAsIs(request, on_level);
+  absl::StatusOr<PlanOutcome> outcome = PlanAsIs(request, on_level, on_best);
   // NOT_FOUND comes before any update: the server does not hold the mesh (any more).
   if (outcome.status().code() == absl::StatusCode::kNotFound) {
     absl::StatusOr<v1::UploadMeshResponse> uploaded = Upload(mesh);
     if (!uploaded.ok()) return uploaded.status();
-    outcome = PlanAsIs(request, on_level);
+    outcome = PlanAsIs(request, on_level, on_best);
     if (outcome.ok()) outcome->uploaded = true;
   }
   if (outcome.ok()) outcome->seconds = SecondsSince(start);

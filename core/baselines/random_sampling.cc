@@ -91,7 +91,7 @@ absl::StatusOr<SamplingResult> SampleBestReachable(const MeshHierarchy& hierarch
                                             ") in ", result.draws,
                                             " random draws; raise r or max_draws."));
   }
-  result.best = MakeGraspReport(hierarchy, 0, best, best_value);
+  result.best = MakeGraspReport(hierarchy, 0, best, best_value, params.reach_bound);
   result.counters = objective.counters();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -1,8 +1,10 @@
 #include "core/search/hill_climbing.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "core/search/support_table.h"
@@ -13,6 +15,68 @@ namespace {
 constexpr int kMaxDirections = SupportTable::kMaxDirections;
 // Candidates bounded and ordered at a time (24 bytes each).
 constexpr int64_t kChunk = 1 << 20;
+// How often a scan polls its stop token: every this many candidates bounded, and every this
+// many exact evaluations (a budget's time limit must end a large scan promptly).
+constexpr int64_t kStopPollCandidates = 1 << 15;
+constexpr int64_t kStopPollPops = 1 << 6;
+
+// One block of a step's neighbourhood. The full product of Eq. 4 is one block in which every
+// contact ranges over its whole neighbourhood (its own face included). Moves of at most K < m
+// contacts are one block per set of 1..K contacts that move, each moved contact ranging over
+// its neighbourhood without its own face, so every candidate grasp appears exactly once.
+struct MoveBlock {
+  int64_t offset = 0;  // index of the block's first candidate in the step's enumeration
+  int64_t size = 0;
+  bool full = false;
+  int num_moved = 0;
+  std::array<int, kMaxContacts> moved{};       // contact indices, ascending
+  std::array<int64_t, kMaxContacts> stride{};  // per moved position; the last is 1
+};
+
+// a * b, or `saturation` if that is smaller.
+int64_t SaturatingProduct(int64_t a, int64_t b, int64_t saturation) {
+  if (b != 0 && a > saturation / b) return saturation;
+  return std::min(a * b, saturation);
+}
+
+// Appends the block of `moved` (ranging over `choices`) unless it is empty; *total grows by its
+// size and saturates just above `cap`.
+void AddBlock(const int* moved, int count, bool full,
+              const std::vector<std::vector<int32_t>>& choices, int64_t cap, int64_t* total,
+              std::vector<MoveBlock>* blocks) {
+  MoveBlock block;
+  block.full = full;
+  block.num_moved = count;
+  int64_t size = 1;
+  for (int p = count - 1; p >= 0; --p) {
+    block.moved[p] = moved[p];
+    block.stride[p] = size;
+    size = SaturatingProduct(size, static_cast<int64_t>(choices[moved[p]].size()), cap + 1);
+  }
+  if (size == 0) return;
+  block.size = size;
+  block.offset = *total;
+  *total = std::min(*total + size, cap + 1);
+  blocks->push_back(block);
+}
+
+// Calls visit(contacts, count) for every set of 1..k of the contacts 0..m-1: smaller sets
+// first, each size in lexicographic order.
+template <typename Visit>
+void ForEachSubset(int m, int k, Visit visit) {
+  std::array<int, kMaxContacts> set{};
+  for (int size = 1; size <= k; ++size) {
+    for (int i = 0; i < size; ++i) set[i] = i;
+    while (true) {
+      visit(set.data(), size);
+      int i = size - 1;
+      while (i >= 0 && set[i] == m - size + i) --i;
+      if (i < 0) break;
+      ++set[i];
+      for (int j = i + 1; j < size; ++j) set[j] = set[j - 1] + 1;
+    }
+  }
+}
 
 struct Candidate {
   double ub_theta;  // upper bound on theta
@@ -24,7 +88,7 @@ struct Candidate {
 }  // namespace
 
 absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const GraspFaces& start,
-                                          const StopToken* stop) {
+                                          const StopToken* stop, int64_t max_full_evaluations) {
   const SolverParameters& params = objective.params();
   const ContactSurface& surface = objective.surface();
   const int m = static_cast<int>(start.size());
@@ -40,31 +104,60 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
   std::vector<Vec6> recent_witnesses;
   auto is_unit = [](const Vec6& u) { return std::abs(u.squaredNorm() - 1.0) < 1e-6; };
   if (is_unit(objective.last_witness())) recent_witnesses.push_back(objective.last_witness());
-  std::vector<std::vector<int32_t>> hoods(m);
+  std::vector<std::vector<int32_t>> hoods(m);   // N^eta of each contact, its own face included
+  std::vector<std::vector<int32_t>> others(m);  // the same without the contact's own face
   std::vector<int32_t> union_faces;
   SupportTable table;
+  std::vector<MoveBlock> blocks;
+  std::vector<int64_t> block_offsets;
 
   while (result.steps < params.max_steps_per_level) {
-    if (stop != nullptr && stop->StopRequested()) {
+    if ((stop != nullptr && stop->StopRequested()) ||
+        objective.counters().full_evaluations >= max_full_evaluations) {
       result.stopped = true;
       return result;
     }
     ++result.steps;
     const int eta =
         params.adaptive && !result.value.force_closed ? std::max(params.eta, 2) : params.eta;
-    int64_t product = 1;
+    const int64_t cap = params.max_candidates_per_step;
+    int64_t full_product = 1;  // saturates just above the larger of the two limits
+    const int64_t saturation = std::max(cap, kAutoFullProductLimit) + 1;
     union_faces.clear();
     for (int i = 0; i < m; ++i) {
       hoods[i] = surface.Neighbourhood(result.grasp[i], eta);
-      product *= static_cast<int64_t>(hoods[i].size());
-      if (product > params.max_candidates_per_step) {
-        return absl::ResourceExhaustedError(absl::StrCat(
-            "a hill-climbing step would have to compare more than ", params.max_candidates_per_step,
-            " grasps (", m, " contacts, neighbourhood order ", eta,
-            "); use fewer contacts, a lower eta, adaptive off, or raise max_candidates_per_step."));
+      others[i].clear();
+      for (int32_t f : hoods[i]) {
+        if (f != result.grasp[i]) others[i].push_back(f);
       }
+      full_product =
+          SaturatingProduct(full_product, static_cast<int64_t>(hoods[i].size()), saturation);
       union_faces.insert(union_faces.end(), hoods[i].begin(), hoods[i].end());
     }
+    const int moved_at_most = MovedContactsPerStep(params, full_product);
+    blocks.clear();
+    int64_t total = 0;
+    if (moved_at_most >= m) {
+      std::array<int, kMaxContacts> all{};
+      for (int i = 0; i < m; ++i) all[i] = i;
+      AddBlock(all.data(), m, /*full=*/true, hoods, cap, &total, &blocks);
+    } else {
+      ForEachSubset(m, moved_at_most, [&](const int* moved, int count) {
+        AddBlock(moved, count, /*full=*/false, others, cap, &total, &blocks);
+      });
+    }
+    if (total > cap) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "a hill-climbing step would have to compare more than ", cap, " grasps (", m,
+          " contacts, neighbourhood order ", eta, ", ",
+          moved_at_most >= m ? std::string("every contact moving")
+                             : absl::StrCat("at most ", moved_at_most, " contacts moving"),
+          "); use fewer contacts, a lower eta, adaptive off, a smaller max_moved_contacts, or "
+          "raise max_candidates_per_step (at most 10^10)."));
+    }
+    block_offsets.clear();
+    for (const MoveBlock& b : blocks) block_offsets.push_back(b.offset);
+    const int64_t product = total;
     std::sort(union_faces.begin(), union_faces.end());
     union_faces.erase(std::unique(union_faces.begin(), union_faces.end()), union_faces.end());
     table.Reset(union_faces);
@@ -72,9 +165,12 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
          ++it) {
       table.AddDirection(*it, objective);
     }
-    std::vector<std::vector<int>> hood_local(m);
+    std::vector<std::vector<int>> hood_local(m), other_local(m);
+    std::array<int, kMaxContacts> current_local{};
     for (int i = 0; i < m; ++i) {
       for (int32_t f : hoods[i]) hood_local[i].push_back(table.LocalIndex(f));
+      for (int32_t f : others[i]) other_local[i].push_back(table.LocalIndex(f));
+      current_local[i] = table.LocalIndex(result.grasp[i]);
     }
 
     // Best-first scan of the product (branch and bound): every candidate gets a cheap upper
@@ -83,20 +179,28 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
     // enumeration index, and the current grasp (index -1) wins every tie, so the result is
     // exactly that of evaluating the product in order and keeping the first strict maximum.
     // The product is processed in chunks so memory stays bounded for huge neighbourhoods.
-    std::array<int64_t, kMaxContacts> stride{};
-    stride[m - 1] = 1;
-    for (int i = m - 2; i >= 0; --i)
-      stride[i] = stride[i + 1] * static_cast<int64_t>(hoods[i + 1].size());
     int64_t best_index = -1;
     ObjectiveValue best_value = result.value;
     std::array<int32_t, kMaxContacts> candidate{};
     std::array<int32_t, kMaxContacts> sorted{};
     std::array<int, kMaxContacts> local{};
+    // Candidate `index` of the step's enumeration: blocks in order, and within a block the
+    // moved contacts in mixed radix, the last one fastest (for the full product this is the
+    // order of the paper's Cartesian product).
     auto decode = [&](int64_t index) {
-      for (int i = 0; i < m; ++i) {
-        const int p = static_cast<int>(index / stride[i] % static_cast<int64_t>(hoods[i].size()));
-        candidate[i] = hoods[i][p];
-        local[i] = hood_local[i][p];
+      const auto it = std::upper_bound(block_offsets.begin(), block_offsets.end(), index) - 1;
+      const MoveBlock& block = blocks[it - block_offsets.begin()];
+      const int64_t within = index - block.offset;
+      std::copy(result.grasp.begin(), result.grasp.end(), candidate.begin());
+      std::copy(current_local.begin(), current_local.begin() + m, local.begin());
+      for (int p = 0; p < block.num_moved; ++p) {
+        const int c = block.moved[p];
+        const std::vector<int32_t>& faces = block.full ? hoods[c] : others[c];
+        const std::vector<int>& faces_local = block.full ? hood_local[c] : other_local[c];
+        const size_t pos =
+            static_cast<size_t>(within / block.stride[p] % static_cast<int64_t>(faces.size()));
+        candidate[c] = faces[pos];
+        local[c] = faces_local[pos];
       }
       return SortDistinct(absl::MakeConstSpan(candidate.data(), m), &sorted);
     };
@@ -121,6 +225,11 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
       heap.clear();
       const int64_t chunk_end = std::min(product, chunk + kChunk);
       for (int64_t index = chunk; index < chunk_end; ++index) {
+        if ((index & (kStopPollCandidates - 1)) == 0 && index > chunk && stop != nullptr &&
+            stop->StopRequested()) {
+          result.stopped = true;
+          return result;
+        }
         if (!decode(index) ||
             std::equal(candidate.begin(), candidate.begin() + m, result.grasp.begin())) {
           continue;
@@ -130,7 +239,9 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
         const double bound = table.UpperBound(local.data(), m);
         if (bound <= kForceClosureMargin) {  // certainly not force-closed: theta is exact
           ++objective.mutable_counters().bounded;
-          offer(ObjectiveValue{-penalty, 0.0, reachability, false}, index);
+          const ObjectiveValue value{-penalty, 0.0, reachability, false};
+          objective.NoteSettled(sorted_span, value);
+          offer(value, index);
           continue;
         }
         if (bound - penalty < best_value.theta) {
@@ -140,7 +251,12 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
         heap.push_back({bound - penalty, penalty, index, table.num_directions()});
       }
       std::make_heap(heap.begin(), heap.end(), lower_priority);
+      int64_t pops = 0;
       while (!heap.empty()) {
+        if ((++pops & (kStopPollPops - 1)) == 0 && stop != nullptr && stop->StopRequested()) {
+          result.stopped = true;
+          return result;
+        }
         Candidate top = heap.front();
         if (top.ub_theta < best_value.theta ||
             (top.ub_theta == best_value.theta && top.index > best_index)) {
@@ -154,9 +270,10 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
           // Directions were added since this bound was computed: tighten it and requeue.
           if (bound <= kForceClosureMargin) {
             ++objective.mutable_counters().bounded;
-            offer(
-                ObjectiveValue{-top.penalty, 0.0, objective.SortedReachability(sorted_span), false},
-                top.index);
+            const ObjectiveValue value{-top.penalty, 0.0, objective.SortedReachability(sorted_span),
+                                       false};
+            objective.NoteSettled(sorted_span, value);
+            offer(value, top.index);
             continue;
           }
           top.ub_theta = bound - top.penalty;

@@ -1,8 +1,11 @@
 // Refinement on one level (Sec. IV-C, Alg. 2): greedy hill climbing over the Cartesian product
-// of the contacts' eta-order neighbourhoods (Eq. 4), optionally adaptive.
+// of the contacts' eta-order neighbourhoods (Eq. 4), optionally adaptive. For many contacts the
+// product grows as |N|^m; SolverParameters::max_moved_contacts then limits a step to grasps
+// that move at most that many contacts (MovedContactsPerStep).
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -27,12 +30,17 @@ struct HillClimbResult {
 };
 
 // Climbs from `start` (distinct usable faces of objective's level) until no grasp of the
-// neighbourhood has a strictly larger theta (ties keep the current grasp). Candidates that a
-// support-function bound proves cannot win are skipped without computing Q: the result is the
-// same as evaluating every candidate. Checks `stop` before every scan and every 2^20
-// candidates. ResourceExhausted if a neighbourhood product exceeds
-// params.max_candidates_per_step.
-absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const GraspFaces& start,
-                                          const StopToken* stop = nullptr);
+// step's neighbourhood (the full product, or moves of at most max_moved_contacts contacts) has a
+// strictly larger theta (ties keep the current grasp). Candidates that a support-function bound
+// proves cannot win are skipped without computing Q: the result is the same as evaluating every
+// candidate. Checks `stop` before every scan and, within one, every 2^15 candidates bounded and 64
+// evaluated (a scan cut short keeps the grasp it started from). InvalidArgument if a step's
+// neighbourhood has more grasps than params.max_candidates_per_step (the parameters ask for too
+// much work).
+// `max_full_evaluations` (of `objective`'s counter) is checked before every scan, like `stop`,
+// so a climb cut by it is reproducible.
+absl::StatusOr<HillClimbResult> HillClimb(
+    LevelObjective& objective, const GraspFaces& start, const StopToken* stop = nullptr,
+    int64_t max_full_evaluations = std::numeric_limits<int64_t>::max());
 
 }  // namespace graspd

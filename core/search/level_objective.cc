@@ -75,7 +75,19 @@ ObjectiveValue LevelObjective::ComputeExact(absl::Span<const int32_t> sorted_fac
   v.force_closed = q.force_closed;
   v.reachability = SortedReachability(sorted_faces);
   v.theta = v.q - Penalty(v.reachability);
+  NoteSettled(sorted_faces, v);
   return v;
+}
+
+void LevelObjective::NoteSettled(absl::Span<const int32_t> sorted_faces,
+                                 const ObjectiveValue& value) {
+  if (!IsReachable(value.reachability, params_)) return;
+  if (best_reachable_.has_value() && !(value.theta > best_reachable_->value.theta)) return;
+  BestReachable best;
+  std::copy(sorted_faces.begin(), sorted_faces.end(), best.faces.begin());
+  best.size = static_cast<int>(sorted_faces.size());
+  best.value = value;
+  best_reachable_ = best;
 }
 
 ObjectiveValue LevelObjective::Evaluate(absl::Span<const int32_t> faces) {
@@ -100,6 +112,7 @@ bool LevelObjective::EvaluateIfAbove(absl::Span<const int32_t> sorted_faces, dou
     // Certainly not force-closed: Q is exactly 0 and theta needs no hull.
     ++counters_.bounded;
     *value = ObjectiveValue{-penalty, 0.0, reachability, false};
+    NoteSettled(sorted_faces, *value);
     return true;
   }
   if (upper_bound_q - penalty <= threshold) {

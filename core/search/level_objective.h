@@ -3,7 +3,9 @@
 // not thread-safe.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
@@ -15,8 +17,7 @@
 
 namespace graspd {
 
-// The maximum number of contacts a grasp may have (SolverParameters::contacts <= 8).
-inline constexpr int kMaxContacts = 8;
+using GraspFacesArray = std::array<int32_t, kMaxContacts>;
 
 struct ObjectiveValue {
   double theta = 0.0;
@@ -57,6 +58,20 @@ class LevelObjective {
   bool EvaluateIfAbove(absl::Span<const int32_t> sorted_faces, double upper_bound_q,
                        double threshold, ObjectiveValue* value);
 
+  // Records a value settled without Evaluate (Q = 0 proven by a bound) for best_reachable().
+  void NoteSettled(absl::Span<const int32_t> sorted_faces, const ObjectiveValue& value);
+
+  // The reachable grasp (R <= r) of highest theta among every grasp this objective settled
+  // exactly (full evaluations and Q = 0 bounds; the first found wins ties); faces ascending.
+  // ReachMode::kStrict returns it when the climb ends on an unreachable grasp.
+  struct BestReachable {
+    GraspFacesArray faces{};
+    int size = 0;
+    ObjectiveValue value;
+    std::vector<int32_t> Faces() const { return {faces.begin(), faces.begin() + size}; }
+  };
+  const std::optional<BestReachable>& best_reachable() const { return best_reachable_; }
+
   // R of a sorted set of faces, and its penalty.
   double SortedReachability(absl::Span<const int32_t> sorted_faces) const;
   double Penalty(double reachability) const;
@@ -90,6 +105,7 @@ class LevelObjective {
   absl::flat_hash_map<Key, ObjectiveValue> table_;  // the paper's look-up table
   Vec6 last_witness_ = Vec6::Zero();
   EvaluationCounters counters_;
+  std::optional<BestReachable> best_reachable_;
 };
 
 // Sorts a small grasp into `out` (ascending); returns false if two faces are equal.

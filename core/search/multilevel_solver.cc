@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/search/coarse_search.h"
 #include "core/search/initialization.h"
 #include "core/search/seeded_random.h"
 
@@ -17,7 +18,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
-                            const ObjectiveValue& value) {
+                            const ObjectiveValue& value, double reach_bound) {
   const ContactSurface& surface = hierarchy.level(level).contacts;
   GraspReport report;
   report.level = level;
@@ -31,7 +32,26 @@ GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const Gra
   report.reachability = value.reachability;
   report.theta = value.theta;
   report.force_closed = value.force_closed;
+  report.reachable = value.reachability <= reach_bound;
   return report;
+}
+
+GraspReport ChooseFinalGrasp(const MeshHierarchy& hierarchy, const SolverParameters& params,
+                             const LevelObjective& level0, const GraspFaces& climb_end,
+                             const ObjectiveValue& climb_value) {
+  // A reachable climb's end is also the best reachable grasp settled: every candidate of every
+  // scan had theta <= that scan's winner <= the end's theta.
+  if (params.reach_mode == ReachMode::kStrict && !IsReachable(climb_value.reachability, params) &&
+      level0.best_reachable().has_value()) {
+    const LevelObjective::BestReachable& best = *level0.best_reachable();
+    return MakeGraspReport(hierarchy, 0, best.Faces(), best.value, params.reach_bound);
+  }
+  return MakeGraspReport(hierarchy, 0, climb_end, climb_value, params.reach_bound);
+}
+
+bool BetterAnswer(const GraspReport& a, const GraspReport& b, const SolverParameters& params) {
+  if (params.reach_mode == ReachMode::kStrict && a.reachable != b.reachable) return a.reachable;
+  return a.theta > b.theta;
 }
 
 absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
@@ -46,6 +66,7 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
   RunResult run;
   run.run = options.run;
   run.seed = options.seed;
+  run.start = options.init;
   run.initial_top = initial_top;
   QualityEvaluator evaluator;
   GraspFaces grasp = initial_top;
@@ -61,7 +82,10 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
     report.level = level;
     report.num_levels = hierarchy.num_levels();
     report.level_faces = hierarchy.level(level).contacts.num_faces();
-    report.grasp = MakeGraspReport(hierarchy, level, grasp, climb.value);
+    report.grasp = MakeGraspReport(hierarchy, level, grasp, climb.value, params.reach_bound);
+    if (level == 0) {
+      run.final_grasp = ChooseFinalGrasp(hierarchy, params, objective, grasp, climb.value);
+    }
     report.steps = climb.steps;
     report.moves = climb.moves;
     report.path = std::move(climb.path);
@@ -75,13 +99,13 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
       run.stopped = true;
       for (int l = level - 1; l >= 0; --l) grasp = ExtendGrasp(hierarchy, grasp, l);
       LevelObjective finest(hierarchy.level(0).contacts, params, &evaluator);
-      run.final_grasp = MakeGraspReport(hierarchy, 0, grasp, finest.Evaluate(grasp));
+      const ObjectiveValue value = finest.Evaluate(grasp);
+      if (level > 0) run.final_grasp = ChooseFinalGrasp(hierarchy, params, finest, grasp, value);
       run.counters += finest.counters();
       run.seconds = SecondsSince(start);
       return run;
     }
   }
-  run.final_grasp = run.levels.back().grasp;
   run.seconds = SecondsSince(start);
   return run;
 }
@@ -115,6 +139,14 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
           starts.begin(), starts.end(), [&](const GraspFaces& a, const GraspFaces& b) {
             return objective.Evaluate(a).theta < objective.Evaluate(b).theta;
           });
+      break;
+    }
+    case InitMethod::kPolish:
+      return absl::InvalidArgumentError("polish is not an initialisation");
+    case InitMethod::kCoarseBest: {
+      ASSIGN_OR_RETURN(std::vector<GraspFaces> starts,
+                       CoarseStarts(hierarchy, params, options.seed, 1, options.stop));
+      initial = starts.front();
       break;
     }
   }

@@ -21,7 +21,10 @@
 
 namespace graspd {
 
-enum class InitMethod { kRandom, kKMeans, kGiven };
+// kCoarseBest: a best grasp of the top level per k-means cluster combination (coarse_search.h).
+// kPolish: not an initialisation but a budget's refinement of its best answer on level 0 with
+// larger neighbourhoods (budget_planner.h); it only appears in results.
+enum class InitMethod { kRandom, kKMeans, kGiven, kCoarseBest, kPolish };
 
 // A grasp with everything a caller needs, in both frames.
 struct GraspReport {
@@ -34,6 +37,7 @@ struct GraspReport {
   double reachability = 0.0;  // normalised units
   double theta = 0.0;
   bool force_closed = false;
+  bool reachable = false;  // reachability <= r
 };
 
 // Sent through the callback after every level is refined.
@@ -64,9 +68,13 @@ struct SolveOptions {
 struct RunResult {
   int run = 0;
   uint64_t seed = 0;
-  GraspFaces initial_top;           // the initial grasp on the top level
-  std::vector<LevelReport> levels;  // top level first, level 0 last
-  GraspReport final_grasp;          // on level 0
+  InitMethod start = InitMethod::kRandom;  // where the initial grasp came from
+  GraspFaces initial_top;                  // the initial grasp on the top level
+  std::vector<LevelReport> levels;         // top level first, level 0 last
+  // On level 0. ReachMode::kPaper: the climb's end. kStrict: the climb's end if it is
+  // reachable, else the best reachable grasp settled on level 0 (final_grasp.reachable false
+  // only when there was none).
+  GraspReport final_grasp;
   EvaluationCounters counters;
   double seconds = 0.0;
   bool stopped = false;  // the stop token fired: final_grasp is the best so far
@@ -88,8 +96,18 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
                                               const SolveOptions& options,
                                               const LevelCallback& on_level = nullptr);
 
-// A grasp of `level` with its metrics, contacts mapped to the caller's frame.
+// A grasp of `level` with its metrics, contacts mapped to the caller's frame; reachable iff
+// value.reachability <= reach_bound.
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
-                            const ObjectiveValue& value);
+                            const ObjectiveValue& value, double reach_bound);
+
+// The grasp a run returns on level 0 given the climb's end there (see RunResult::final_grasp).
+GraspReport ChooseFinalGrasp(const MeshHierarchy& hierarchy, const SolverParameters& params,
+                             const LevelObjective& level0, const GraspFaces& climb_end,
+                             const ObjectiveValue& climb_value);
+
+// Whether grasp a beats grasp b as a plan's answer: higher theta, and under ReachMode::kStrict
+// a reachable grasp before any unreachable one.
+bool BetterAnswer(const GraspReport& a, const GraspReport& b, const SolverParameters& params);
 
 }  // namespace graspd

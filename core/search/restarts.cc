@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/search/coarse_search.h"
 #include "core/search/initialization.h"
 #include "core/search/seeded_random.h"
 
@@ -38,6 +39,14 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
       LevelObjective objective(hierarchy.level(top).contacts, params, &evaluator);
       ASSIGN_OR_RETURN(starts, KMeansStarts(hierarchy.level(top), objective, options.seed,
                                             kKMeansMaxGraspsPerCombination, options.stop));
+      seeds.assign(starts.size(), options.seed);
+      break;
+    }
+    case InitMethod::kPolish:
+      return absl::InvalidArgumentError("polish is not an initialisation");
+    case InitMethod::kCoarseBest: {
+      ASSIGN_OR_RETURN(starts,
+                       CoarseStarts(hierarchy, params, options.seed, kCoarseStarts, options.stop));
       seeds.assign(starts.size(), options.seed);
       break;
     }
@@ -79,11 +88,19 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
     return absl::CancelledError("the plan was stopped before any run started");
   }
   for (size_t i = 1; i < out.runs.size(); ++i) {
-    if (out.runs[i].final_grasp.theta > out.runs[out.best_run].final_grasp.theta) {
+    if (BetterAnswer(out.runs[i].final_grasp, out.runs[out.best_run].final_grasp, params)) {
       out.best_run = static_cast<int>(i);
     }
   }
   return out;
+}
+
+std::string AnswerWarning(const RestartsResult& result, const SolverParameters& params) {
+  const GraspReport& best = result.best().final_grasp;
+  if (params.reach_mode != ReachMode::kStrict || best.reachable) return "";
+  return absl::StrCat("no reachable grasp was found: every grasp evaluated on level 0 has R > r = ",
+                      params.reach_bound, " (the best has R = ", best.reachability,
+                      "); raise r (reach_bound), run more restarts, or plan with init kmeans");
 }
 
 }  // namespace graspd

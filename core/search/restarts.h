@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -12,8 +13,9 @@ namespace graspd {
 
 struct RestartOptions {
   InitMethod init = InitMethod::kRandom;
-  uint64_t seed = 0;         // run i uses RestartSeed(seed, i)
-  int restarts = 1;          // random: this many runs; k-means: one run per start; given: 1 run
+  uint64_t seed = 0;  // run i uses RestartSeed(seed, i)
+  // random: this many runs; k-means and coarse: one run per start; given: 1 run.
+  int restarts = 1;
   GraspFaces initial_faces;  // kGiven: faces of level 0
   const StopToken* stop = nullptr;
 };
@@ -21,7 +23,7 @@ struct RestartOptions {
 struct RestartsResult {
   std::vector<RunResult> runs;  // in run order (RunResult::run is the run's index)
   int skipped_runs = 0;         // runs not started because the stop token had fired
-  int best_run = 0;             // highest final theta, lowest index on ties
+  int best_run = 0;             // BetterAnswer over the final grasps, lowest index on ties
   const RunResult& best() const { return runs[best_run]; }
 };
 
@@ -33,5 +35,9 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
                                            const SolverParameters& params,
                                            const RestartOptions& options, Executor& executor,
                                            const LevelCallback& on_level = nullptr);
+
+// Empty, or in words what the caller must know about the answer: under ReachMode::kStrict, that
+// no run evaluated a reachable grasp, so the best is unreachable, and what to change.
+std::string AnswerWarning(const RestartsResult& result, const SolverParameters& params);
 
 }  // namespace graspd

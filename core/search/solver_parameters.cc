@@ -1,5 +1,6 @@
 #include "core/search/solver_parameters.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -46,14 +47,28 @@ absl::Status ValidateSolverParameters(const SolverParameters& p) {
                       "an integer from 4 to 10,000,000");
   }
   if (p.eta < 1 || p.eta > 4) return OutOfRange("eta", p.eta, "an integer from 1 to 4");
-  if (p.max_candidates_per_step < 1) {
+  if (p.reach_mode != ReachMode::kStrict && p.reach_mode != ReachMode::kPaper) {
+    return OutOfRange("reach_mode", static_cast<int>(p.reach_mode), "STRICT or PAPER");
+  }
+  if (p.max_moved_contacts < 0 || p.max_moved_contacts > kMaxContacts) {
+    return OutOfRange("max_moved_contacts", p.max_moved_contacts,
+                      "an integer from 0 (automatic) to 8");
+  }
+  if (p.max_candidates_per_step < 1 || p.max_candidates_per_step > 10'000'000'000) {
     return OutOfRange("max_candidates_per_step", static_cast<double>(p.max_candidates_per_step),
-                      "at least 1");
+                      "an integer from 1 to 10^10");
   }
   if (p.max_steps_per_level < 1) {
     return OutOfRange("max_steps_per_level", p.max_steps_per_level, "at least 1");
   }
   return absl::OkStatus();
+}
+
+int MovedContactsPerStep(const SolverParameters& params, int64_t full_product) {
+  const int m = params.contacts;
+  if (params.max_moved_contacts > 0) return std::min(params.max_moved_contacts, m);
+  if (m <= 3) return full_product <= kAutoFullProductLimit ? m : 2;
+  return m == 4 ? 3 : 2;
 }
 
 }  // namespace graspd

@@ -9,6 +9,23 @@
 
 namespace graspd {
 
+// The maximum number of contacts a grasp may have (SolverParameters::contacts <= 8).
+inline constexpr int kMaxContacts = 8;
+
+// What a run returns on level 0 (issue 11).
+enum class ReachMode {
+  // The best grasp by theta among every level-0 candidate evaluated with R <= r (the climb's
+  // end whenever that is reachable); the climb's end, marked unreachable, only when no
+  // evaluated candidate was reachable. The default of the service and graspctl.
+  kStrict,
+  // The paper's: the climb's end as it is, R <= r or not (Eq. 2's penalty is soft).
+  kPaper,
+};
+
+// With up to 3 contacts, automatic hill-climbing steps enumerate the full product of Eq. 4
+// (every contact moves) while it has at most this many grasps.
+inline constexpr int64_t kAutoFullProductLimit = 1'000'000;
+
 struct SolverParameters {
   int contacts = 3;          // m: contacts per grasp, 2..8
   FrictionModel friction;    // mu = 1, k = 8 cone edges, z = origin, rho = 1
@@ -18,14 +35,34 @@ struct SolverParameters {
   int64_t top_faces = 100;   // o: faces wanted at the top level
   int eta = 1;               // neighbourhood order of Eq. 4, 1..4
   bool adaptive = true;      // use eta = max(eta, 2) while the grasp is not force-closed
+  ReachMode reach_mode = ReachMode::kStrict;
+  // Contacts one hill-climbing step may move, 0..8; 0 = automatic (MovedContactsPerStep). A
+  // value >= contacts is the full product of Eq. 4 (the paper's); a smaller K moves at most K
+  // contacts to faces of their eta-neighbourhoods, the others staying where they are.
+  int max_moved_contacts = 0;
 
-  // Safety limits, not part of the paper. A hill-climbing step whose neighbourhood product
-  // (Eq. 4) has more grasps than this fails with ResourceExhausted instead of running for hours.
+  // Safety limits, not part of the paper. A hill-climbing step whose neighbourhood has more
+  // grasps than this fails with InvalidArgument (the parameters ask for too much work) instead
+  // of running for hours. 1..10^10.
   int64_t max_candidates_per_step = 20'000'000;
   int max_steps_per_level = 10'000;  // hill climbing stops here even if it could still improve
 };
 
 // InvalidArgument naming the parameter, its value and the allowed range.
 absl::Status ValidateSolverParameters(const SolverParameters& params);
+
+// How many contacts a hill-climbing step moves, given the size of the step's full product
+// (>= contacts means the full product). For max_moved_contacts = 0 (automatic), chosen from
+// measurements on the bunny at r = 0.5, 20 seeds (bench/README.md, "Contacts per grasp"):
+// - m <= 3: the full product (the paper's) while it has at most kAutoFullProductLimit grasps,
+//   else 2;
+// - m = 4: 3 (median Q 0.340 in 0.26 s a run, against 0.338 in 1.85 s for the full product);
+// - m >= 5: 2 (the full product grows as |N|^m: 66 s a run for m = 5, hours for m = 8).
+int MovedContactsPerStep(const SolverParameters& params, int64_t full_product);
+
+// Whether a grasp with reachability R counts as reachable: R <= r (Sec. III-C).
+inline bool IsReachable(double reachability, const SolverParameters& params) {
+  return reachability <= params.reach_bound;
+}
 
 }  // namespace graspd

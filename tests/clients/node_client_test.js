@@ -6,6 +6,7 @@
 
 const test = require('node:test');
 const assert = require('node:assert/strict');
+const { execFileSync } = require('node:child_process');
 const crypto = require('node:crypto');
 const fs = require('node:fs');
 const os = require('node:os');
@@ -17,6 +18,7 @@ const SERVER = process.env.GRASPD_SERVER;
 const MESHES = path.join(__dirname, '..', 'data', 'meshes');
 const SPOT = path.join(MESHES, 'spot.obj');
 const SPOT_BYTES = fs.readFileSync(SPOT);
+const EXAMPLE = path.join(__dirname, '..', '..', 'client', 'node', 'examples', 'plan_grasp.js');
 
 const sha256 = (bytes) => crypto.createHash('sha256').update(bytes).digest('hex');
 /** Spot with a unique comment line: the same geometry, bytes no server has seen. */
@@ -243,6 +245,89 @@ test('out-of-range parameters reject with INVALID_ARGUMENT naming the field', as
   assert.match(typo.details, /reach_bnd/);
 });
 
+test('reachable is R <= reach_bound, and a reachable best comes without a warning', async () => {
+  // Default parameters: reach_bound r = 0.5, reach_mode strict. On spot with seed 0 the climb
+  // ends just above r on level 0, and strict returns a reachable grasp instead.
+  const { result, updates } = await client.plan(SPOT, { seed: 0 });
+  for (const g of [...updates.map((u) => u.grasp), result.best]) {
+    assert.equal(typeof g.reachable, 'boolean');
+    assert.equal(g.reachable, g.reachability <= 0.5, `level ${g.level} R ${g.reachability}`);
+  }
+  assert.deepEqual(result.best, result.runs[0].final_grasp);
+  assert.equal(result.best.reachable, true);
+  assert.equal(result.warning, '');
+});
+
+test('reach_mode paper is accepted and returns the climb end as it is', async () => {
+  const { result, updates } = await client.plan(SPOT, { seed: 0, parameters: { reach_mode: 'paper' } });
+  assert.equal(result.best.level, 0);
+  assert.equal(result.best.faces.length, 3);
+  assert.equal(result.best.reachable, result.best.reachability <= 0.5);
+  // Reachable or not: the run's last (level-0) update.
+  const last = updates[updates.length - 1];
+  assert.equal(last.level, 0);
+  assert.deepEqual(result.best, last.grasp);
+  assert.equal(result.warning, ''); // paper never warns
+  // The full name, any case and the number are the same request.
+  for (const reachMode of ['PAPER', 'reach_mode_paper', 2]) {
+    const again = await client.plan(SPOT, { seed: 0, parameters: { reach_mode: reachMode } });
+    assert.deepEqual(again.result.best, result.best, `reach_mode ${reachMode}`);
+  }
+});
+
+test('strict with a reach_bound no grasp meets returns an unreachable best and a warning', async () => {
+  // R = 0 needs coincident contacts: with r = 1e-6 no grasp is reachable.
+  for (const reachMode of [undefined, 'strict', 'REACH_MODE_STRICT', 1]) {
+    const { result } = await client.plan(SPOT, { seed: 3, parameters: { reach_bound: 1e-6, reach_mode: reachMode } });
+    assert.equal(result.best.reachable, false, `reach_mode ${reachMode}`);
+    assert.ok(result.best.reachability > 1e-6);
+    assert.match(result.warning, /no reachable grasp/);
+  }
+  // Paper returns the unreachable grasp without a warning: the mode reached the server.
+  const paper = await client.plan(SPOT, { seed: 3, parameters: { reach_bound: 1e-6, reach_mode: 'paper' } });
+  assert.equal(paper.result.best.reachable, false);
+  assert.equal(paper.result.warning, '');
+});
+
+test('a reach_mode outside the enum is the server INVALID_ARGUMENT, an unknown name the client', async () => {
+  const server = await rejectsWith(client.plan(SPOT, { parameters: { reach_mode: 99 } }), 'INVALID_ARGUMENT');
+  assert.match(server.details, /reach_mode/);
+  for (const name of ['lenient', 'REACH_MODE_PAPR', 'constructor']) {
+    const local = await rejectsWith(client.plan(SPOT, { parameters: { reach_mode: name } }), 'INVALID_ARGUMENT');
+    assert.equal(local.grpcCode, 3);
+    assert.match(local.details, /^reach_mode ".*" is not one of strict, paper$/);
+    assert.ok(local.details.includes(JSON.stringify(name)), local.details);
+  }
+});
+
+test('max_moved_contacts and max_candidates_per_step (int64) reach the server', async () => {
+  // Above int32, as a number, a decimal string and a bigint.
+  for (const cap of [1e10, '10000000000', 10000000000n]) {
+    const { result } = await client.plan(SPOT, {
+      seed: 3,
+      parameters: { max_moved_contacts: 1, max_candidates_per_step: cap },
+    });
+    assert.equal(result.best.faces.length, 3, `max_candidates_per_step ${typeof cap}`);
+  }
+  for (const [field, value] of [
+    ['max_moved_contacts', 9],
+    ['max_candidates_per_step', 5],
+    ['max_candidates_per_step', '5'],
+    ['max_candidates_per_step', 5n],
+  ]) {
+    const err = await rejectsWith(client.plan(SPOT, { parameters: { [field]: value } }), 'INVALID_ARGUMENT');
+    assert.match(err.details, new RegExp(field), `${field} = ${value}`);
+  }
+  // evaluate() takes plan()'s parameters and drops the search-only fields.
+  const { grasp } = await client.evaluate(SPOT, [0, 1, 2], {
+    reach_bound: 0.4,
+    reach_mode: 'paper',
+    max_moved_contacts: 1,
+    max_candidates_per_step: 5n,
+  });
+  assert.equal(grasp.faces.length, 3);
+});
+
 test('an onLevel that throws cancels the plan and rejects with its error', async () => {
   const boom = new Error('stop here');
   let calls = 0;
@@ -260,4 +345,155 @@ test('an onLevel that throws cancels the plan and rejects with its error', async
 
 test('a deadline that has passed rejects with DEADLINE_EXCEEDED', async () => {
   await rejectsWith(client.plan(SPOT, { restarts: 50, timeoutMs: 1 }), 'DEADLINE_EXCEEDED');
+});
+
+test('an evaluation budget streams strictly better answers, the last one the best', async () => {
+  // Seed 7 with 20,000 evaluations on spot: a coarse start's answer, then a better random one.
+  const seen = [];
+  const { result, updates, bestUpdates } = await client.plan(SPOT, {
+    seed: 7,
+    budget: { evaluations: 20000 },
+    onBest: (b) => seen.push(b),
+  });
+  const budget = result.budget;
+  assert.ok(budget, 'result.budget must be set with a budget');
+  assert.ok(budget.runs >= 1);
+  assert.equal(budget.runs, result.runs.length);
+  assert.ok(Number(budget.coarse_evaluations) > 0);
+  assert.ok(Number(budget.evaluations) >= Number(budget.coarse_evaluations));
+  assert.ok(budget.seconds > 0);
+  // Coarse-search starts first, then random ones (and refinements of the best answer).
+  const starts = result.runs.map((r) => r.start);
+  const coarse = starts.filter((s) => s === 'INIT_METHOD_COARSE_BEST').length;
+  assert.ok(coarse > 0, `starts ${starts}`);
+  assert.deepEqual(starts.slice(0, coarse), Array(coarse).fill('INIT_METHOD_COARSE_BEST'));
+  assert.ok(starts.slice(coarse).includes('INIT_METHOD_RANDOM'), `starts ${starts}`);
+  const requestable = ['INIT_METHOD_UNSPECIFIED', 'INIT_METHOD_COARSE_BEST', 'INIT_METHOD_KMEANS', 'INIT_METHOD_GIVEN'];
+  assert.ok(!starts.slice(coarse).some((s) => requestable.includes(s)), `starts ${starts}`);
+
+  assert.equal(seen.length, bestUpdates.length);
+  seen.forEach((b, i) => assert.equal(b, bestUpdates[i]));
+  assert.ok(bestUpdates.length >= 1);
+  for (let i = 1; i < bestUpdates.length; i += 1) {
+    const [before, after] = [bestUpdates[i - 1], bestUpdates[i]];
+    // Reachable first, then theta.
+    assert.ok(
+      Number(after.grasp.reachable) > Number(before.grasp.reachable) ||
+        (after.grasp.reachable === before.grasp.reachable && after.grasp.theta > before.grasp.theta),
+      `update ${i} is not better: ${JSON.stringify([before.grasp.theta, after.grasp.theta])}`,
+    );
+    assert.ok(Number(after.evaluations) >= Number(before.evaluations));
+    assert.ok(after.elapsed_seconds >= before.elapsed_seconds);
+  }
+  for (const b of bestUpdates) {
+    assert.equal(b.grasp.level, 0);
+    assert.equal(b.grasp.faces.length, 3);
+    assert.ok(b.run < budget.runs);
+    assert.equal(b.start, result.runs[b.run].start);
+    assert.ok(Number(b.evaluations) <= Number(budget.evaluations));
+  }
+  const last = bestUpdates[bestUpdates.length - 1];
+  assert.deepEqual(last.grasp.faces, result.best.faces);
+  assert.deepEqual(last.grasp, result.best);
+  assert.equal(last.run, result.best_run);
+  assert.deepEqual(result.runs[result.best_run].final_grasp, result.best);
+  assert.ok(updates.length > 0); // level updates keep coming
+});
+
+test('the same evaluation budget and seed give the same answer twice', async () => {
+  const options = { seed: 7, budget: { evaluations: '3000' } }; // int64 as a decimal string
+  const first = await client.plan(SPOT, options);
+  const second = await client.plan(SPOT, { seed: 7, budget: { evaluations: 3000n } });
+  assert.deepEqual(second.result.best.faces, first.result.best.faces);
+  assert.deepEqual(second.result.best, first.result.best);
+  assert.equal(second.result.best_run, first.result.best_run);
+  assert.equal(second.result.budget.runs, first.result.budget.runs);
+  assert.equal(second.result.budget.evaluations, first.result.budget.evaluations);
+  assert.deepEqual(
+    second.bestUpdates.map((b) => b.grasp.faces),
+    first.bestUpdates.map((b) => b.grasp.faces),
+  );
+});
+
+test('a time budget of 0.2 s answers within a few seconds', async () => {
+  const started = Date.now();
+  const { result, bestUpdates } = await client.plan(SPOT, { seed: 2, budget: { seconds: 0.2 }, timeoutMs: 30000 });
+  assert.ok(Date.now() - started < 5000, `took ${Date.now() - started} ms`);
+  assert.ok(result.budget);
+  assert.ok(result.budget.runs >= 1);
+  assert.ok(result.budget.seconds < 5);
+  assert.equal(result.best.level, 0);
+  assert.equal(result.best.faces.length, 3);
+  assert.ok(bestUpdates.length >= 1);
+  assert.deepEqual(bestUpdates[bestUpdates.length - 1].grasp, result.best);
+});
+
+test('a budget with restarts, without a limit or with another init is INVALID_ARGUMENT', async () => {
+  for (const [options, pattern] of [
+    [{ budget: { evaluations: 3000 }, restarts: 3 }, /restarts/],
+    [{ budget: {} }, /neither/],
+    [{ budget: { seconds: 0, evaluations: 0 } }, /neither/],
+    [{ budget: { evaluations: 3000 }, init: 'kmeans' }, /starts/],
+    [{ budget: { seconds: -1 } }, /seconds/],
+  ]) {
+    const err = await rejectsWith(client.plan(SPOT, options), 'INVALID_ARGUMENT');
+    assert.match(err.details, pattern, JSON.stringify(options));
+  }
+  // A misspelt budget field or a budget that is no object fails in the client.
+  const typo = await rejectsWith(client.plan(SPOT, { budget: { secs: 1 } }), 'INVALID_ARGUMENT');
+  assert.match(typo.details, /unknown budget field "secs"/);
+  const notObject = await rejectsWith(client.plan(SPOT, { budget: 5 }), 'INVALID_ARGUMENT');
+  assert.match(notObject.details, /budget must be an object/);
+});
+
+test('init coarse plans without a budget and starts every run from the coarse search', async () => {
+  const { result, updates, bestUpdates } = await client.plan(SPOT, { init: 'coarse', restarts: 3 }); // restarts ignored
+  assert.equal(result.budget, null);
+  assert.deepEqual(bestUpdates, []);
+  assert.ok(result.runs.length > 0);
+  for (const r of result.runs) assert.equal(r.start, 'INIT_METHOD_COARSE_BEST', `run ${r.run}`);
+  assert.equal(updates.length, result.level_faces.length * result.runs.length);
+  // The full name is the same request.
+  const again = await client.plan(SPOT, { init: 'INIT_METHOD_COARSE_BEST' });
+  assert.deepEqual(again.result.best, result.best);
+  // Without init, runs start at random.
+  const plain = await client.plan(SPOT, { seed: 1 });
+  assert.equal(plain.result.runs[0].start, 'INIT_METHOD_RANDOM');
+  const local = await rejectsWith(client.plan(SPOT, { init: 'best' }), 'INVALID_ARGUMENT');
+  assert.match(local.details, /^init "best" is not one of random, kmeans, given, coarse$/);
+});
+
+test('an onBest that throws cancels the plan and rejects with its error', async () => {
+  const boom = new Error('enough');
+  await assert.rejects(
+    client.plan(SPOT, {
+      budget: { evaluations: 3000 },
+      onBest: () => {
+        throw boom;
+      },
+    }),
+    (err) => err === boom,
+  );
+});
+
+test('the example prints one line per best update, then the budget', () => {
+  const out = execFileSync(process.execPath, [EXAMPLE, SPOT, '--budget-evals', '3000', '--seed', '1'], {
+    encoding: 'utf8',
+    timeout: 60000,
+  });
+  const lines = out.trimEnd().split('\n');
+  assert.match(lines[0], /^mesh .*: id [0-9a-f]{64}, 5856 faces/);
+  const bestLine = new RegExp(
+    [
+      String.raw`^new best: run \d+ start [a-z_]+  grasp \[\d+ \d+ \d+\]  `,
+      String.raw`Q [0-9.]+  R [0-9.]+  theta [-+][0-9.]+  (un)?reachable  (not )?force-closed  `,
+      String.raw`at [0-9.]+ s, \d+ evaluations$`,
+    ].join(''),
+  );
+  let n = 1;
+  while (n < lines.length && bestLine.test(lines[n])) n += 1;
+  assert.ok(n >= 2, out); // at least one update, and no level lines before them
+  assert.match(lines[n], /^budget: \d+ runs \(\d+ discarded\), \d+ evaluations \(\d+ coarse\), [0-9.]+ s$/);
+  assert.match(lines[n + 1], /^best run \d+: faces /);
+  assert.ok(!lines.some((l) => / level \d+\/\d+ /.test(l)), out);
 });

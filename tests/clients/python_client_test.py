@@ -7,13 +7,21 @@ PYTHONPATH (tests/clients/python.cmake does both).
 import hashlib
 import os
 import pathlib
+import re
+import subprocess
+import sys
+import time
 import unittest
 import uuid
 
-from graspd_client import GraspdClient, GraspdError
+from graspd.v1 import graspd_pb2
+from graspd_client import GraspdClient, GraspdError, init_name
 
-MESHES = pathlib.Path(__file__).resolve().parents[1] / "data" / "meshes"
+REPOSITORY = pathlib.Path(__file__).resolve().parents[2]
+MESHES = REPOSITORY / "tests" / "data" / "meshes"
 SPOT = MESHES / "spot.obj"
+COARSE_BEST = graspd_pb2.INIT_METHOD_COARSE_BEST
+RANDOM = graspd_pb2.INIT_METHOD_RANDOM
 
 
 def unique_mesh(path):
@@ -164,6 +172,194 @@ class PythonClientTest(unittest.TestCase):
             self.client.evaluate(str(SPOT), [0, 1, 2], parameters={"reach_bound": -1.0})
         self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
         self.assertIn("reach_bound", error.exception.message)
+
+
+    def test_reachable_is_r_at_most_reach_bound_and_no_warning_when_reachable(self):
+        # Default parameters: reach_bound r = 0.5, reach_mode strict. On spot with seed 0 the
+        # climb ends just above r on level 0, and strict returns a reachable grasp instead.
+        outcome = self.client.plan(str(SPOT), seed=0)
+        result = outcome.result
+        for grasp in [update.grasp for update in outcome.updates] + [result.best]:
+            self.assertEqual(grasp.reachable, grasp.reachability <= 0.5,
+                             f"level {grasp.level} R {grasp.reachability}")
+        self.assertEqual(result.best, result.runs[0].final_grasp)
+        self.assertTrue(result.best.reachable)
+        self.assertEqual(result.warning, "")
+
+    def test_reach_mode_paper_returns_the_climbs_end(self):
+        outcome = self.client.plan(str(SPOT), seed=0, parameters={"reach_mode": "paper"})
+        result = outcome.result
+        self.assertEqual(result.best.level, 0)
+        self.assertEqual(len(result.best.faces), 3)
+        self.assertEqual(result.best.reachable, result.best.reachability <= 0.5)
+        # The climb's end as it is, reachable or not: the run's last (level-0) update.
+        self.assertEqual(outcome.updates[-1].level, 0)
+        self.assertEqual(result.best, outcome.updates[-1].grasp)
+        self.assertEqual(result.warning, "")  # paper never warns
+        # The full name, any case and the number are the same request.
+        for reach_mode in ["PAPER", "reach_mode_paper", 2]:
+            with self.subTest(reach_mode=reach_mode):
+                again = self.client.plan(str(SPOT), seed=0,
+                                         parameters={"reach_mode": reach_mode})
+                self.assertEqual(again.result.best, result.best)
+
+    def test_strict_with_an_unreachable_bound_warns(self):
+        # R = 0 needs coincident contacts: with r = 1e-6 no grasp is reachable.
+        for reach_mode in [None, "strict", "REACH_MODE_STRICT", 1]:
+            with self.subTest(reach_mode=reach_mode):
+                result = self.client.plan(str(SPOT), seed=3, parameters={
+                    "reach_bound": 1e-6, "reach_mode": reach_mode}).result
+                self.assertFalse(result.best.reachable)
+                self.assertGreater(result.best.reachability, 1e-6)
+                self.assertIn("no reachable grasp", result.warning)
+        # Paper mode returns the unreachable grasp without a warning: the mode reached the server.
+        paper = self.client.plan(str(SPOT), seed=3, parameters={
+            "reach_bound": 1e-6, "reach_mode": "paper"}).result
+        self.assertFalse(paper.best.reachable)
+        self.assertEqual(paper.warning, "")
+
+    def test_bad_reach_mode_fails(self):
+        with self.assertRaises(GraspdError) as error:
+            self.client.plan(str(SPOT), parameters={"reach_mode": 99})
+        self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
+        self.assertIn("reach_mode", error.exception.message)
+        # An unknown name fails in the client, before anything is sent, naming the choices.
+        with self.assertRaisesRegex(ValueError,
+                                    r"reach_mode 'lenient' is not one of strict, paper"):
+            self.client.plan(str(SPOT), parameters={"reach_mode": "lenient"})
+        with self.assertRaisesRegex(ValueError, r"reach_mode 'REACH_MODE_PAPR' is not one of"):
+            self.client.plan(str(SPOT), parameters={"reach_mode": "REACH_MODE_PAPR"})
+        with self.assertRaisesRegex(ValueError,
+                                    r"init 'best' is not one of random, kmeans, given, coarse \("):
+            self.client.plan(str(SPOT), init="best")
+
+    def test_work_limits_reach_the_server(self):
+        outcome = self.client.plan(str(SPOT), seed=3, parameters={
+            "max_moved_contacts": 1, "max_candidates_per_step": 10**10})  # above int32
+        self.assertEqual(len(outcome.result.best.faces), 3)
+        for field, value in [("max_moved_contacts", 9), ("max_candidates_per_step", 0),
+                             ("max_candidates_per_step", 5)]:
+            with self.subTest(field=field, value=value):
+                with self.assertRaises(GraspdError) as error:
+                    self.client.plan(str(SPOT), parameters={field: value})
+                self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
+                self.assertIn(field, error.exception.message)
+
+    def test_evaluation_budget_streams_strictly_better_answers_ending_in_the_best(self):
+        # Seed 7 with 20,000 evaluations on spot: a coarse start's answer, then a better random one.
+        streamed = []
+        outcome = self.client.plan(str(SPOT), seed=7, budget_evaluations=20000,
+                                   on_best=streamed.append)
+        result = outcome.result
+        self.assertTrue(result.HasField("budget"))
+        budget = result.budget
+        self.assertGreaterEqual(budget.runs, 1)
+        self.assertEqual(budget.runs, len(result.runs))
+        self.assertGreater(budget.coarse_evaluations, 0)
+        self.assertGreaterEqual(budget.evaluations, budget.coarse_evaluations)
+        self.assertGreater(budget.seconds, 0)
+        # Coarse-search starts first, then random ones (and refinements of the best answer).
+        starts = [run.start for run in result.runs]
+        coarse = starts.count(COARSE_BEST)
+        self.assertGreater(coarse, 0)
+        self.assertEqual(starts[:coarse], [COARSE_BEST] * coarse)
+        self.assertIn(RANDOM, starts[coarse:])
+        for start in starts[coarse:]:
+            self.assertNotIn(start, (graspd_pb2.INIT_METHOD_UNSPECIFIED, COARSE_BEST,
+                                     graspd_pb2.INIT_METHOD_KMEANS, graspd_pb2.INIT_METHOD_GIVEN))
+
+        self.assertEqual(streamed, outcome.best_updates)
+        self.assertGreaterEqual(len(streamed), 1)
+        keys = [(update.grasp.reachable, update.grasp.theta) for update in streamed]
+        for before, after in zip(keys, keys[1:]):
+            self.assertLess(before, after)  # reachable first, then theta
+        for before, after in zip(streamed, streamed[1:]):
+            self.assertLessEqual(before.evaluations, after.evaluations)
+            self.assertLessEqual(before.elapsed_seconds, after.elapsed_seconds)
+        for update in streamed:
+            self.assertEqual(update.grasp.level, 0)
+            self.assertEqual(len(update.grasp.faces), 3)
+            self.assertLess(update.run, budget.runs)
+            self.assertEqual(update.start, result.runs[update.run].start)
+            self.assertLessEqual(update.evaluations, budget.evaluations)
+        last = streamed[-1]
+        self.assertEqual(list(last.grasp.faces), list(result.best.faces))
+        self.assertEqual(last.grasp, result.best)
+        self.assertEqual(last.run, result.best_run)
+        self.assertEqual(result.runs[result.best_run].final_grasp, result.best)
+        self.assertGreater(len(outcome.updates), 0)  # level updates keep coming
+
+    def test_evaluation_budget_gives_the_same_answer_twice(self):
+        first = self.client.plan(str(SPOT), seed=7, budget_evaluations=3000)
+        second = self.client.plan(str(SPOT), seed=7, budget_evaluations=3000)
+        self.assertEqual(list(second.result.best.faces), list(first.result.best.faces))
+        self.assertEqual(second.result.best, first.result.best)
+        self.assertEqual(second.result.best_run, first.result.best_run)
+        self.assertEqual(second.result.budget.runs, first.result.budget.runs)
+        self.assertEqual(second.result.budget.evaluations, first.result.budget.evaluations)
+        self.assertEqual([list(update.grasp.faces) for update in second.best_updates],
+                         [list(update.grasp.faces) for update in first.best_updates])
+
+    def test_time_budget_answers_soon(self):
+        started = time.monotonic()
+        outcome = self.client.plan(str(SPOT), seed=2, budget_seconds=0.2, timeout=30)
+        self.assertLess(time.monotonic() - started, 5.0)
+        result = outcome.result
+        self.assertTrue(result.HasField("budget"))
+        self.assertGreaterEqual(result.budget.runs, 1)
+        self.assertLess(result.budget.seconds, 5.0)
+        self.assertEqual(result.best.level, 0)
+        self.assertEqual(len(result.best.faces), 3)
+        self.assertGreaterEqual(len(outcome.best_updates), 1)
+        self.assertEqual(outcome.best_updates[-1].grasp, result.best)
+
+    def test_budget_misuse_is_invalid_argument(self):
+        for name, kwargs, text in [
+                ("restarts", {"budget_evaluations": 3000, "restarts": 3}, "restarts"),
+                ("neither limit", {"budget_seconds": 0}, "neither"),
+                ("both zero", {"budget_seconds": 0, "budget_evaluations": 0}, "neither"),
+                ("kmeans", {"budget_evaluations": 3000, "init": "kmeans"}, "starts"),
+                ("negative", {"budget_seconds": -1}, "seconds")]:
+            with self.subTest(name):
+                with self.assertRaises(GraspdError) as error:
+                    self.client.plan(str(SPOT), **kwargs)
+                self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
+                self.assertIn(text, error.exception.message)
+
+    def test_init_coarse_starts_every_run_from_the_coarse_search(self):
+        outcome = self.client.plan(str(SPOT), init="coarse", restarts=3)  # restarts ignored
+        result = outcome.result
+        self.assertFalse(result.HasField("budget"))
+        self.assertEqual(outcome.best_updates, [])
+        self.assertGreater(len(result.runs), 0)
+        self.assertEqual([init_name(run.start) for run in result.runs],
+                         ["coarse"] * len(result.runs))
+        self.assertTrue(all(run.start == COARSE_BEST for run in result.runs))
+        self.assertEqual(len(outcome.updates), len(result.level_faces) * len(result.runs))
+        # The full name is the same request.
+        again = self.client.plan(str(SPOT), init="INIT_METHOD_COARSE_BEST")
+        self.assertEqual(again.result.best, result.best)
+        # Without init, runs start at random.
+        self.assertEqual(self.client.plan(str(SPOT), seed=1).result.runs[0].start, RANDOM)
+
+    def test_example_prints_best_updates_and_the_budget(self):
+        example = REPOSITORY / "client" / "python" / "examples" / "plan_grasp.py"
+        completed = subprocess.run(
+            [sys.executable, str(example), str(SPOT), "--budget-evals", "3000", "--seed", "1"],
+            capture_output=True, text=True, timeout=60, check=False)
+        self.assertEqual(completed.returncode, 0, completed.stderr)
+        lines = completed.stdout.splitlines()
+        self.assertRegex(lines[0], r"^mesh .*: id [0-9a-f]{64}, 5856 faces")
+        best_line = (r"^new best: run \d+ start [a-z_]+  grasp \[\d+ \d+ \d+\]  "
+                     r"Q [0-9.]+  R [0-9.]+  theta [-+][0-9.]+  (un)?reachable  "
+                     r"(not )?force-closed  at [0-9.]+ s, \d+ evaluations$")
+        updates = [line for line in lines[1:] if re.match(best_line, line)]
+        self.assertGreaterEqual(len(updates), 1, completed.stdout)
+        self.assertEqual(lines[1:1 + len(updates)], updates)  # no level lines in between
+        self.assertRegex(lines[1 + len(updates)],
+                         r"^budget: \d+ runs \(\d+ discarded\), \d+ evaluations "
+                         r"\(\d+ coarse\), [0-9.]+ s$")
+        self.assertRegex(lines[2 + len(updates)], r"^best run \d+: faces ")
 
 
 if __name__ == "__main__":

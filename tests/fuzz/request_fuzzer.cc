@@ -105,8 +105,16 @@ void FuzzPlan(const graspd::v1::PlanRequest& request) {
   const int restarts = request.has_restarts() ? request.restarts() : 1;
   if (restarts < 1 || restarts > 10'000) return;  // the service's max_restarts check
   graspd::RestartOptions options;
-  options.init =
+  const absl::StatusOr<graspd::InitMethod> init =
       graspd::server::InitMethodFromProto(request.init_method(), request.initial_faces_size() > 0);
+  if (!init.ok()) {
+    if (init.status().code() != absl::StatusCode::kInvalidArgument ||
+        init.status().message().empty()) {
+      Fail("init_method rejected without InvalidArgument and a message", init.status());
+    }
+    return;
+  }
+  options.init = *init;
   if (request.initial_faces_size() > 0 && options.init != graspd::InitMethod::kGiven) return;
   options.seed = request.seed();
   // Restarts run one after the other here: a few are enough to cover the seeding and the pick

@@ -47,3 +47,6 @@ graspd_add_test(server_fault_test SOURCES fault_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
 target_compile_definitions(server_fault_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
 add_dependencies(server_fault_test graspctl)
+# The planner's answer through a real graspd: reach modes, work caps, budgets (issue 11).
+graspd_add_test(server_plan_answer_test SOURCES plan_answer_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)

@@ -2,16 +2,26 @@
 'use strict';
 // Plans a grasp on a mesh with graspd and prints every refined level as it arrives.
 //
-//   node plan_grasp.js [--server HOST:PORT] MESH [--r R] [--seed S] [--restarts N]
+//   node plan_grasp.js [--server HOST:PORT] MESH [--r R] [--reach strict|paper] [--seed S] [--restarts N]
+//                      [--budget SECONDS] [--budget-evals N]
 //
 // --server defaults to $GRASPD_SERVER, else 127.0.0.1:50051. --r is the reachability bound in
-// normalised units (the mesh fits the unit ball). Exits 1 with the server's message on error.
+// normalised units (the mesh fits the unit ball); a grasp is "reachable" when R <= r. --reach
+// strict (the server's default) returns the best reachable grasp found on level 0, paper the
+// hill climb's end as it is. A warning from the server (e.g. that no reachable grasp was found)
+// goes to stderr. Exits 1 with the server's message on error.
+//
+// With --budget (wall time) and/or --budget-evals (exact Q evaluations; the same seed then gives
+// the same answer) the server runs as many runs as the budget buys instead of --restarts: the
+// example prints one line per new best grasp instead of the levels, then what the budget bought.
 
 const path = require('node:path');
 const { parseArgs } = require('node:util');
 const { GraspdClient, GraspdError } = require(path.join(__dirname, '..', 'lib', 'graspd_client.js'));
 
-const USAGE = 'usage: plan_grasp.js [--server HOST:PORT] MESH [--r R] [--seed S] [--restarts N]';
+const USAGE =
+  'usage: plan_grasp.js [--server HOST:PORT] MESH [--r R] [--reach strict|paper] [--seed S] [--restarts N] ' +
+  '[--budget SECONDS] [--budget-evals N]';
 
 function parse() {
   const { values, positionals } = parseArgs({
@@ -19,8 +29,11 @@ function parse() {
     options: {
       server: { type: 'string', default: process.env.GRASPD_SERVER || '127.0.0.1:50051' },
       r: { type: 'string' },
+      reach: { type: 'string' },
       seed: { type: 'string' },
       restarts: { type: 'string' },
+      budget: { type: 'string' },
+      'budget-evals': { type: 'string' },
       help: { type: 'boolean', short: 'h' },
     },
   });
@@ -42,8 +55,11 @@ function parse() {
     server: values.server,
     mesh: positionals[0],
     r: number('r', false),
+    reach: values.reach, // 'strict' | 'paper', checked by the client
     seed: values.seed,
     restarts: number('restarts', true),
+    budgetSeconds: number('budget', false),
+    budgetEvaluations: number('budget-evals', true),
   };
 }
 
@@ -51,15 +67,27 @@ const fixed = (x, digits) => x.toFixed(digits);
 const g6 = (x) => String(Number(x.toPrecision(6))); // like printf's %.6g (but 1e-7, not 1e-07)
 
 function graspSummary(g) {
+  const reach = g.reachable ? 'reachable' : 'unreachable';
   const closed = g.force_closed ? 'force-closed' : 'not force-closed';
   const theta = (g.theta >= 0 ? '+' : '') + fixed(g.theta, 6);
-  return `Q ${fixed(g.q, 6)}  R ${fixed(g.reachability, 4)}  theta ${theta}  ${closed}`;
+  return `Q ${fixed(g.q, 6)}  R ${fixed(g.reachability, 4)}  theta ${theta}  ${reach}  ${closed}`;
 }
 
 function printLevel(u) {
   console.log(
     `run ${u.run} level ${u.level}/${u.num_levels - 1}  faces ${String(u.level_faces).padStart(7)}  ` +
       `grasp [${u.grasp.faces.join(' ')}]  ${graspSummary(u.grasp)}`,
+  );
+}
+
+/** 'INIT_METHOD_COARSE_BEST' -> 'coarse', 'INIT_METHOD_RANDOM' -> 'random' (as --init names). */
+const startName = (start) =>
+  start === 'INIT_METHOD_COARSE_BEST' ? 'coarse' : String(start).replace(/^INIT_METHOD_/, '').toLowerCase();
+
+function printBest(u) {
+  console.log(
+    `new best: run ${u.run} start ${startName(u.start)}  grasp [${u.grasp.faces.join(' ')}]  ` +
+      `${graspSummary(u.grasp)}  at ${fixed(u.elapsed_seconds, 3)} s, ${u.evaluations} evaluations`,
   );
 }
 
@@ -74,21 +102,38 @@ async function main() {
         (upload.already_present ? ' (already on the server)' : ''),
     );
     const parameters = args.r === undefined ? {} : { reach_bound: args.r };
+    if (args.reach !== undefined) parameters.reach_mode = args.reach;
+    const budget = {};
+    if (args.budgetSeconds !== undefined) budget.seconds = args.budgetSeconds;
+    if (args.budgetEvaluations !== undefined) budget.evaluations = args.budgetEvaluations;
+    const withBudget = Object.keys(budget).length > 0;
     // By path: hashed locally, planned by id (uploaded again only if the server lost it).
     ({ result } = await client.plan(args.mesh, {
       parameters,
       restarts: args.restarts,
       seed: args.seed,
-      onLevel: printLevel,
+      onLevel: withBudget ? undefined : printLevel,
+      budget: withBudget ? budget : undefined,
+      onBest: printBest,
+      // The deadline must outlast a time budget, or the call fails instead of answering.
+      timeoutMs: Math.max(300000, ((args.budgetSeconds || 0) + 60) * 1000),
     }));
   } finally {
     client.close();
+  }
+  if (result.budget) {
+    const r = result.budget;
+    console.log(
+      `budget: ${r.runs} runs (${r.discarded_runs} discarded), ${r.evaluations} evaluations ` +
+        `(${r.coarse_evaluations} coarse), ${fixed(r.seconds, 3)} s`,
+    );
   }
   const b = result.best;
   console.log(
     `best run ${result.best_run}: faces ${b.faces.join(' ')}  ${graspSummary(b)}  ` +
       `(build ${fixed(result.build_seconds, 3)} s, solve ${fixed(result.solve_seconds, 3)} s)`,
   );
+  if (result.warning) console.error(`plan_grasp.js: warning: ${result.warning}`);
   b.contacts_original.forEach((p, i) => {
     const n = b.normals[i];
     console.log(

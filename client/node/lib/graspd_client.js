@@ -92,14 +92,25 @@ const INIT_BY_NAME = {
   random: 'INIT_METHOD_RANDOM',
   kmeans: 'INIT_METHOD_KMEANS',
   given: 'INIT_METHOD_GIVEN',
+  coarse: 'INIT_METHOD_COARSE_BEST',
+};
+const REACH_BY_NAME = {
+  strict: 'REACH_MODE_STRICT',
+  paper: 'REACH_MODE_PAPER',
 };
 
+/**
+ * Maps a short name ('kmeans'), a full name ('INIT_METHOD_KMEANS'; both case-insensitive) or a
+ * number to an enum value; unset is UNSPECIFIED. An unknown name throws INVALID_ARGUMENT (the
+ * loader would silently send UNSPECIFIED); a number is sent as it is (the server checks it).
+ */
 function enumValue(value, shortNames, enumPrefix, what) {
   if (value === undefined || value === null || value === '') return `${enumPrefix}UNSPECIFIED`;
   if (typeof value === 'number') return value;
   const s = String(value);
-  if (shortNames[s.toLowerCase()]) return shortNames[s.toLowerCase()];
-  if (s.startsWith(enumPrefix)) return s;
+  if (Object.hasOwn(shortNames, s.toLowerCase())) return shortNames[s.toLowerCase()];
+  const full = s.toUpperCase();
+  if (full === `${enumPrefix}UNSPECIFIED` || Object.values(shortNames).includes(full)) return full;
   throw new GraspdError(
     'INVALID_ARGUMENT',
     `${what} ${JSON.stringify(value)} is not one of ${Object.keys(shortNames).join(', ')}`,
@@ -175,6 +186,7 @@ class GraspdClient {
     const loaded = grpc.loadPackageDefinition(packageDefinition);
     this._solverFields = fieldNames(packageDefinition, 'graspd.v1.SolverParameters');
     this._qualityFields = fieldNames(packageDefinition, 'graspd.v1.GraspQualityParameters');
+    this._budgetFields = fieldNames(packageDefinition, 'graspd.v1.PlanBudget');
     this._planner = new loaded.graspd.v1.GraspPlanner(address, credentials, channelOptions);
     this._health = new loaded.grpc.health.v1.Health(address, credentials, {
       channelOverride: this._planner.getChannel(),
@@ -213,21 +225,23 @@ class GraspdClient {
 
   /**
    * Checks parameter names against the proto so that a typo fails instead of silently taking
-   * the default. `ignored` names are accepted and dropped.
+   * the default. `ignored` names are accepted and dropped. `what` names the object in errors.
    */
-  _pickParameters(parameters, allowed, typeName, ignored = new Set()) {
+  _pickParameters(parameters, allowed, typeName, ignored = new Set(), what = 'parameters') {
     if (parameters === undefined || parameters === null) return undefined;
     if (typeof parameters !== 'object') {
-      throw new GraspdError('INVALID_ARGUMENT', `parameters must be an object (${typeName})`);
+      throw new GraspdError('INVALID_ARGUMENT', `${what} must be an object (${typeName})`);
     }
     const out = {};
     for (const [key, value] of Object.entries(parameters)) {
       if (allowed.has(key)) {
-        if (value !== undefined && value !== null) out[key] = value;
+        // A bigint (an int64 such as max_candidates_per_step) goes as a decimal string.
+        if (value !== undefined && value !== null) out[key] = typeof value === 'bigint' ? value.toString() : value;
       } else if (!ignored.has(key)) {
         throw new GraspdError(
           'INVALID_ARGUMENT',
-          `unknown parameter "${key}" (fields of ${typeName}: ${[...allowed].join(', ')})`,
+          `unknown ${what === 'parameters' ? 'parameter' : `${what} field`} "${key}" ` +
+            `(fields of ${typeName}: ${[...allowed].join(', ')})`,
         );
       }
     }
@@ -384,48 +398,88 @@ class GraspdClient {
    * @param {object} [options.parameters] SolverParameters with the proto's names, e.g.
    *   {contacts: 3, mu: 1, reach_bound: 0.5 (normalised units), coarsening_steps: 4,
    *   top_faces: 100, center_of_mass: {x, y, z} (normalised frame)}; unset: the paper's defaults.
+   *   reach_mode: 'strict' (the default: the best level-0 grasp evaluated with R <= r;
+   *   result.warning says when there was none) or 'paper' (the climb's end as it is), or a
+   *   ReachMode name or number. max_moved_contacts (0..8, 0 = automatic) and
+   *   max_candidates_per_step (int64: a number, decimal string or bigint) bound the work.
    * @param {number} [options.restarts] random restarts (default 1).
    * @param {number|string|bigint} [options.seed] uint64 seed (default 0).
-   * @param {string} [options.init] 'random' | 'kmeans' | 'given' (or an InitMethod name);
-   *   default: 'given' when initialFaces is set, else 'random'.
+   * @param {string} [options.init] 'random' | 'kmeans' | 'given' | 'coarse' (or an InitMethod
+   *   name or number); default: 'given' when initialFaces is set, else 'random'. 'coarse'
+   *   (INIT_METHOD_COARSE_BEST) runs once from each of the top level's best grasps found by an
+   *   exhaustive search of the top level (restarts is ignored).
    * @param {number[]} [options.initialFaces] level-0 faces of the initial grasp.
    * @param {(update: object) => void} [options.onLevel] called with each LevelUpdate as it
    *   arrives (grasp.faces index update.level); if it throws, the call is cancelled and plan
    *   rejects with that error.
+   * @param {{seconds?: number, evaluations?: number|string|bigint}} [options.budget] plan
+   *   within a budget (PlanBudget) instead of `restarts` runs: wall seconds (0..3600) and/or
+   *   exact Q evaluations (int64, 0..1e9; the same seed then gives the same answer), at least
+   *   one above 0 (0 = no limit of that kind). The server runs coarse-search starts first, then
+   *   random ones; init must be unset, 'random' or 'given' and restarts unset or 1. Give the
+   *   call a deadline (timeoutMs) longer than budget.seconds, or it rejects with
+   *   DEADLINE_EXCEEDED instead of answering.
+   * @param {(update: object) => void} [options.onBest] budget planning: called with each
+   *   BestUpdate ({run, start, grasp, elapsed_seconds, evaluations}), a strictly better answer,
+   *   as it arrives; if it throws, the call is cancelled and plan rejects with that error.
    * @param {number} [options.timeoutMs] deadline of each Plan call, ms.
    * @param {AbortSignal} [options.signal] cancels the plan (rejects with CANCELLED).
    * @param {string} [options.format] mesh format for an upload ('obj', ...).
    * @param {string} [options.fileName] file name sent with an upload of a Buffer.
-   * @returns {Promise<{result: object, updates: object[], uploaded: boolean, meshId: string}>}
-   *   result is the PlanResult (result.best: the best grasp on level 0, faces of the input
-   *   mesh); updates every LevelUpdate in arrival order; uploaded whether the mesh had to be
-   *   uploaded.
+   * @returns {Promise<{result: object, updates: object[], bestUpdates: object[], uploaded: boolean,
+   *   meshId: string}>} result is the PlanResult (result.best: the best grasp on level 0, faces
+   *   of the input mesh, with reachable = R <= r; result.warning: '' unless the answer needs
+   *   attention, e.g. no reachable grasp in strict mode; result.budget: the BudgetReport with a
+   *   budget, else null); updates every LevelUpdate in arrival order; bestUpdates every
+   *   BestUpdate in arrival order (empty without a budget; the last one is result.best);
+   *   uploaded whether the mesh had to be uploaded.
    */
   async plan(mesh, options = {}) {
-    const { parameters, restarts, seed, init, initialFaces, onLevel, timeoutMs, signal, format, fileName } =
-      options;
+    const {
+      parameters,
+      restarts,
+      seed,
+      init,
+      initialFaces,
+      onLevel,
+      budget,
+      onBest,
+      timeoutMs,
+      signal,
+      format,
+      fileName,
+    } = options;
+    const solverParameters = this._pickParameters(parameters, this._solverFields, 'SolverParameters');
+    if (solverParameters && solverParameters.reach_mode !== undefined) {
+      solverParameters.reach_mode = enumValue(solverParameters.reach_mode, REACH_BY_NAME, 'REACH_MODE_', 'reach_mode');
+    }
     const request = {
-      parameters: this._pickParameters(parameters, this._solverFields, 'SolverParameters'),
+      parameters: solverParameters,
       init_method: enumValue(init, INIT_BY_NAME, 'INIT_METHOD_', 'init'),
       initial_faces: initialFaces || [],
     };
     if (restarts !== undefined && restarts !== null) request.restarts = restarts;
     if (seed !== undefined && seed !== null) request.seed = typeof seed === 'bigint' ? seed.toString() : seed;
+    // Sent whenever given, even {}: the server then says that neither limit is set.
+    if (budget !== undefined && budget !== null) {
+      request.budget = this._pickParameters(budget, this._budgetFields, 'PlanBudget', new Set(), 'budget');
+    }
     const { value, uploaded, meshId } = await this._withUpload(
       mesh,
       { format, fileName, timeoutMs },
-      (id) => this._planOnce({ ...request, mesh_id: id }, onLevel, timeoutMs, signal),
+      (id) => this._planOnce({ ...request, mesh_id: id }, { onLevel, onBest }, timeoutMs, signal),
     );
-    return { result: value.result, updates: value.updates, uploaded, meshId };
+    return { result: value.result, updates: value.updates, bestUpdates: value.bestUpdates, uploaded, meshId };
   }
 
-  _planOnce(request, onLevel, timeoutMs, signal) {
+  _planOnce(request, { onLevel, onBest }, timeoutMs, signal) {
     return new Promise((resolve, reject) => {
       if (signal && signal.aborted) {
         reject(new GraspdError('CANCELLED', 'plan aborted before it started'));
         return;
       }
       const updates = [];
+      const bestUpdates = [];
       let result = null;
       let received = 0;
       let failed = null;
@@ -446,16 +500,21 @@ class GraspdClient {
           call.cancel();
           return;
         }
+        const notify = (callback, message) => {
+          if (!callback) return;
+          try {
+            callback(message);
+          } catch (err) {
+            failed = err;
+            call.cancel();
+          }
+        };
         if (response.update === 'level_update') {
           updates.push(response.level_update);
-          if (onLevel) {
-            try {
-              onLevel(response.level_update);
-            } catch (err) {
-              failed = err;
-              call.cancel();
-            }
-          }
+          notify(onLevel, response.level_update);
+        } else if (response.update === 'best_update') {
+          bestUpdates.push(response.best_update);
+          notify(onBest, response.best_update);
         } else if (response.update === 'result') {
           result = response.result;
         }
@@ -469,7 +528,7 @@ class GraspdClient {
       call.on('end', () => {
         if (failed) return finish(failed);
         if (!result) return finish(new GraspdError('INTERNAL', 'Plan stream ended without a PlanResult'));
-        finish(null, { result, updates });
+        finish(null, { result, updates, bestUpdates });
       });
     });
   }
@@ -482,8 +541,9 @@ class GraspdClient {
    * @param {number[]} faces distinct level-0 face indices, one per contact (2..8).
    * @param {object} [parameters] GraspQualityParameters (mu, cone_edges, center_of_mass,
    *   torque_scale, alpha, reach_bound); the search-only SolverParameters fields (contacts,
-   *   coarsening_steps, top_faces, eta, adaptive) are accepted and ignored, so the object
-   *   given to plan() can be passed as is.
+   *   coarsening_steps, top_faces, eta, adaptive, reach_mode, max_moved_contacts,
+   *   max_candidates_per_step) are accepted and ignored, so the object given to plan() can be
+   *   passed as is.
    * @param {{timeoutMs?: number, format?: string, fileName?: string}} [options]
    * @returns {Promise<{grasp: object, uploaded: boolean, meshId: string}>} grasp: q,
    *   reachability, theta, force_closed, contacts in both frames, normals.

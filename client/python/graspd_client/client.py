@@ -39,15 +39,68 @@ class PlanOutcome:
     result: graspd_pb2.PlanResult
     updates: list  # every graspd_pb2.LevelUpdate, in arrival order
     uploaded: bool  # the server did not know the mesh, so it was uploaded
+    # Budget planning: every graspd_pb2.BestUpdate, in arrival order (each strictly better
+    # than the one before; the last is result.best). Empty without a budget.
+    best_updates: list = dataclasses.field(default_factory=list)
 
 
-def _enum(enum_type, prefix, value):
-    """Maps None, a name such as "kmeans" (case-insensitive) or a number to an enum value."""
+def _enum(enum_type, prefix, value, what, aliases=None, unlisted=()):
+    """Maps None, a short name such as "kmeans", a full name such as "INIT_METHOD_KMEANS"
+    (both case-insensitive) or a number to an enum value.
+
+    ``aliases`` maps extra short names to value names without the prefix, e.g. {"coarse":
+    "COARSE_BEST"}; the error message lists an alias instead of the name it stands for, and
+    leaves out the ``unlisted`` names (values the server only sends).
+    An unknown name raises ValueError naming ``what`` and the short names; a number is sent
+    as it is (the server answers INVALID_ARGUMENT for one outside the enum).
+    """
+    aliases = aliases or {}
     if value is None:
         return 0
     if isinstance(value, str):
-        return enum_type.Value(prefix + value.upper())
+        name = aliases.get(value.lower(), value).upper()
+        if not name.startswith(prefix):
+            name = prefix + name
+        if name in enum_type.keys():
+            return enum_type.Value(name)
+        shown = {target: alias for alias, target in aliases.items()}
+        short_names = ", ".join(shown.get(key[len(prefix):], key[len(prefix):].lower())
+                                for key in enum_type.keys()
+                                if key[len(prefix):] not in ("UNSPECIFIED", *unlisted))
+        raise ValueError(f"{what} {value!r} is not one of {short_names} "
+                         f"(or a {prefix}* name, or a number)")
     return value
+
+
+# SolverParameters fields that are enums: (enum type, prefix of its value names).
+_ENUM_PARAMETERS = {"reach_mode": (graspd_pb2.ReachMode, "REACH_MODE_")}
+
+# Short names of InitMethod values beyond their own ("coarse_best" works too), and the values
+# only the server sends (in RunResult.start and BestUpdate.start).
+_INIT_ALIASES = {"coarse": "COARSE_BEST"}
+_INIT_UNLISTED = ("POLISH",)
+
+
+def init_name(value):
+    """The short name of an InitMethod value (as plan's ``init`` takes it), e.g. "random" or
+    "coarse" for INIT_METHOD_COARSE_BEST; for RunResult.start and BestUpdate.start (where
+    "polish" marks a budget's refinement of its best answer)."""
+    name = graspd_pb2.InitMethod.Name(value)[len("INIT_METHOD_"):]
+    shown = {target: alias for alias, target in _INIT_ALIASES.items()}
+    return shown.get(name, name.lower())
+
+
+def _budget(seconds, evaluations):
+    """The PlanBudget of plan's budget_seconds and budget_evaluations; None when both are
+    None (no budget). A field given as 0 is sent as 0 (no limit of that kind)."""
+    if seconds is None and evaluations is None:
+        return None
+    budget = graspd_pb2.PlanBudget()
+    if seconds is not None:
+        budget.seconds = seconds
+    if evaluations is not None:
+        budget.evaluations = evaluations
+    return budget
 
 
 def _vec3(values):
@@ -58,12 +111,15 @@ def _vec3(values):
 def _parameters(message_type, parameters):
     """Builds SolverParameters or GraspQualityParameters from a dict of field names.
 
-    An (x, y, z) sequence (center_of_mass) becomes a Vec3; an unknown name raises ValueError.
+    An (x, y, z) sequence (center_of_mass) becomes a Vec3; reach_mode may be "strict" or
+    "paper" (see _enum); an unknown name raises ValueError.
     """
-    fields = {
-        name: _vec3(value) if isinstance(value, (list, tuple)) else value
-        for name, value in (parameters or {}).items()
-    }
+    def field(name, value):
+        if name in _ENUM_PARAMETERS:
+            return _enum(*_ENUM_PARAMETERS[name], value, name)
+        return _vec3(value) if isinstance(value, (list, tuple)) else value
+
+    fields = {name: field(name, value) for name, value in (parameters or {}).items()}
     return message_type(**fields)
 
 
@@ -152,30 +208,51 @@ class GraspdClient:
         return self._upload(chunks, file_name, len(data), format)
 
     def plan(self, mesh, *, parameters=None, restarts=1, seed=0, init=None,
-             initial_faces=None, on_level=None, timeout=None, format=None):
+             initial_faces=None, on_level=None, timeout=None, format=None,
+             budget_seconds=None, budget_evaluations=None, on_best=None):
         """Plans a grasp on ``mesh`` and returns a PlanOutcome.
 
         ``parameters``: SolverParameters field names to values, e.g.
         {"reach_bound": 0.133} (normalised units); unset ones take the paper's
-        defaults. ``init``: "random", "kmeans" or "given" (None: "given" iff
-        ``initial_faces``, level-0 face indices, are given). ``on_level`` is
-        called with each LevelUpdate as it arrives. ``timeout``: deadline of
-        each Plan call in seconds (None: the client's).
+        defaults. ``reach_mode`` is "strict" (the default: the best grasp with
+        R <= r; ``result.warning`` says when there was none) or "paper" (the
+        climb's end as it is), a ReachMode name or number; an unknown name
+        raises ValueError. ``init``: "random", "kmeans", "given" or "coarse"
+        (INIT_METHOD_COARSE_BEST: one run from each of the top level's best
+        grasps; ``restarts`` is ignored), or an InitMethod name or number (None:
+        "given" iff ``initial_faces``, level-0 face indices, are given).
+        ``on_level`` is called with each LevelUpdate as it arrives. ``timeout``:
+        deadline of each Plan call in seconds (None: the client's).
+
+        Budget planning: ``budget_seconds`` (wall time, 0..3600) and/or
+        ``budget_evaluations`` (exact Q evaluations, 0..1e9; reproducible for a
+        seed) make the server run as many runs as the budget buys (coarse-search
+        starts first, then random ones) instead of ``restarts`` runs; a budget is
+        sent iff either is not None, and at least one must be above 0. ``init``
+        must then be None, "random" or "given" and ``restarts`` 1. ``on_best`` is
+        called with each BestUpdate (a strictly better answer) as it arrives;
+        ``result.budget`` reports what the budget bought. The deadline
+        (``timeout``) must be longer than ``budget_seconds``, or the call fails
+        with DEADLINE_EXCEEDED instead of answering.
         """
         request = graspd_pb2.PlanRequest(
             parameters=_parameters(graspd_pb2.SolverParameters, parameters),
-            init_method=_enum(graspd_pb2.InitMethod, "INIT_METHOD_", init),
+            init_method=_enum(graspd_pb2.InitMethod, "INIT_METHOD_", init, "init",
+                              _INIT_ALIASES, _INIT_UNLISTED),
             initial_faces=initial_faces or [],
             restarts=restarts,
-            seed=seed)
+            seed=seed,
+            budget=_budget(budget_seconds, budget_evaluations))
         updates = []
+        best_updates = []
 
         def plan_by_id(mesh_id):
             request.mesh_id = mesh_id
-            return self._stream_plan(request, updates, on_level, timeout)
+            return self._stream_plan(request, updates, on_level, best_updates, on_best,
+                                     timeout)
 
         result, uploaded = self._with_upload(mesh, format, plan_by_id)
-        return PlanOutcome(result, updates, uploaded)
+        return PlanOutcome(result, updates, uploaded, best_updates)
 
     def evaluate(self, mesh, faces, parameters=None, format=None):
         """Scores the grasp whose contacts are the midpoints of level-0 ``faces``.
@@ -223,9 +300,12 @@ class GraspdClient:
             raise GraspdError.from_rpc_error(error) from error
 
     def _upload(self, chunks, file_name, total_bytes, format):
+        # Mapped here, not in the generator gRPC runs, so that a bad name raises ValueError.
+        format_value = _enum(graspd_pb2.MeshFormat, "MESH_FORMAT_", format, "format")
+
         def requests():
             yield graspd_pb2.UploadMeshRequest(metadata=graspd_pb2.UploadMeshMetadata(
-                format=_enum(graspd_pb2.MeshFormat, "MESH_FORMAT_", format),
+                format=format_value,
                 total_bytes=total_bytes,
                 file_name=file_name))
             for chunk in chunks:
@@ -259,7 +339,7 @@ class GraspdClient:
                 raise
         return call(upload().mesh_id), True
 
-    def _stream_plan(self, request, updates, on_level, timeout):
+    def _stream_plan(self, request, updates, on_level, best_updates, on_best, timeout):
         stream = self._stub.Plan(request, timeout=self._timeout if timeout is None else timeout,
                                  metadata=self._metadata)
         result = None
@@ -272,6 +352,10 @@ class GraspdClient:
                     updates.append(response.level_update)
                     if on_level is not None:
                         on_level(response.level_update)
+                elif kind == "best_update":
+                    best_updates.append(response.best_update)
+                    if on_best is not None:
+                        on_best(response.best_update)
                 elif kind == "result":
                     result = response.result
         except grpc.RpcError as error:

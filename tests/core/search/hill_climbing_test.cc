@@ -15,9 +15,11 @@ namespace {
 
 using ::graspd::testing::BundledHierarchy;
 
-// Alg. 2 written the plain way: evaluate every grasp of the neighbourhood product, move to the
-// first strictly best. The production code skips candidates by bounds and must agree exactly.
-GraspFaces ReferenceHillClimb(LevelObjective& objective, GraspFaces grasp) {
+// Alg. 2 written the plain way: evaluate every grasp of the neighbourhood product that moves at
+// most `moved` contacts (all of them: the paper's full product), move to the first strictly
+// best. The production code enumerates moves by blocks and skips candidates by bounds; it must
+// agree exactly.
+GraspFaces ReferenceHillClimb(LevelObjective& objective, GraspFaces grasp, int moved) {
   const SolverParameters& p = objective.params();
   ObjectiveValue value = objective.Evaluate(grasp);
   for (int step = 0; step < p.max_steps_per_level; ++step) {
@@ -31,7 +33,9 @@ GraspFaces ReferenceHillClimb(LevelObjective& objective, GraspFaces grasp) {
       GraspFaces c;
       for (size_t i = 0; i < grasp.size(); ++i) c.push_back(hoods[i][pos[i]]);
       std::array<int32_t, kMaxContacts> sorted;
-      if (c != grasp && SortDistinct(c, &sorted)) {
+      int changed = 0;
+      for (size_t i = 0; i < grasp.size(); ++i) changed += c[i] != grasp[i];
+      if (c != grasp && changed <= moved && SortDistinct(c, &sorted)) {
         const ObjectiveValue v = objective.Evaluate(c);
         if (v.theta > best_value.theta) best_value = v, best = c;
       }
@@ -46,15 +50,17 @@ GraspFaces ReferenceHillClimb(LevelObjective& objective, GraspFaces grasp) {
   return grasp;
 }
 
-class HillClimbingTest : public ::testing::TestWithParam<std::tuple<int, double, bool>> {};
+// (contacts, r, adaptive, max_moved_contacts); moved = contacts is the full product.
+class HillClimbingTest : public ::testing::TestWithParam<std::tuple<int, double, bool, int>> {};
 
 TEST_P(HillClimbingTest, MatchesExhaustiveScanAndThetaNeverDecreases) {
-  const auto [contacts, r, adaptive] = GetParam();
+  const auto [contacts, r, adaptive, moved] = GetParam();
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   SolverParameters params;
   params.contacts = contacts;
   params.reach_bound = r;
   params.adaptive = adaptive;
+  params.max_moved_contacts = moved;
   // A few hundred faces (the top level for m = 4, whose products are larger) keep the
   // exhaustive reference scan quick.
   const int level = h.num_levels() - (contacts >= 4 ? 1 : 2);
@@ -75,18 +81,20 @@ TEST_P(HillClimbingTest, MatchesExhaustiveScanAndThetaNeverDecreases) {
     }
     QualityEvaluator reference_evaluator;
     LevelObjective reference_objective(h.level(level).contacts, params, &reference_evaluator);
-    EXPECT_EQ(climb->grasp, ReferenceHillClimb(reference_objective, *start)) << "seed " << seed;
+    EXPECT_EQ(climb->grasp, ReferenceHillClimb(reference_objective, *start, moved))
+        << "seed " << seed;
     EXPECT_LE(objective.counters().full_evaluations,
               reference_objective.counters().full_evaluations);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Settings, HillClimbingTest,
-                         ::testing::Values(std::make_tuple(3, 0.5, true),
-                                           std::make_tuple(3, 0.133, true),
-                                           std::make_tuple(3, 0.5, false),
-                                           std::make_tuple(2, 0.3, true),
-                                           std::make_tuple(4, 0.5, false)));
+INSTANTIATE_TEST_SUITE_P(
+    Settings, HillClimbingTest,
+    ::testing::Values(std::make_tuple(3, 0.5, true, 3), std::make_tuple(3, 0.133, true, 3),
+                      std::make_tuple(3, 0.5, false, 3), std::make_tuple(2, 0.3, true, 2),
+                      std::make_tuple(4, 0.5, false, 4), std::make_tuple(3, 0.133, true, 1),
+                      std::make_tuple(4, 0.5, false, 2), std::make_tuple(4, 0.3, false, 3),
+                      std::make_tuple(5, 0.5, false, 2)));
 
 TEST(HillClimbing, ConvergedGraspIsALocalMaximum) {
   const MeshHierarchy& h = BundledHierarchy("homer.obj");
@@ -133,8 +141,11 @@ TEST(HillClimbing, HugeNeighbourhoodProductIsRefused) {
   QualityEvaluator evaluator;
   LevelObjective objective(h.level(0).contacts, params, &evaluator);
   auto climb = HillClimb(objective, *RandomGrasp(h.level(0).contacts, 3, random));
-  EXPECT_EQ(climb.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_THAT(std::string(climb.status().message()), ::testing::HasSubstr("max_candidates"));
+  // The parameters ask for too much work: INVALID_ARGUMENT (RESOURCE_EXHAUSTED is reserved for
+  // server capacity, which a retry may find).
+  EXPECT_EQ(climb.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(climb.status().message()),
+              ::testing::HasSubstr("max_candidates_per_step"));
 }
 
 }  // namespace

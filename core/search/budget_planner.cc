@@ -1,0 +1,339 @@
+#include "core/search/budget_planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
+#include "core/search/coarse_search.h"
+#include "core/search/initialization.h"
+#include "core/search/seeded_random.h"
+
+namespace graspd {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Runs one call may start, whatever its budget: 10^6 bunny runs take hours.
+constexpr int kMaxBudgetRuns = 1'000'000;
+// The share of the budget spent on runs before the best answer is polished.
+constexpr double kRunsShare = 0.6;
+// Polishing climbs level 0 with eta + 1 .. eta + kPolishOrders (at most 4).
+constexpr int kPolishOrders = 2;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct FinishedRun {
+  RunResult run;
+  InitMethod start;
+};
+
+// What the workers share, under `mu`.
+struct BudgetState {
+  std::mutex mu;
+  std::map<int, FinishedRun> finished;  // by run index, not yet counted
+  std::vector<FinishedRun> counted;     // counted runs, in the order they were counted
+  int next_to_count = 0;                // evaluation budget: runs are counted in run order
+  int64_t evaluations = 0;
+  std::optional<size_t> best;                         // index into `counted`
+  std::optional<std::pair<int, absl::Status>> error;  // the lowest failing run and its error
+};
+
+// Hill climbing on level 0 from `faces` with neighbourhood orders eta + 1, eta + 2 (at most 4),
+// each from where the last ended: larger neighbourhoods than a run's escape its local optimum.
+// The answer is chosen as a run's is (ChooseFinalGrasp), so it is never worse than `faces`.
+absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverParameters& params,
+                                 const GraspFaces& faces, int run_index, uint64_t seed,
+                                 const StopToken* stop, int64_t max_evaluations) {
+  const Clock::time_point start = Clock::now();
+  RunResult run;
+  run.run = run_index;
+  run.seed = seed;
+  run.start = InitMethod::kPolish;
+  QualityEvaluator evaluator;
+  GraspFaces grasp = faces;
+  std::optional<GraspReport> best;
+  for (int eta = params.eta + 1; eta <= std::min(4, params.eta + kPolishOrders); ++eta) {
+    SolverParameters wider = params;
+    wider.eta = eta;
+    LevelObjective objective(hierarchy.level(0).contacts, wider, &evaluator);
+    const int64_t left = max_evaluations - run.counters.full_evaluations;
+    if (left <= 0) break;
+    ASSIGN_OR_RETURN(HillClimbResult climb, HillClimb(objective, grasp, stop, left));
+    run.counters += objective.counters();
+    GraspReport answer = ChooseFinalGrasp(hierarchy, params, objective, climb.grasp, climb.value);
+    if (!best.has_value() || BetterAnswer(answer, *best, params)) best = std::move(answer);
+    LevelReport report;
+    report.run = run_index;
+    report.level = 0;
+    report.num_levels = hierarchy.num_levels();
+    report.level_faces = hierarchy.level(0).contacts.num_faces();
+    report.grasp = MakeGraspReport(hierarchy, 0, climb.grasp, climb.value, params.reach_bound);
+    report.steps = climb.steps;
+    report.moves = climb.moves;
+    report.path = std::move(climb.path);
+    report.level_counters = objective.counters();
+    report.counters = run.counters;
+    report.elapsed_seconds = SecondsSince(start);
+    run.levels.push_back(std::move(report));
+    grasp = climb.grasp;
+    if (climb.stopped) {
+      run.stopped = true;
+      break;
+    }
+  }
+  if (!best.has_value()) {  // no evaluations left: the grasp as it came
+    QualityEvaluator e;
+    LevelObjective objective(hierarchy.level(0).contacts, params, &e);
+    best = MakeGraspReport(hierarchy, 0, faces, objective.Evaluate(faces), params.reach_bound);
+  }
+  run.final_grasp = std::move(*best);
+  run.seconds = SecondsSince(start);
+  return run;
+}
+
+}  // namespace
+
+absl::Status ValidatePlanBudget(const PlanBudget& budget) {
+  if (!std::isfinite(budget.seconds) || budget.seconds < 0 || budget.seconds > 3600) {
+    return absl::InvalidArgumentError(absl::StrCat("budget seconds = ", budget.seconds,
+                                                   " is out of range: it must be from 0 (no time "
+                                                   "limit) to 3600."));
+  }
+  if (budget.evaluations < 0 || budget.evaluations > 1'000'000'000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("budget evaluations = ", budget.evaluations,
+                     " is out of range: it must be from 0 (no evaluation limit) to 10^9."));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckBudgetStarts(InitMethod init, int restarts) {
+  if (init != InitMethod::kRandom && init != InitMethod::kGiven &&
+      init != InitMethod::kCoarseBest) {
+    return absl::InvalidArgumentError(
+        "a budget chooses its own starts (the coarse search's, then random ones): leave the "
+        "initialisation unset (or random or coarse), or given with initial faces for a first "
+        "start");
+  }
+  if (restarts != 1) {
+    return absl::InvalidArgumentError(
+        "a budget chooses the number of runs: leave restarts unset (or 1)");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
+                                              const SolverParameters& params,
+                                              const BudgetOptions& options, Executor& executor,
+                                              const LevelCallback& on_level,
+                                              const BestCallback& on_best) {
+  const Clock::time_point start = Clock::now();
+  RETURN_IF_ERROR(ValidateSolverParameters(params));
+  RETURN_IF_ERROR(ValidatePlanBudget(options.budget));
+  if (!options.budget.active()) {
+    return absl::InvalidArgumentError("a budget needs seconds or evaluations (or both) above 0");
+  }
+  const PlanBudget& budget = options.budget;
+  std::optional<Clock::time_point> deadline;
+  if (budget.seconds > 0) {
+    deadline = start + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(budget.seconds));
+  }
+  const StopToken budget_stop(options.stop, deadline);
+  const auto stopped_by_caller = [&] {
+    return options.stop != nullptr && options.stop->StopRequested();
+  };
+  const int top = hierarchy.num_levels() - 1;
+  const ContactSurface& top_surface = hierarchy.level(top).contacts;
+
+  // The starts decided up front: the caller's, then the coarse search's.
+  std::vector<GraspFaces> fixed_starts;
+  std::vector<InitMethod> fixed_kinds;
+  if (!options.initial_faces.empty()) {
+    ASSIGN_OR_RETURN(GraspFaces given,
+                     GivenInitialGrasp(hierarchy, params.contacts, options.initial_faces));
+    fixed_starts.push_back(std::move(given));
+    fixed_kinds.push_back(InitMethod::kGiven);
+  }
+  if (top_surface.num_usable() < params.contacts) {
+    SeededRandom random(options.seed);
+    return RandomGrasp(top_surface, params.contacts, random).status();  // FailedPrecondition
+  }
+  QualityEvaluator top_evaluator;
+  LevelObjective top_objective(top_surface, params, &top_evaluator);
+  absl::StatusOr<std::vector<GraspFaces>> coarse =
+      BestCoarseGrasps(hierarchy.level(top), top_objective, options.seed, kCoarseStarts,
+                       kMaxCoarseTuples, &budget_stop);
+  if (!coarse.ok()) {
+    if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
+    coarse = std::vector<GraspFaces>{};  // the time budget ran out first: random starts only
+  }
+  for (GraspFaces& g : *coarse) {
+    fixed_starts.push_back(std::move(g));
+    fixed_kinds.push_back(InitMethod::kCoarseBest);
+  }
+
+  BudgetState state;
+  state.evaluations = top_objective.counters().full_evaluations;
+  const int64_t coarse_evaluations = state.evaluations;
+  const bool count_in_order = budget.evaluations > 0;
+
+  // Counts one finished run (under state.mu): reports its levels, then a new best. Levels are
+  // reported only now, so a run that is not counted (past an evaluation budget) is never seen.
+  auto count = [&](FinishedRun finished) {
+    if (on_level) {
+      for (const LevelReport& level : finished.run.levels) on_level(level);
+    }
+    state.evaluations += finished.run.counters.full_evaluations;
+    state.counted.push_back(std::move(finished));
+    const size_t index = state.counted.size() - 1;
+    if (!state.best.has_value() ||
+        BetterAnswer(state.counted[index].run.final_grasp,
+                     state.counted[*state.best].run.final_grasp, params)) {
+      state.best = index;
+      if (on_best) {
+        const FinishedRun& b = state.counted[index];
+        on_best(BestUpdate{b.run.run, b.start, b.run.final_grasp, SecondsSince(start),
+                           state.evaluations});
+      }
+    }
+  };
+  // Whether the current phase's evaluations are spent (under state.mu).
+  int64_t phase_evaluations = 0;
+  auto spent = [&] { return count_in_order && state.evaluations >= phase_evaluations; };
+  auto count_ready_in_order = [&] {
+    while (!spent() || state.counted.empty()) {  // run 0 is always counted
+      auto it = state.finished.find(state.next_to_count);
+      if (it == state.finished.end()) break;
+      FinishedRun run = std::move(it->second);
+      state.finished.erase(it);
+      ++state.next_to_count;
+      count(std::move(run));
+    }
+  };
+
+  int next_run = 0;  // under state.mu
+  int discarded = 0;
+  // Multilevel runs on every worker until `phase_stop` fires or phase_evaluations are counted.
+  auto run_phase = [&](const StopToken& phase_stop) {
+    auto worker = [&] {
+      while (true) {
+        int i = 0;
+        {
+          // Claimed under the lock, so the runs started are always 0..next_run-1.
+          std::lock_guard<std::mutex> lock(state.mu);
+          if (state.error.has_value()) return;
+          // Run 0 always starts, so a budget ends with an answer however small it is.
+          if (next_run > 0 &&
+              (spent() || next_run >= kMaxBudgetRuns || phase_stop.StopRequested())) {
+            return;
+          }
+          i = next_run++;
+        }
+        GraspFaces initial;
+        InitMethod kind = InitMethod::kRandom;
+        uint64_t seed = RestartSeed(options.seed, i);
+        if (i < static_cast<int>(fixed_starts.size())) {
+          initial = fixed_starts[i];
+          kind = fixed_kinds[i];
+          seed = options.seed;
+        } else {
+          SeededRandom random(seed);
+          absl::StatusOr<GraspFaces> g = RandomGrasp(top_surface, params.contacts, random);
+          if (g.ok()) initial = std::move(*g);
+        }
+        SolveOptions solve;
+        solve.init = kind;
+        solve.seed = seed;
+        solve.run = i;
+        solve.stop = &budget_stop;  // the whole budget's: a run is not cut by its phase's end
+        absl::StatusOr<RunResult> run = SolveMultilevelFrom(hierarchy, params, initial, solve);
+        std::lock_guard<std::mutex> lock(state.mu);
+        if (!run.ok()) {
+          if (!state.error.has_value() || i < state.error->first) {
+            state.error.emplace(i, run.status());
+          }
+          return;
+        }
+        if (count_in_order) {
+          state.finished.emplace(i, FinishedRun{std::move(*run), kind});
+          count_ready_in_order();
+        } else {
+          count(FinishedRun{std::move(*run), kind});
+        }
+      }
+    };
+    std::vector<std::function<void()>> tasks(std::max(1, options.workers), worker);
+    executor.RunAll(std::move(tasks));
+  };
+
+  // Phase 1: runs for kRunsShare of the budget.
+  std::optional<Clock::time_point> runs_deadline;
+  if (deadline.has_value()) {
+    runs_deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(budget.seconds * kRunsShare));
+  }
+  phase_evaluations = static_cast<int64_t>(static_cast<double>(budget.evaluations) * kRunsShare);
+  run_phase(StopToken(&budget_stop, runs_deadline));
+  if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
+  if (state.error.has_value()) return state.error->second;
+
+  // Phase 2: polish the best answer on level 0 (one thread; reproducible under an evaluation
+  // budget, whose cap it checks between scans). Runs that finished past phase 1's share were
+  // started only because several workers ran at once: they are dropped, and the run order goes
+  // on from the counted prefix, so the polish's place in it does not depend on the workers.
+  phase_evaluations = budget.evaluations;
+  if (count_in_order) {
+    discarded += static_cast<int>(state.finished.size());
+    state.finished.clear();
+    next_run = state.next_to_count;
+  }
+  if (!budget_stop.StopRequested() && !spent() && state.best.has_value()) {
+    const int64_t cap = count_in_order ? budget.evaluations - state.evaluations
+                                       : std::numeric_limits<int64_t>::max();
+    ASSIGN_OR_RETURN(RunResult polished,
+                     Polish(hierarchy, params, state.counted[*state.best].run.final_grasp.faces,
+                            next_run++, options.seed, &budget_stop, cap));
+    if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
+    std::lock_guard<std::mutex> lock(state.mu);
+    if (count_in_order) {
+      // Counted in its place in the run order, after every run claimed before it.
+      state.finished.emplace(polished.run, FinishedRun{std::move(polished), InitMethod::kPolish});
+    } else {
+      count(FinishedRun{std::move(polished), InitMethod::kPolish});
+    }
+  }
+
+  // Phase 3: more runs with what is left.
+  run_phase(budget_stop);
+  if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
+  if (state.error.has_value()) return state.error->second;
+  // A time budget can end an evaluation budget's run order with gaps filled only now.
+  count_ready_in_order();
+
+  BudgetResult result;
+  result.discarded_runs = discarded + static_cast<int>(state.finished.size());
+  result.evaluations = state.evaluations;
+  result.coarse_evaluations = coarse_evaluations;
+  // Run order for the caller; best() is the last best reported.
+  const int best_run = state.counted[*state.best].run.run;
+  std::sort(state.counted.begin(), state.counted.end(),
+            [](const FinishedRun& a, const FinishedRun& b) { return a.run.run < b.run.run; });
+  for (FinishedRun& f : state.counted) {
+    if (f.run.run == best_run) result.runs.best_run = static_cast<int>(result.runs.runs.size());
+    result.runs.runs.push_back(std::move(f.run));
+  }
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+}  // namespace graspd

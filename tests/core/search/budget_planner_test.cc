@@ -1,0 +1,189 @@
+// Anytime planning within a budget (budget_planner.h) and the exhaustive coarse search it starts
+// from (coarse_search.h).
+#include "core/search/budget_planner.h"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include "core/search/coarse_search.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/core/search/search_test_support.h"
+
+namespace graspd {
+namespace {
+
+using ::graspd::testing::BundledHierarchy;
+using ::testing::HasSubstr;
+
+// The coarse search is exact: its first grasp is the best of every m-tuple of the top level,
+// found here by brute force, and the rest follow in non-increasing theta.
+TEST(CoarseSearch, FirstGraspIsTheBestTupleOfTheTopLevel) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  const HierarchyLevel& top = h.level(h.num_levels() - 1);
+  for (double r : {0.133, 0.5}) {
+    SolverParameters params;
+    params.reach_bound = r;
+    QualityEvaluator evaluator;
+    LevelObjective objective(top.contacts, params, &evaluator);
+    auto grasps = BestCoarseGrasps(top, objective, /*seed=*/3, /*count=*/8);
+    ASSERT_TRUE(grasps.ok()) << grasps.status();
+    ASSERT_EQ(grasps->size(), 8u);
+
+    QualityEvaluator brute_evaluator;
+    LevelObjective brute(top.contacts, params, &brute_evaluator);
+    double best = -std::numeric_limits<double>::infinity();
+    const int n = top.contacts.num_faces();
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        for (int c = b + 1; c < n; ++c) {
+          if (!top.contacts.usable(a) || !top.contacts.usable(b) || !top.contacts.usable(c)) {
+            continue;
+          }
+          best = std::max(best, brute.Evaluate(GraspFaces{a, b, c}).theta);
+        }
+      }
+    }
+    double previous = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < grasps->size(); ++i) {
+      const double theta = brute.Evaluate((*grasps)[i]).theta;
+      if (i == 0) {
+        EXPECT_EQ(theta, best) << "r=" << r;
+      }
+      EXPECT_LE(theta, previous) << "r=" << r << " grasp " << i;
+      previous = theta;
+    }
+    // Bounds settle most tuples without a hull.
+    EXPECT_LT(objective.counters().full_evaluations, brute.counters().full_evaluations / 4);
+  }
+}
+
+TEST(CoarseSearch, TooManyTuplesIsAClearFailedPrecondition) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  params.contacts = 6;  // C(100, 6) ~ 1.2e9 tuples
+  auto starts = CoarseStarts(h, params, 0, kCoarseStarts);
+  EXPECT_EQ(starts.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(starts.status().message()), HasSubstr("use init random or kmeans"));
+}
+
+// Same seed and evaluation budget: the same answer whatever the number of workers.
+TEST(BudgetPlanner, AnEvaluationBudgetIsReproducibleOnAnyNumberOfWorkers) {
+  const MeshHierarchy& h = BundledHierarchy("homer.obj");
+  SolverParameters params;
+  params.reach_bound = 0.133;
+  const BudgetOptions options{.seed = 9, .budget = {.evaluations = 6000}, .workers = 1};
+  InlineExecutor inline_executor;
+  auto one = PlanWithinBudget(h, params, options, inline_executor);
+  ThreadExecutor threads(2);
+  BudgetOptions two_workers = options;
+  two_workers.workers = 2;
+  auto two = PlanWithinBudget(h, params, two_workers, threads);
+  auto again = PlanWithinBudget(h, params, two_workers, threads);
+  ASSERT_TRUE(one.ok() && two.ok() && again.ok());
+  for (const BudgetResult* r : {&*two, &*again}) {
+    EXPECT_EQ(r->runs.best().final_grasp.faces, one->runs.best().final_grasp.faces);
+    EXPECT_EQ(r->runs.best().final_grasp.theta, one->runs.best().final_grasp.theta);
+    EXPECT_EQ(r->evaluations, one->evaluations);
+    ASSERT_EQ(r->runs.runs.size(), one->runs.runs.size());
+    for (size_t i = 0; i < r->runs.runs.size(); ++i) {
+      EXPECT_EQ(r->runs.runs[i].run, static_cast<int>(i));  // a prefix of the run order
+      EXPECT_EQ(r->runs.runs[i].final_grasp.faces, one->runs.runs[i].final_grasp.faces);
+    }
+  }
+  EXPECT_GE(one->evaluations, 6000);
+  // The counted prefix stops at the first run that reaches the budget.
+  EXPECT_LT(one->evaluations - one->runs.runs.back().counters.full_evaluations, 6000);
+}
+
+TEST(BudgetPlanner, BestUpdatesOnlyImproveAndTheLastIsTheAnswer) {
+  for (const char* mesh : {"stanford-bunny.obj", "fandisk.obj", "spot.obj", "homer.obj"}) {
+    const MeshHierarchy& h = BundledHierarchy(mesh);
+    SolverParameters params;
+    params.reach_bound = 0.133;
+    std::vector<BestUpdate> updates;
+    std::map<int, std::vector<LevelReport>> levels;  // by run, as reported
+    ThreadExecutor threads(2);
+    auto plan = PlanWithinBudget(
+        h, params, {.seed = 4, .budget = {.evaluations = 8000}, .workers = 2}, threads,
+        [&](const LevelReport& l) { levels[l.run].push_back(l); },
+        [&](const BestUpdate& b) { updates.push_back(b); });
+    ASSERT_TRUE(plan.ok()) << mesh << ": " << plan.status();
+    ASSERT_FALSE(updates.empty());
+    for (size_t i = 1; i < updates.size(); ++i) {
+      EXPECT_TRUE(BetterAnswer(updates[i].grasp, updates[i - 1].grasp, params)) << mesh;
+      EXPECT_GE(updates[i].evaluations, updates[i - 1].evaluations) << mesh;
+    }
+    const GraspReport& answer = plan->runs.best().final_grasp;
+    EXPECT_EQ(updates.back().grasp.faces, answer.faces) << mesh;
+    EXPECT_EQ(updates.back().run, plan->runs.best().run) << mesh;
+    // Exactly the counted runs' levels were reported, once each.
+    ASSERT_EQ(levels.size(), plan->runs.runs.size()) << mesh;
+    for (const RunResult& run : plan->runs.runs) {
+      EXPECT_FALSE(BetterAnswer(run.final_grasp, answer, params)) << mesh << " run " << run.run;
+      ASSERT_EQ(levels[run.run].size(), run.levels.size()) << mesh << " run " << run.run;
+      EXPECT_EQ(levels[run.run].back().grasp.faces, run.levels.back().grasp.faces) << mesh;
+    }
+    // Strict reachability: on these meshes a reachable grasp is always found.
+    EXPECT_TRUE(answer.reachable) << mesh;
+    EXPECT_LE(answer.reachability, params.reach_bound) << mesh;
+    // The starts: coarse search first, then random; one polish of the best.
+    EXPECT_EQ(plan->runs.runs.front().start, InitMethod::kCoarseBest) << mesh;
+    EXPECT_EQ(std::count_if(plan->runs.runs.begin(), plan->runs.runs.end(),
+                            [](const RunResult& r) { return r.start == InitMethod::kPolish; }),
+              1)
+        << mesh;
+  }
+}
+
+TEST(BudgetPlanner, ATimeBudgetEndsWithAnAnswerAndTheCallersStopWithAnError) {
+  const MeshHierarchy& h = BundledHierarchy("stanford-bunny.obj");
+  SolverParameters params;
+  ThreadExecutor threads(2);
+  auto timed =
+      PlanWithinBudget(h, params, {.seed = 1, .budget = {.seconds = 0.2}, .workers = 2}, threads);
+  ASSERT_TRUE(timed.ok()) << timed.status();
+  EXPECT_FALSE(timed->runs.runs.empty());
+  EXPECT_GT(timed->runs.best().final_grasp.q, 0.0);
+  // Generous: the budget ends the search, the machine may be slow (no timing assertion).
+  EXPECT_LT(timed->seconds, 20.0);
+
+  StopToken stop;
+  stop.RequestStop();
+  auto stopped = PlanWithinBudget(
+      h, params, {.seed = 1, .budget = {.seconds = 5}, .workers = 2, .stop = &stop}, threads);
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kCancelled);
+}
+
+TEST(BudgetPlanner, AGivenStartIsTheFirstRun) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  InlineExecutor executor;
+  auto plan = PlanWithinBudget(
+      h, params, {.seed = 2, .budget = {.evaluations = 1}, .initial_faces = {10, 200, 3000}},
+      executor);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->runs.runs.size(), 1u);  // the budget is spent by the coarse search and run 0
+  EXPECT_EQ(plan->runs.runs[0].start, InitMethod::kGiven);
+}
+
+TEST(BudgetPlanner, BadBudgetsAndStartsAreInvalidArguments) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  InlineExecutor executor;
+  for (const PlanBudget& bad : {PlanBudget{}, PlanBudget{.seconds = -1}, PlanBudget{.seconds = 1e9},
+                                PlanBudget{.evaluations = -5}}) {
+    auto plan = PlanWithinBudget(h, params, {.budget = bad}, executor);
+    EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
+  }
+  EXPECT_TRUE(CheckBudgetStarts(InitMethod::kRandom, 1).ok());
+  EXPECT_TRUE(CheckBudgetStarts(InitMethod::kGiven, 1).ok());
+  EXPECT_TRUE(CheckBudgetStarts(InitMethod::kCoarseBest, 1).ok());
+  EXPECT_EQ(CheckBudgetStarts(InitMethod::kKMeans, 1).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(CheckBudgetStarts(InitMethod::kRandom, 4).message()),
+              HasSubstr("restarts"));
+}
+
+}  // namespace
+}  // namespace graspd
