@@ -38,7 +38,7 @@ parameters (paper defaults):
   --reach strict|paper (strict: the best evaluated grasp with R <= r; paper: the climb's end,
       R <= r or not)
   --max-moved K (0: automatic)  contacts one hill-climbing step may move; K >= M is the paper's
-      full product; 0: full for M <= 3, 3 for M = 4, 2 for M >= 5
+      full product; 0: full for M <= 3, else 2 contacts, then 3 where 2 find nothing
   --max-candidates N (2e7)  a step with more grasps fails (INVALID_ARGUMENT)
 )";
 

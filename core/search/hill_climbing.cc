@@ -111,6 +111,7 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
   std::vector<MoveBlock> blocks;
   std::vector<int64_t> block_offsets;
 
+  int tier = 0;  // 0: the schedule's first neighbourhood, 1: its wider one
   while (result.steps < params.max_steps_per_level) {
     if ((stop != nullptr && stop->StopRequested()) ||
         objective.counters().full_evaluations >= max_full_evaluations) {
@@ -134,7 +135,26 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
           SaturatingProduct(full_product, static_cast<int64_t>(hoods[i].size()), saturation);
       union_faces.insert(union_faces.end(), hoods[i].begin(), hoods[i].end());
     }
-    const int moved_at_most = MovedContactsPerStep(params, full_product);
+    // step_grasps[k]: grasps that move at most k contacts = 1 + e_1 + ... + e_k, e_s the
+    // elementary symmetric sums of the contacts' |N^eta| - 1 (e_s: exactly s move).
+    std::array<int64_t, kMaxContacts + 1> exactly{};
+    exactly[0] = 1;
+    for (int i = 0; i < m; ++i) {
+      const auto moves = static_cast<int64_t>(others[i].size());
+      for (int s = i + 1; s >= 1; --s) {
+        exactly[s] =
+            std::min(exactly[s] + SaturatingProduct(exactly[s - 1], moves, saturation), saturation);
+      }
+    }
+    std::array<int64_t, kMaxContacts + 1> step_grasps{};
+    step_grasps[0] = 1;
+    for (int k = 1; k <= m; ++k) {
+      step_grasps[k] = std::min(step_grasps[k - 1] + exactly[k], saturation);
+    }
+    step_grasps[m] = full_product;  // the same number, computed as the product
+    const MoveSchedule schedule =
+        MovedContactsPerStep(params, absl::MakeConstSpan(step_grasps.data(), m + 1));
+    const int moved_at_most = tier == 0 ? schedule.first : schedule.then;
     blocks.clear();
     int64_t total = 0;
     if (moved_at_most >= m) {
@@ -303,7 +323,16 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
     if (recent_witnesses.size() > 4 * kMaxDirections) {
       recent_witnesses.erase(recent_witnesses.begin(), recent_witnesses.end() - kMaxDirections);
     }
-    if (best == result.grasp) break;  // converged: nothing strictly better
+    if (best == result.grasp) {
+      // Nothing strictly better among these moves: converged, unless the schedule has a wider
+      // neighbourhood to try from here (variable neighbourhood descent).
+      if (tier == 0 && schedule.then > schedule.first) {
+        tier = 1;
+        continue;
+      }
+      break;
+    }
+    tier = 0;  // an improvement: back to the cheap moves
     result.grasp = best;
     result.value = best_value;
     ++result.moves;

@@ -85,6 +85,22 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
     report.grasp = MakeGraspReport(hierarchy, level, grasp, climb.value, params.reach_bound);
     if (level == 0) {
       run.final_grasp = ChooseFinalGrasp(hierarchy, params, objective, grasp, climb.value);
+      if (params.reach_mode == ReachMode::kStrict && !run.final_grasp.reachable && !climb.stopped) {
+        // Eq. 2's soft penalty let the climb end beyond r, and no reachable candidate was
+        // evaluated on the way (bounds skip them once theta is high). A second climb from the
+        // end under a steep penalty walks into R <= r first, then up in Q; a reachable grasp's
+        // theta is its Q under any alpha, so what it finds is scored as the run's own.
+        SolverParameters steep = params;
+        steep.alpha = std::max(params.alpha, kReachRepairAlpha);
+        LevelObjective repair(hierarchy.level(0).contacts, steep, &evaluator);
+        ASSIGN_OR_RETURN(HillClimbResult repaired, HillClimb(repair, grasp, options.stop));
+        run.counters += repair.counters();
+        if (repair.best_reachable().has_value()) {
+          const LevelObjective::BestReachable& best = *repair.best_reachable();
+          run.final_grasp =
+              MakeGraspReport(hierarchy, 0, best.Faces(), best.value, params.reach_bound);
+        }
+      }
     }
     report.steps = climb.steps;
     report.moves = climb.moves;

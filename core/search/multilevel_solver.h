@@ -72,8 +72,9 @@ struct RunResult {
   GraspFaces initial_top;                  // the initial grasp on the top level
   std::vector<LevelReport> levels;         // top level first, level 0 last
   // On level 0. ReachMode::kPaper: the climb's end. kStrict: the climb's end if it is
-  // reachable, else the best reachable grasp settled on level 0 (final_grasp.reachable false
-  // only when there was none).
+  // reachable, else the best reachable grasp settled on level 0, else the best reachable grasp
+  // of a second level-0 climb under a steep penalty (kReachRepairAlpha); final_grasp.reachable
+  // is false only when neither found one.
   GraspReport final_grasp;
   EvaluationCounters counters;
   double seconds = 0.0;
@@ -100,6 +101,10 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
 // value.reachability <= reach_bound.
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
                             const ObjectiveValue& value, double reach_bound);
+
+// ReachMode::kStrict: when the level-0 climb ends beyond r with no reachable candidate evaluated,
+// a second level-0 climb from its end with alpha = max(alpha, this) looks for a reachable grasp.
+inline constexpr double kReachRepairAlpha = 100.0;
 
 // The grasp a run returns on level 0 given the climb's end there (see RunResult::final_grasp).
 GraspReport ChooseFinalGrasp(const MeshHierarchy& hierarchy, const SolverParameters& params,

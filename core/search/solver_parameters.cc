@@ -64,11 +64,18 @@ absl::Status ValidateSolverParameters(const SolverParameters& p) {
   return absl::OkStatus();
 }
 
-int MovedContactsPerStep(const SolverParameters& params, int64_t full_product) {
+MoveSchedule MovedContactsPerStep(const SolverParameters& params,
+                                  absl::Span<const int64_t> step_grasps) {
   const int m = params.contacts;
-  if (params.max_moved_contacts > 0) return std::min(params.max_moved_contacts, m);
-  if (m <= 3) return full_product <= kAutoFullProductLimit ? m : 2;
-  return m == 4 ? 3 : 2;
+  if (params.max_moved_contacts > 0) {
+    const int k = std::min(params.max_moved_contacts, m);
+    return {k, k};
+  }
+  if (m <= 3) {
+    const int k = step_grasps[m] <= kAutoFullProductLimit ? m : 2;
+    return {k, k};
+  }
+  return {2, step_grasps[3] <= kAutoWiderMovesLimit ? 3 : 2};
 }
 
 }  // namespace graspd

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "absl/status/status.h"
+#include "absl/types/span.h"
 #include "core/quality/contact_wrenches.h"
 
 namespace graspd {
@@ -36,9 +37,10 @@ struct SolverParameters {
   int eta = 1;               // neighbourhood order of Eq. 4, 1..4
   bool adaptive = true;      // use eta = max(eta, 2) while the grasp is not force-closed
   ReachMode reach_mode = ReachMode::kStrict;
-  // Contacts one hill-climbing step may move, 0..8; 0 = automatic (MovedContactsPerStep). A
-  // value >= contacts is the full product of Eq. 4 (the paper's); a smaller K moves at most K
-  // contacts to faces of their eta-neighbourhoods, the others staying where they are.
+  // Contacts one hill-climbing step may move, 0..8; 0 = automatic (MovedContactsPerStep: the
+  // full product for m <= 3, 2 then 3 contacts for more). A value >= contacts is the full
+  // product of Eq. 4 (the paper's); a smaller K moves at most K contacts to faces of their
+  // eta-neighbourhoods, the others staying where they are.
   int max_moved_contacts = 0;
 
   // Safety limits, not part of the paper. A hill-climbing step whose neighbourhood has more
@@ -51,14 +53,29 @@ struct SolverParameters {
 // InvalidArgument naming the parameter, its value and the allowed range.
 absl::Status ValidateSolverParameters(const SolverParameters& params);
 
-// How many contacts a hill-climbing step moves, given the size of the step's full product
-// (>= contacts means the full product). For max_moved_contacts = 0 (automatic), chosen from
-// measurements on the bunny at r = 0.5, 20 seeds (bench/README.md, "Contacts per grasp"):
-// - m <= 3: the full product (the paper's) while it has at most kAutoFullProductLimit grasps,
-//   else 2;
-// - m = 4: 3 (median Q 0.340 in 0.26 s a run, against 0.338 in 1.85 s for the full product);
-// - m >= 5: 2 (the full product grows as |N|^m: 66 s a run for m = 5, hours for m = 8).
-int MovedContactsPerStep(const SolverParameters& params, int64_t full_product);
+// How many contacts hill-climbing steps move (>= contacts: the full product). Steps move at most
+// `first` contacts; where none of those improves, one step tries at most `then` from the same
+// grasp, and after any improvement steps go back to `first` (a variable neighbourhood descent:
+// the climb ends at a local optimum of the wider neighbourhood at the price of mostly cheap
+// steps).
+struct MoveSchedule {
+  int first = 0;
+  int then = 0;  // >= first
+};
+
+inline constexpr int64_t kAutoWiderMovesLimit = 100'000;
+
+// The schedule of one step, given step_grasps[k] = the number of grasps of a step that moves at
+// most k contacts, k = 0..m (step_grasps[m] is the full product). An explicit max_moved_contacts
+// K is {K, K}. Automatic (0), chosen from measurements on the bunny (bench/README.md,
+// "Contacts per grasp"):
+// - m <= 3: the full product (the paper's, {m, m}) while it has at most kAutoFullProductLimit
+//   grasps, else {2, 2};
+// - m >= 4: {2, 3} while a 3-contact step has at most kAutoWiderMovesLimit grasps (at eta = 1
+//   for m up to 7), else {2, 2}. On the bunny at r = 0.5 (20 seeds) m = 4 takes 0.19 s a run
+//   for a median Q of 0.344, the full product 3.3 s for 0.350; m = 8 0.81 s.
+MoveSchedule MovedContactsPerStep(const SolverParameters& params,
+                                  absl::Span<const int64_t> step_grasps);
 
 // Whether a grasp with reachability R counts as reachable: R <= r (Sec. III-C).
 inline bool IsReachable(double reachability, const SolverParameters& params) {

@@ -8,5 +8,7 @@ graspd_add_test(multilevel_solver_test SOURCES multilevel_solver_test.cc
 graspd_add_test(reach_mode_test SOURCES reach_mode_test.cc LIBS graspd_search_test_support)
 graspd_add_test(moved_contacts_test SOURCES moved_contacts_test.cc
   LIBS graspd_search_test_support)
+graspd_add_test(coarse_search_test SOURCES coarse_search_test.cc
+  LIBS graspd_search_test_support)
 graspd_add_test(budget_planner_test SOURCES budget_planner_test.cc
   LIBS graspd_search_test_support LABELS tsan)
