@@ -63,7 +63,7 @@ struct MoveSchedule {
   int then = 0;  // >= first
 };
 
-inline constexpr int64_t kAutoWiderMovesLimit = 100'000;
+inline constexpr int64_t kAutoWiderMovesLimit = 20'000;
 
 // The schedule of one step, given step_grasps[k] = the number of grasps of a step that moves at
 // most k contacts, k = 0..m (step_grasps[m] is the full product). An explicit max_moved_contacts
@@ -72,7 +72,7 @@ inline constexpr int64_t kAutoWiderMovesLimit = 100'000;
 // - m <= 3: the full product (the paper's, {m, m}) while it has at most kAutoFullProductLimit
 //   grasps, else {2, 2};
 // - m >= 4: {2, 3} while a 3-contact step has at most kAutoWiderMovesLimit grasps (at eta = 1
-//   for m up to 7), else {2, 2}. On the bunny at r = 0.5 (20 seeds) m = 4 takes 0.19 s a run
+//   for m = 4 and 5), else {2, 2}. On the bunny at r = 0.5 (20 seeds) m = 4 takes 0.19 s a run
 //   for a median Q of 0.344, the full product 3.3 s for 0.350; m = 8 0.81 s.
 MoveSchedule MovedContactsPerStep(const SolverParameters& params,
                                   absl::Span<const int64_t> step_grasps);
