@@ -31,22 +31,6 @@ std::string Friction(const FrictionModel& friction) {
                       " z=", Vec(friction.center_of_mass), " rho=", Number(friction.torque_scale));
 }
 
-absl::string_view InitName(InitMethod init) {
-  switch (init) {
-    case InitMethod::kRandom:
-      return "random";
-    case InitMethod::kKMeans:
-      return "kmeans";
-    case InitMethod::kGiven:
-      return "given";
-    case InitMethod::kCoarseBest:
-      return "coarse";
-    case InitMethod::kPolish:
-      return "polish";
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 bool IsSaneRequestId(absl::string_view id) {
@@ -80,7 +64,7 @@ std::string CanonicalPlanParams(const SolverParameters& params, const RestartOpt
       " eta=", params.eta, " adaptive=", params.adaptive ? 1 : 0,
       " max_candidates=", params.max_candidates_per_step, " max_steps=", params.max_steps_per_level,
       " reach=", params.reach_mode == ReachMode::kStrict ? "strict" : "paper",
-      " moved=", params.max_moved_contacts, " init=", InitName(options.init),
+      " moved=", params.max_moved_contacts, " init=", InitMethodName(options.init),
       " seed=", options.seed);
   if (budget.active()) {
     absl::StrAppend(&text, " budget_s=", Number(budget.seconds),

@@ -147,21 +147,7 @@ std::string BestLine(int best_run, const GraspReport& best, double seconds) {
                          best.reachable ? "reachable" : "UNREACHABLE", seconds);
 }
 
-std::string StartName(InitMethod start) {
-  switch (start) {
-    case InitMethod::kRandom:
-      return "random";
-    case InitMethod::kKMeans:
-      return "kmeans";
-    case InitMethod::kGiven:
-      return "given";
-    case InitMethod::kCoarseBest:
-      return "coarse";
-    case InitMethod::kPolish:
-      return "polish";
-  }
-  return "unknown";
-}
+std::string StartName(InitMethod start) { return std::string(InitMethodName(start)); }
 
 std::string BestUpdateLine(const BestUpdate& best) {
   const GraspReport& g = best.grasp;

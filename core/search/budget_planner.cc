@@ -255,7 +255,9 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         solve.init = kind;
         solve.seed = seed;
         solve.run = i;
-        solve.stop = &budget_stop;  // the whole budget's: a run is not cut by its phase's end
+        // The whole budget's stop (a run is not cut by its phase's end), but run 0 only stops
+        // for the caller: however small the budget, the answer is a complete run's.
+        solve.stop = i == 0 ? options.stop : &budget_stop;
         absl::StatusOr<RunResult> run = SolveMultilevelFrom(hierarchy, params, initial, solve);
         std::lock_guard<std::mutex> lock(state.mu);
         if (!run.ok()) {

@@ -25,7 +25,8 @@ namespace graspd {
 
 struct PlanBudget {
   // Wall time from the call's start; the runs still going then stop and their best so far
-  // counts. 0 = no time limit. Seconds, 0..3600.
+  // counts, but the first run always completes (a tiny budget still buys one whole run).
+  // 0 = no time limit. Seconds, 0..3600.
   double seconds = 0.0;
   // Exact Q evaluations over the coarse search and all runs. Runs are counted in run order and
   // complete once started, so the answer depends only on (seed, evaluations) whatever the

@@ -7,7 +7,7 @@
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
-#include "core/hierarchy/face_matcher.h"
+#include "core/search/initialization.h"
 #include "core/search/kmeans.h"
 #include "core/search/support_table.h"
 
@@ -54,16 +54,11 @@ absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& l
                                                          LevelObjective& objective, uint64_t seed,
                                                          int count, int64_t max_tuples,
                                                          const StopToken* stop) {
-  const ContactSurface& surface = level.contacts;
   const int m = objective.params().contacts;
   const int clusters = std::max(6, m);
   std::vector<int32_t> faces;
   std::vector<Vec6> keys;
-  for (int32_t f = 0; f < surface.num_faces(); ++f) {
-    if (!surface.usable(f)) continue;
-    faces.push_back(f);
-    keys.push_back(MatchingKey(surface, level.matching_frame, f));
-  }
+  UsableFacesAndKeys(level, &faces, &keys);
   const int n = static_cast<int>(faces.size());
   if (count < 1 || n < clusters || BinomialUpTo(n, m, max_tuples) > max_tuples) {
     return std::vector<GraspFaces>{};

@@ -34,6 +34,16 @@ GraspFaces MatchGrasp(const HierarchyLevel& from, const HierarchyLevel& to,
 
 }  // namespace
 
+void UsableFacesAndKeys(const HierarchyLevel& level, std::vector<int32_t>* faces,
+                        std::vector<Vec6>* keys) {
+  const ContactSurface& surface = level.contacts;
+  for (int32_t f = 0; f < surface.num_faces(); ++f) {
+    if (!surface.usable(f)) continue;
+    faces->push_back(f);
+    keys->push_back(MatchingKey(surface, level.matching_frame, f));
+  }
+}
+
 absl::StatusOr<GraspFaces> RandomGrasp(const ContactSurface& surface, int m, SeededRandom& random) {
   if (surface.num_usable() < m) {
     return absl::FailedPreconditionError(
@@ -53,16 +63,11 @@ absl::StatusOr<std::vector<GraspFaces>> KMeansStarts(const HierarchyLevel& level
                                                      LevelObjective& objective, uint64_t seed,
                                                      int64_t max_grasps_per_combination,
                                                      const StopToken* stop) {
-  const ContactSurface& surface = level.contacts;
   const int m = objective.params().contacts;
   const int clusters = std::max(6, m);
   std::vector<int32_t> faces;
   std::vector<Vec6> keys;
-  for (int32_t f = 0; f < surface.num_faces(); ++f) {
-    if (!surface.usable(f)) continue;
-    faces.push_back(f);
-    keys.push_back(MatchingKey(surface, level.matching_frame, f));
-  }
+  UsableFacesAndKeys(level, &faces, &keys);
   if (static_cast<int>(faces.size()) < clusters) {
     return absl::FailedPreconditionError(
         absl::StrCat("k-means initialisation needs at least ", clusters,

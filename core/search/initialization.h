@@ -14,6 +14,11 @@
 
 namespace graspd {
 
+// The usable faces of `level` (ascending) and their k-means / matching keys (own-normalised
+// midpoint, normal), parallel.
+void UsableFacesAndKeys(const HierarchyLevel& level, std::vector<int32_t>* faces,
+                        std::vector<Vec6>* keys);
+
 // m distinct usable faces of `surface`, uniformly. FailedPrecondition if it has fewer than m.
 absl::StatusOr<GraspFaces> RandomGrasp(const ContactSurface& surface, int m, SeededRandom& random);
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "core/common/stop_token.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/search/hill_climbing.h"
@@ -25,6 +26,9 @@ namespace graspd {
 // kPolish: not an initialisation but a budget's refinement of its best answer on level 0 with
 // larger neighbourhoods (budget_planner.h); it only appears in results.
 enum class InitMethod { kRandom, kKMeans, kGiven, kCoarseBest, kPolish };
+
+// "random", "kmeans", "given", "coarse", "polish": the names graspctl and the logs use.
+absl::string_view InitMethodName(InitMethod method);
 
 // A grasp with everything a caller needs, in both frames.
 struct GraspReport {
