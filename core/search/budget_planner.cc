@@ -71,21 +71,11 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
     run.counters += objective.counters();
     GraspReport answer = ChooseFinalGrasp(hierarchy, params, objective, climb.grasp, climb.value);
     if (!best.has_value() || BetterAnswer(answer, *best, params)) best = std::move(answer);
-    LevelReport report;
-    report.run = run_index;
-    report.level = 0;
-    report.num_levels = hierarchy.num_levels();
-    report.level_faces = hierarchy.level(0).contacts.num_faces();
-    report.grasp = MakeGraspReport(hierarchy, 0, climb.grasp, climb.value, params.reach_bound);
-    report.steps = climb.steps;
-    report.moves = climb.moves;
-    report.path = std::move(climb.path);
-    report.level_counters = objective.counters();
-    report.counters = run.counters;
-    report.elapsed_seconds = SecondsSince(start);
-    run.levels.push_back(std::move(report));
     grasp = climb.grasp;
-    if (climb.stopped) {
+    const bool stopped = climb.stopped;
+    run.levels.push_back(MakeLevelReport(hierarchy, params, run_index, 0, std::move(climb),
+                                         objective.counters(), run.counters, SecondsSince(start)));
+    if (stopped) {
       run.stopped = true;
       break;
     }

@@ -65,6 +65,25 @@ GraspReport ChooseFinalGrasp(const MeshHierarchy& hierarchy, const SolverParamet
   return MakeGraspReport(hierarchy, 0, climb_end, climb_value, params.reach_bound);
 }
 
+LevelReport MakeLevelReport(const MeshHierarchy& hierarchy, const SolverParameters& params, int run,
+                            int level, HillClimbResult climb,
+                            const EvaluationCounters& level_counters,
+                            const EvaluationCounters& counters, double elapsed_seconds) {
+  LevelReport report;
+  report.run = run;
+  report.level = level;
+  report.num_levels = hierarchy.num_levels();
+  report.level_faces = hierarchy.level(level).contacts.num_faces();
+  report.grasp = MakeGraspReport(hierarchy, level, climb.grasp, climb.value, params.reach_bound);
+  report.steps = climb.steps;
+  report.moves = climb.moves;
+  report.path = std::move(climb.path);
+  report.level_counters = level_counters;
+  report.counters = counters;
+  report.elapsed_seconds = elapsed_seconds;
+  return report;
+}
+
 bool BetterAnswer(const GraspReport& a, const GraspReport& b, const SolverParameters& params) {
   if (params.reach_mode == ReachMode::kStrict && a.reachable != b.reachable) return a.reachable;
   return a.theta > b.theta;
@@ -93,12 +112,6 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
     grasp = climb.grasp;
     run.counters += objective.counters();
 
-    LevelReport report;
-    report.run = options.run;
-    report.level = level;
-    report.num_levels = hierarchy.num_levels();
-    report.level_faces = hierarchy.level(level).contacts.num_faces();
-    report.grasp = MakeGraspReport(hierarchy, level, grasp, climb.value, params.reach_bound);
     if (level == 0) {
       run.final_grasp = ChooseFinalGrasp(hierarchy, params, objective, grasp, climb.value);
       if (params.reach_mode == ReachMode::kStrict && !run.final_grasp.reachable && !climb.stopped) {
@@ -118,15 +131,12 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
         }
       }
     }
-    report.steps = climb.steps;
-    report.moves = climb.moves;
-    report.path = std::move(climb.path);
-    report.level_counters = objective.counters();
-    report.counters = run.counters;
-    report.elapsed_seconds = SecondsSince(start);
+    const bool stopped = climb.stopped;
+    LevelReport report = MakeLevelReport(hierarchy, params, options.run, level, std::move(climb),
+                                         objective.counters(), run.counters, SecondsSince(start));
     if (on_level) on_level(report);
     run.levels.push_back(std::move(report));
-    if (climb.stopped) {
+    if (stopped) {
       // Finish the descent without refining so the caller still gets a level-0 grasp.
       run.stopped = true;
       for (int l = level - 1; l >= 0; --l) grasp = ExtendGrasp(hierarchy, grasp, l);

@@ -106,6 +106,13 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
                             const ObjectiveValue& value, double reach_bound);
 
+// The report of one refined level: the climb's end and path, `objective`'s counters for the level
+// and `counters` for the run so far.
+LevelReport MakeLevelReport(const MeshHierarchy& hierarchy, const SolverParameters& params, int run,
+                            int level, HillClimbResult climb,
+                            const EvaluationCounters& level_counters,
+                            const EvaluationCounters& counters, double elapsed_seconds);
+
 // ReachMode::kStrict: when the level-0 climb ends beyond r with no reachable candidate evaluated,
 // a second level-0 climb from its end with alpha = max(alpha, this) looks for a reachable grasp.
 inline constexpr double kReachRepairAlpha = 100.0;
