@@ -182,6 +182,7 @@ void RunResultToProto(const RunResult& run, v1::RunResult* out) {
   EvaluationsToProto(run.counters, out->mutable_evaluations());
   out->set_seconds(run.seconds);
   out->set_start(InitMethodToProto(run.start));
+  out->set_start_level(run.start_level);
 }
 
 void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out) {

@@ -102,6 +102,7 @@ nlohmann::json RunJson(const RunResult& run) {
           {"seed", run.seed},
           {"start", StartName(run.start)},
           {"initial_top_faces", run.initial_top},
+          {"start_level", run.start_level},
           {"levels", levels},
           {"final", final_grasp},
           {"stopped", run.stopped},

@@ -126,6 +126,7 @@ RunResult RunResultFromProto(const v1::RunResult& r) {
   out.run = r.run();
   out.seed = r.seed();
   out.initial_top.assign(r.initial_top().faces().begin(), r.initial_top().faces().end());
+  out.start_level = r.start_level();
   out.final_grasp = GraspReportFromProto(r.final_grasp());
   out.start = InitMethodFromProto(r.start());
   out.counters = CountersFromProto(r.evaluations());

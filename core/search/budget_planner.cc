@@ -27,6 +27,24 @@ constexpr double kRunsShare = 0.6;
 // Polishing climbs level 0 with eta + 1 .. eta + kPolishOrders (at most 4).
 constexpr int kPolishOrders = 2;
 
+// The coarse search goes below the top level while a level lists at most this many tuples per
+// second of a time budget, and per exact evaluation of an evaluation budget: both keep it to
+// about a quarter of the budget (measured on the bundled meshes at r = 0.133: ~1.2 million
+// tuples a second, 4-8 % of them evaluated exactly).
+constexpr double kFinerTuplesPerSecond = 300'000;
+constexpr int64_t kFinerTuplesPerEvaluation = 3;
+
+int64_t MaxFinerCoarseTuples(const PlanBudget& budget) {
+  int64_t limit = kMaxCoarseTuples;
+  if (budget.seconds > 0) {
+    limit = std::min(limit, static_cast<int64_t>(budget.seconds * kFinerTuplesPerSecond));
+  }
+  if (budget.evaluations > 0) {
+    limit = std::min(limit, budget.evaluations * kFinerTuplesPerEvaluation);
+  }
+  return limit;
+}
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -158,23 +176,24 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
     SeededRandom random(options.seed);
     return RandomGrasp(top_surface, params.contacts, random).status();  // FailedPrecondition
   }
-  QualityEvaluator top_evaluator;
-  LevelObjective top_objective(top_surface, params, &top_evaluator);
-  absl::StatusOr<std::vector<GraspFaces>> coarse =
-      BestCoarseGrasps(hierarchy.level(top), top_objective, options.seed, kCoarseStarts,
-                       kMaxCoarseTuples, &budget_stop);
-  if (!coarse.ok()) {
-    if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
-    coarse = std::vector<GraspFaces>{};  // the time budget ran out first: random starts only
+  std::vector<int> fixed_levels(fixed_starts.size(), top);
+  int64_t coarse_evaluations = 0;
+  absl::StatusOr<CoarseStartsResult> coarse = CoarseStarts(
+      hierarchy, params, options.seed, kCoarseStarts, &budget_stop, MaxFinerCoarseTuples(budget));
+  if (coarse.ok()) {
+    coarse_evaluations = coarse->counters.full_evaluations;
+    for (GraspFaces& g : coarse->grasps) {
+      fixed_starts.push_back(std::move(g));
+      fixed_kinds.push_back(InitMethod::kCoarseBest);
+      fixed_levels.push_back(coarse->level);
+    }
+  } else if (stopped_by_caller()) {
+    return absl::CancelledError("the plan was stopped");
   }
-  for (GraspFaces& g : *coarse) {
-    fixed_starts.push_back(std::move(g));
-    fixed_kinds.push_back(InitMethod::kCoarseBest);
-  }
+  // Otherwise too many tuples, or the time budget ran out first: random starts only.
 
   BudgetState state;
-  state.evaluations = top_objective.counters().full_evaluations;
-  const int64_t coarse_evaluations = state.evaluations;
+  state.evaluations = coarse_evaluations;
   const bool count_in_order = budget.evaluations > 0;
 
   // Counts one finished run (under state.mu): reports its levels, then a new best. Levels are
@@ -232,9 +251,11 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         GraspFaces initial;
         InitMethod kind = InitMethod::kRandom;
         uint64_t seed = RestartSeed(options.seed, i);
+        int start_level = top;
         if (i < static_cast<int>(fixed_starts.size())) {
           initial = fixed_starts[i];
           kind = fixed_kinds[i];
+          start_level = fixed_levels[i];
           seed = options.seed;
         } else {
           SeededRandom random(seed);
@@ -245,6 +266,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         solve.init = kind;
         solve.seed = seed;
         solve.run = i;
+        solve.start_level = start_level;
         // The whole budget's stop (a run is not cut by its phase's end), but run 0 only stops
         // for the caller: however small the budget, the answer is a complete run's.
         solve.stop = i == 0 ? options.stop : &budget_stop;

@@ -5,8 +5,9 @@
 //   auto plan = PlanWithinBudget(hierarchy, params, options, executor, nullptr,
 //                                [](const BestUpdate& b) { std::cout << b.grasp.q << "\n"; });
 //
-// Starts, in run order: the caller's faces (if given), then the top level's best grasps per
-// k-means cluster combination (BestCoarseGrasps: the coarsest level searched exhaustively), then
+// Starts, in run order: the caller's faces (if given), then a coarse level's best grasps per
+// k-means cluster combination (CoarseStarts: the top level, or at small r a finer one, searched
+// exhaustively; the finer the level, the larger the budget must be), then
 // seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys.
 #pragma once
 

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <numeric>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
 #include "core/search/initialization.h"
 #include "core/search/kmeans.h"
 #include "core/search/support_table.h"
@@ -48,21 +51,105 @@ bool Before(const Accepted& a, const Accepted& b) {
   return a.theta > b.theta || (a.theta == b.theta && a.order < b.order);
 }
 
+// later[i]: the positions j > i in `faces` whose midpoints are at most `max_distance` from face
+// i's, ascending (every j > i when max_distance is infinite).
+using LaterNeighbours = std::vector<std::vector<int32_t>>;
+
+LaterNeighbours FindLaterNeighbours(const ContactSurface& surface,
+                                    const std::vector<int32_t>& faces, double max_distance) {
+  const int n = static_cast<int>(faces.size());
+  const double limit2 = max_distance * max_distance;
+  LaterNeighbours later(n);
+  for (int i = 0; i < n; ++i) {
+    const Vec3& p = surface.midpoint(faces[i]);
+    for (int j = i + 1; j < n; ++j) {
+      if (std::isinf(max_distance) || (surface.midpoint(faces[j]) - p).squaredNorm() <= limit2) {
+        later[i].push_back(j);
+      }
+    }
+  }
+  return later;
+}
+
+// Calls visit(c) for every m-tuple c[0] < ... < c[m-1] of positions whose every two are
+// neighbours, in lexicographic order, until visit returns false; returns false if it did.
+template <typename Visit>
+bool ExtendTuples(const LaterNeighbours& later, int m, int depth,
+                  const std::vector<int32_t>& candidates, std::array<int, kMaxContacts>& c,
+                  std::array<std::vector<int32_t>, kMaxContacts>& scratch, Visit& visit) {
+  for (int32_t x : candidates) {
+    c[depth] = x;
+    if (depth + 1 == m) {
+      if (!visit(c)) return false;
+      continue;
+    }
+    // Candidates for c[depth + 1]: neighbours of every contact so far, all after x.
+    std::vector<int32_t>& next = scratch[depth + 1];
+    next.clear();
+    std::set_intersection(candidates.begin(), candidates.end(), later[x].begin(), later[x].end(),
+                          std::back_inserter(next));
+    if (static_cast<int>(next.size()) < m - depth - 1) continue;
+    if (!ExtendTuples(later, m, depth + 1, next, c, scratch, visit)) return false;
+  }
+  return true;
+}
+
+template <typename Visit>
+void ForEachTuple(const LaterNeighbours& later, int m, Visit visit) {
+  std::vector<int32_t> all(later.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::array<int, kMaxContacts> c{};
+  std::array<std::vector<int32_t>, kMaxContacts> scratch;
+  ExtendTuples(later, m, 0, all, c, scratch, visit);
+}
+
+// The number of tuples ForEachTuple visits, or limit + 1 if that is larger.
+int64_t CountTuplesUpTo(const LaterNeighbours& later, int m, int64_t limit) {
+  int64_t count = 0;
+  ForEachTuple(later, m, [&](const std::array<int, kMaxContacts>&) { return ++count <= limit; });
+  return count;
+}
+
+absl::StatusOr<std::vector<GraspFaces>> SearchTuples(const HierarchyLevel& level,
+                                                     LevelObjective& objective, uint64_t seed,
+                                                     int count, const std::vector<int32_t>& faces,
+                                                     const std::vector<Vec6>& keys,
+                                                     const LaterNeighbours& later,
+                                                     int64_t num_tuples, const StopToken* stop);
+
 }  // namespace
 
 absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& level,
                                                          LevelObjective& objective, uint64_t seed,
                                                          int count, int64_t max_tuples,
-                                                         const StopToken* stop) {
+                                                         const StopToken* stop,
+                                                         double max_pair_distance) {
   const int m = objective.params().contacts;
-  const int clusters = std::max(6, m);
   std::vector<int32_t> faces;
   std::vector<Vec6> keys;
   UsableFacesAndKeys(level, &faces, &keys);
   const int n = static_cast<int>(faces.size());
-  if (count < 1 || n < clusters || BinomialUpTo(n, m, max_tuples) > max_tuples) {
-    return std::vector<GraspFaces>{};
+  if (count < 1 || n < std::max(6, m)) return std::vector<GraspFaces>{};
+  if (std::isinf(max_pair_distance) && BinomialUpTo(n, m, max_tuples) > max_tuples) {
+    return std::vector<GraspFaces>{};  // known without listing neighbours
   }
+  const LaterNeighbours later = FindLaterNeighbours(level.contacts, faces, max_pair_distance);
+  const int64_t num_tuples = CountTuplesUpTo(later, m, max_tuples);
+  if (num_tuples > max_tuples) return std::vector<GraspFaces>{};
+  return SearchTuples(level, objective, seed, count, faces, keys, later, num_tuples, stop);
+}
+
+namespace {
+
+absl::StatusOr<std::vector<GraspFaces>> SearchTuples(const HierarchyLevel& level,
+                                                     LevelObjective& objective, uint64_t seed,
+                                                     int count, const std::vector<int32_t>& faces,
+                                                     const std::vector<Vec6>& keys,
+                                                     const LaterNeighbours& later,
+                                                     int64_t num_tuples, const StopToken* stop) {
+  (void)level;
+  const int m = objective.params().contacts;
+  const int clusters = std::max(6, m);
   const std::vector<int> label = KMeansClusters(keys, clusters, seed);
 
   SupportTable table;
@@ -75,19 +162,20 @@ absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& l
     }
   }
 
-  // Every m-tuple, lexicographically, with a first bound from the axis directions.
+  // Every tuple, lexicographically, with a first bound from the axis directions.
   std::vector<Tuple> heap;
-  heap.reserve(static_cast<size_t>(BinomialUpTo(n, m, max_tuples)));
-  std::array<int, kMaxContacts> c{};
-  for (int i = 0; i < m; ++i) c[i] = i;
+  heap.reserve(static_cast<size_t>(num_tuples));
   std::array<int32_t, kMaxContacts> sorted{};
   const auto sorted_span = absl::MakeConstSpan(sorted.data(), m);
-  for (int64_t order = 0;; ++order) {
+  bool cancelled = false;
+  int64_t order = 0;
+  ForEachTuple(later, m, [&](const std::array<int, kMaxContacts>& c) {
     if ((order & 4095) == 0 && stop != nullptr && stop->StopRequested()) {
-      return absl::CancelledError("the coarse search was stopped");
+      cancelled = true;
+      return false;
     }
     Tuple t;
-    t.order = order;
+    t.order = order++;
     for (int i = 0; i < m; ++i) {
       sorted[i] = faces[c[i]];
       t.local[i] = static_cast<int16_t>(c[i]);
@@ -102,12 +190,9 @@ absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& l
       t.directions = table.num_directions();
     }
     heap.push_back(t);
-    int i = m - 1;
-    while (i >= 0 && c[i] == n - m + i) --i;
-    if (i < 0) break;
-    ++c[i];
-    for (int j = i + 1; j < m; ++j) c[j] = c[j - 1] + 1;
-  }
+    return true;
+  });
+  if (cancelled) return absl::CancelledError("the coarse search was stopped");
   std::make_heap(heap.begin(), heap.end(), LowerPriority);
 
   // Best first: a tuple is evaluated only if its bound can still change the answer.
@@ -191,22 +276,63 @@ absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& l
   return out;
 }
 
-absl::StatusOr<std::vector<GraspFaces>> CoarseStarts(const MeshHierarchy& hierarchy,
-                                                     const SolverParameters& params, uint64_t seed,
-                                                     int count, const StopToken* stop) {
-  const HierarchyLevel& top = hierarchy.level(hierarchy.num_levels() - 1);
-  QualityEvaluator evaluator;
-  LevelObjective objective(top.contacts, params, &evaluator);
-  absl::StatusOr<std::vector<GraspFaces>> starts =
-      BestCoarseGrasps(top, objective, seed, count, kMaxCoarseTuples, stop);
-  if (starts.ok() && starts->empty()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "coarse initialisation searches every ", params.contacts, "-tuple of the top level's ",
-        top.contacts.num_usable(), " usable faces, which is more than ", kMaxCoarseTuples,
-        " (or fewer faces than clusters); use init random or kmeans, fewer contacts or fewer "
-        "top_faces"));
+}  // namespace
+
+double MaxReachablePairDistance(const SolverParameters& params) {
+  // Two contacts are at most |p_i - psi| + |p_j - psi| <= sum_k |p_k - psi| = m R apart.
+  return params.contacts * params.reach_bound;
+}
+
+absl::StatusOr<CoarseStartsResult> CoarseStarts(const MeshHierarchy& hierarchy,
+                                                const SolverParameters& params, uint64_t seed,
+                                                int count, const StopToken* stop,
+                                                int64_t max_finer_tuples) {
+  const int m = params.contacts;
+  const double max_distance = MaxReachablePairDistance(params);
+  // From the top down, the finest level whose tuples that may be reachable are few enough.
+  int chosen = -1;
+  std::vector<int32_t> faces;
+  std::vector<Vec6> keys;
+  LaterNeighbours later;
+  int64_t num_tuples = 0;
+  for (int l = hierarchy.num_levels() - 1; l >= 0; --l) {
+    if (stop != nullptr && stop->StopRequested()) {
+      return absl::CancelledError("the coarse search was stopped");
+    }
+    const HierarchyLevel& level = hierarchy.level(l);
+    if (level.contacts.num_usable() > kMaxCoarsePairScanFaces) break;
+    std::vector<int32_t> level_faces;
+    std::vector<Vec6> level_keys;
+    UsableFacesAndKeys(level, &level_faces, &level_keys);
+    if (static_cast<int>(level_faces.size()) < std::max(6, m)) break;
+    LaterNeighbours level_later = FindLaterNeighbours(level.contacts, level_faces, max_distance);
+    const int64_t limit =
+        chosen < 0 ? kMaxCoarseTuples : std::min(kMaxCoarseTuples, max_finer_tuples);
+    const int64_t level_tuples = CountTuplesUpTo(level_later, m, limit);
+    if (level_tuples > limit || level_tuples == 0) break;
+    chosen = l;
+    faces = std::move(level_faces);
+    keys = std::move(level_keys);
+    later = std::move(level_later);
+    num_tuples = level_tuples;
   }
-  return starts;
+  const HierarchyLevel& top = hierarchy.level(hierarchy.num_levels() - 1);
+  if (chosen < 0) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "coarse initialisation searches every ", m, "-tuple of the top level's ",
+        top.contacts.num_usable(), " usable faces that may be reachable (pairwise within m r = ",
+        max_distance, "), which is more than ", kMaxCoarseTuples,
+        " (or fewer faces than clusters); use init random or kmeans, fewer contacts, a smaller "
+        "r or fewer top_faces"));
+  }
+  QualityEvaluator evaluator;
+  LevelObjective objective(hierarchy.level(chosen).contacts, params, &evaluator);
+  CoarseStartsResult result;
+  result.level = chosen;
+  ASSIGN_OR_RETURN(result.grasps, SearchTuples(hierarchy.level(chosen), objective, seed, count,
+                                               faces, keys, later, num_tuples, stop));
+  result.counters = objective.counters();
+  return result;
 }
 
 }  // namespace graspd

@@ -96,13 +96,19 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
                                               const LevelCallback& on_level) {
   const auto start = std::chrono::steady_clock::now();
   RETURN_IF_ERROR(ValidateSolverParameters(params));
-  const int top = hierarchy.num_levels() - 1;
+  const int top = options.start_level < 0 ? hierarchy.num_levels() - 1 : options.start_level;
+  if (top >= hierarchy.num_levels()) {
+    return absl::InvalidArgumentError(absl::StrCat("start level ", options.start_level,
+                                                   " is not a level of this hierarchy (it has ",
+                                                   hierarchy.num_levels(), ")"));
+  }
 
   RunResult run;
   run.run = options.run;
   run.seed = options.seed;
   run.start = options.init;
   run.initial_top = initial_top;
+  run.start_level = top;
   QualityEvaluator evaluator;
   GraspFaces grasp = initial_top;
   for (int level = top; level >= 0; --level) {
@@ -186,13 +192,16 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
     case InitMethod::kPolish:
       return absl::InvalidArgumentError("polish is not an initialisation");
     case InitMethod::kCoarseBest: {
-      ASSIGN_OR_RETURN(std::vector<GraspFaces> starts,
+      ASSIGN_OR_RETURN(CoarseStartsResult starts,
                        CoarseStarts(hierarchy, params, options.seed, 1, options.stop));
-      initial = starts.front();
-      break;
+      SolveOptions from = options;
+      from.start_level = starts.level;
+      return SolveMultilevelFrom(hierarchy, params, starts.grasps.front(), from, on_level);
     }
   }
-  return SolveMultilevelFrom(hierarchy, params, initial, options, on_level);
+  SolveOptions from = options;
+  from.start_level = -1;
+  return SolveMultilevelFrom(hierarchy, params, initial, from, on_level);
 }
 
 }  // namespace graspd

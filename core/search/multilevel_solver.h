@@ -66,6 +66,9 @@ struct SolveOptions {
   uint64_t seed = 0;
   GraspFaces initial_faces;  // kGiven: faces of level 0 (the input mesh)
   int run = 0;               // copied into reports
+  // SolveMultilevelFrom: the level its initial faces are on (they are climbed there first);
+  // -1 = the top level.
+  int start_level = -1;
   const StopToken* stop = nullptr;
 };
 
@@ -73,7 +76,8 @@ struct RunResult {
   int run = 0;
   uint64_t seed = 0;
   InitMethod start = InitMethod::kRandom;  // where the initial grasp came from
-  GraspFaces initial_top;                  // the initial grasp on the top level
+  GraspFaces initial_top;                  // the initial grasp, on level start_level
+  int start_level = 0;                     // the first level climbed (the top level mostly)
   std::vector<LevelReport> levels;         // top level first, level 0 last
   // On level 0. ReachMode::kPaper: the climb's end. kStrict: the climb's end if it is
   // reachable, else the best reachable grasp settled on level 0, else the best reachable grasp
@@ -94,7 +98,9 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
                                           const SolveOptions& options,
                                           const LevelCallback& on_level = nullptr);
 
-// Same, starting from a given grasp on the top level (used by restarts and k-means starts).
+// Same, starting from a given grasp on level options.start_level (the top level by default; used
+// by restarts, k-means and coarse starts). InvalidArgument for a start level the hierarchy does
+// not have.
 absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
                                               const SolverParameters& params,
                                               const GraspFaces& initial_top,

@@ -21,9 +21,11 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
   }
   const int top = hierarchy.num_levels() - 1;
 
-  // Every run's top-level start, decided up front so runs are independent.
+  // Every run's start, decided up front so runs are independent: on the top level, except for
+  // coarse starts (on the level the coarse search chose).
   std::vector<GraspFaces> starts;
   std::vector<uint64_t> seeds;
+  int start_level = top;
   switch (options.init) {
     case InitMethod::kRandom:
       for (int i = 0; i < options.restarts; ++i) {
@@ -45,8 +47,10 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
     case InitMethod::kPolish:
       return absl::InvalidArgumentError("polish is not an initialisation");
     case InitMethod::kCoarseBest: {
-      ASSIGN_OR_RETURN(starts,
+      ASSIGN_OR_RETURN(CoarseStartsResult coarse,
                        CoarseStarts(hierarchy, params, options.seed, kCoarseStarts, options.stop));
+      starts = std::move(coarse.grasps);
+      start_level = coarse.level;
       seeds.assign(starts.size(), options.seed);
       break;
     }
@@ -70,6 +74,7 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
       solve.seed = seeds[i];
       solve.run = static_cast<int>(i);
       solve.stop = options.stop;
+      solve.start_level = start_level;
       results[i] = SolveMultilevelFrom(hierarchy, params, starts[i], solve, on_level);
     });
   }

@@ -406,8 +406,8 @@ class GraspdClient {
    * @param {number|string|bigint} [options.seed] uint64 seed (default 0).
    * @param {string} [options.init] 'random' | 'kmeans' | 'given' | 'coarse' (or an InitMethod
    *   name or number); default: 'given' when initialFaces is set, else 'random'. 'coarse'
-   *   (INIT_METHOD_COARSE_BEST) runs once from each of the top level's best grasps found by an
-   *   exhaustive search of the top level (restarts is ignored).
+   *   (INIT_METHOD_COARSE_BEST) runs once from each of a coarse level's best grasps found by an
+   *   exhaustive search of it (the top level, or a finer one at small r; restarts is ignored).
    * @param {number[]} [options.initialFaces] level-0 faces of the initial grasp.
    * @param {(update: object) => void} [options.onLevel] called with each LevelUpdate as it
    *   arrives (grasp.faces index update.level); if it throws, the call is cancelled and plan

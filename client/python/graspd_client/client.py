@@ -218,7 +218,7 @@ class GraspdClient:
         R <= r; ``result.warning`` says when there was none) or "paper" (the
         climb's end as it is), a ReachMode name or number; an unknown name
         raises ValueError. ``init``: "random", "kmeans", "given" or "coarse"
-        (INIT_METHOD_COARSE_BEST: one run from each of the top level's best
+        (INIT_METHOD_COARSE_BEST: one run from each of a coarse level's best
         grasps; ``restarts`` is ignored), or an InitMethod name or number (None:
         "given" iff ``initial_faces``, level-0 face indices, are given).
         ``on_level`` is called with each LevelUpdate as it arrives. ``timeout``:
