@@ -232,8 +232,9 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
 
   int next_run = 0;  // under state.mu
   int discarded = 0;
-  // Multilevel runs on every worker until `phase_stop` fires or phase_evaluations are counted.
-  auto run_phase = [&](const StopToken& phase_stop) {
+  // Multilevel runs on every worker until `phase_stop` fires or phase_evaluations are counted;
+  // the first worker does `first_task` (if any) before its runs.
+  auto run_phase = [&](const StopToken& phase_stop, std::function<void()> first_task) {
     auto worker = [&] {
       while (true) {
         int i = 0;
@@ -287,6 +288,12 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
       }
     };
     std::vector<std::function<void()>> tasks(std::max(1, options.workers), worker);
+    if (first_task) {
+      tasks[0] = [&] {
+        first_task();
+        worker();
+      };
+    }
     executor.RunAll(std::move(tasks));
   };
 
@@ -297,38 +304,47 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
                                 std::chrono::duration<double>(budget.seconds * kRunsShare));
   }
   phase_evaluations = static_cast<int64_t>(static_cast<double>(budget.evaluations) * kRunsShare);
-  run_phase(StopToken(&budget_stop, runs_deadline));
+  run_phase(StopToken(&budget_stop, runs_deadline), nullptr);
   if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
   if (state.error.has_value()) return state.error->second;
 
-  // Phase 2: polish the best answer on level 0 (one thread; reproducible under an evaluation
-  // budget, whose cap it checks between scans). Runs that finished past phase 1's share were
-  // started only because several workers ran at once: they are dropped, and the run order goes
-  // on from the counted prefix, so the polish's place in it does not depend on the workers.
+  // Phases 2 and 3: one worker polishes the best answer on level 0 while the others go on with
+  // runs, then it joins them. Reproducible under an evaluation budget: the polish checks its cap
+  // between scans, and runs that finished past phase 1's share were started only because
+  // several workers ran at once: they are dropped, and the run order goes on from the counted
+  // prefix, so the polish's place in it does not depend on the workers.
   phase_evaluations = budget.evaluations;
   if (count_in_order) {
     discarded += static_cast<int>(state.finished.size());
     state.finished.clear();
     next_run = state.next_to_count;
   }
+  std::function<void()> polish;
   if (!budget_stop.StopRequested() && !spent() && state.best.has_value()) {
     const int64_t cap = count_in_order ? budget.evaluations - state.evaluations
                                        : std::numeric_limits<int64_t>::max();
-    ASSIGN_OR_RETURN(RunResult polished,
-                     Polish(hierarchy, params, state.counted[*state.best].run.final_grasp.faces,
-                            next_run++, options.seed, &budget_stop, cap));
-    if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
-    std::lock_guard<std::mutex> lock(state.mu);
-    if (count_in_order) {
-      // Counted in its place in the run order, after every run claimed before it.
-      state.finished.emplace(polished.run, FinishedRun{std::move(polished), InitMethod::kPolish});
-    } else {
-      count(FinishedRun{std::move(polished), InitMethod::kPolish});
-    }
+    const GraspFaces from = state.counted[*state.best].run.final_grasp.faces;
+    const int index = next_run++;
+    polish = [&, cap, from, index] {
+      absl::StatusOr<RunResult> polished =
+          Polish(hierarchy, params, from, index, options.seed, &budget_stop, cap);
+      std::lock_guard<std::mutex> lock(state.mu);
+      if (!polished.ok()) {
+        if (!state.error.has_value() || index < state.error->first) {
+          state.error.emplace(index, polished.status());
+        }
+        return;
+      }
+      if (count_in_order) {
+        // Counted in its place in the run order, after every run claimed before it.
+        state.finished.emplace(index, FinishedRun{std::move(*polished), InitMethod::kPolish});
+        count_ready_in_order();
+      } else {
+        count(FinishedRun{std::move(*polished), InitMethod::kPolish});
+      }
+    };
   }
-
-  // Phase 3: more runs with what is left.
-  run_phase(budget_stop);
+  run_phase(budget_stop, std::move(polish));
   if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
   if (state.error.has_value()) return state.error->second;
   // A time budget can end an evaluation budget's run order with gaps filled only now.
