@@ -325,6 +325,13 @@ absl::StatusOr<CoarseStartsResult> CoarseStarts(const MeshHierarchy& hierarchy,
         " (or fewer faces than clusters); use init random or kmeans, fewer contacts, a smaller "
         "r or fewer top_faces"));
   }
+  if (chosen == hierarchy.num_levels() - 1 &&
+      BinomialUpTo(static_cast<int>(faces.size()), m, kMaxCoarseTuples) <= kMaxCoarseTuples) {
+    // The top level is searched whole where it can be: grasps a little beyond r (which Eq. 2
+    // scores with a soft penalty) are good starts too, and climb into reach.
+    later = FindLaterNeighbours(top.contacts, faces, std::numeric_limits<double>::infinity());
+    num_tuples = BinomialUpTo(static_cast<int>(faces.size()), m, kMaxCoarseTuples);
+  }
   QualityEvaluator evaluator;
   LevelObjective objective(hierarchy.level(chosen).contacts, params, &evaluator);
   CoarseStartsResult result;

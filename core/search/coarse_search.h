@@ -52,14 +52,16 @@ struct CoarseStartsResult {
   EvaluationCounters counters;     // what the search cost
 };
 
-// BestCoarseGrasps over the tuples that may be reachable (MaxReachablePairDistance) on the
-// finest level that has at most kMaxCoarseTuples of them, going down from the top level: on the
-// top level when r is large, several levels further down when r is small (few faces of a finer
-// level lie within reach of each other), where the search sees the object's detail. Runs from
-// these grasps start on that level. FailedPrecondition, saying what to use instead, when even the
-// top level has too many tuples (or too few faces); the stop token's Cancelled.
-// Below the top level the search goes only while a level has at most `max_finer_tuples` of them
-// (a budget makes it smaller: the search must leave time for runs).
+// BestCoarseGrasps on the finest level that has at most kMaxCoarseTuples m-tuples that may be
+// reachable (MaxReachablePairDistance), going down from the top level; every tuple of the top
+// level is searched where there are at most kMaxCoarseTuples, else those that may be reachable,
+// and of a finer level those that may be reachable. On the top level when r is large, several
+// levels further down when r is small (few faces of a finer level lie within reach of each other),
+// where the search sees the object's detail. Runs from these grasps start on that level.
+// FailedPrecondition, saying what to use instead, when even the top level has too many tuples (or
+// too few faces); the stop token's Cancelled. Below the top level the search goes only while a
+// level has at most `max_finer_tuples` of them (a budget makes it smaller: the search must leave
+// time for runs).
 absl::StatusOr<CoarseStartsResult> CoarseStarts(const MeshHierarchy& hierarchy,
                                                 const SolverParameters& params, uint64_t seed,
                                                 int count, const StopToken* stop = nullptr,
