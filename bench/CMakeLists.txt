@@ -26,6 +26,12 @@ target_link_libraries(quality_time_benchmark PRIVATE graspd_core graspd_bench_su
   nlohmann_json::nlohmann_json)
 graspd_set_warnings(quality_time_benchmark)
 
+# Best-known answers per bundled mesh and bound (tests/data/best_known.json is its output).
+add_executable(best_known best_known.cc)
+target_link_libraries(best_known PRIVATE graspd_core graspd_bench_support
+  nlohmann_json::nlohmann_json)
+graspd_set_warnings(best_known)
+
 # Mesh hierarchy build times and scaling (core/hierarchy); see the usage at the top of the file.
 add_executable(hierarchy_benchmark hierarchy_benchmark.cc)
 target_link_libraries(hierarchy_benchmark PRIVATE graspd_hierarchy graspd_cgal graspd_bench_support)

@@ -12,3 +12,5 @@ graspd_add_test(coarse_search_test SOURCES coarse_search_test.cc
   LIBS graspd_search_test_support)
 graspd_add_test(budget_planner_test SOURCES budget_planner_test.cc
   LIBS graspd_search_test_support LABELS tsan)
+graspd_add_test(best_known_test SOURCES best_known_test.cc
+  LIBS graspd_search_test_support graspd_qhull_oracle)
