@@ -27,6 +27,12 @@ const std::vector<Experiment>& Experiments();
 // V-A for one object: 100 random starts for every number of coarsening steps.
 Json LevelsSweep(const HarnessConfig& config, MeshCache& cache, const PaperObject& object);
 
+// Why Fig. 4's reachable shares are low (paper_experiments --diagnose-fig4): A's u = 1 setting
+// against u = 2, a u = 1 hierarchy whose top level is as fine as u = 2's level 1 (the same jump
+// onto level 0), a steep penalty (alpha = 100) and strict reach, per object; for each run R at
+// the top level's end, after the extension onto level 0 and at the end. Prints a table.
+Json DiagnoseReach(const HarnessConfig& config, MeshCache& cache);
+
 Json RunLevels(const HarnessConfig& config, MeshCache& cache,
                const std::map<std::string, Json>& done);  // A: Fig. 4, 5
 Json RunComplexity(const HarnessConfig& config, MeshCache& cache,

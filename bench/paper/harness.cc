@@ -65,14 +65,15 @@ TriangleMesh LoadStandIn(const std::string& name) {
 
 }  // namespace
 
-const MeshHierarchy& MeshCache::Hierarchy(const std::string& mesh, int coarsening_steps) {
-  auto& slot = hierarchies_[{mesh, coarsening_steps}];
+const MeshHierarchy& MeshCache::Hierarchy(const std::string& mesh, int coarsening_steps,
+                                          int64_t top_faces) {
+  if (top_faces <= 0) top_faces = config_.top_faces;
+  auto& slot = hierarchies_[{mesh, coarsening_steps, top_faces}];
   if (slot == nullptr) {
     auto it = meshes_.find(mesh);
     if (it == meshes_.end()) it = meshes_.emplace(mesh, LoadStandIn(mesh)).first;
-    slot = std::make_unique<MeshHierarchy>(
-        OrDie(MeshHierarchy::Build(it->second, {coarsening_steps, config_.top_faces}),
-              "hierarchy of " + mesh));
+    slot = std::make_unique<MeshHierarchy>(OrDie(
+        MeshHierarchy::Build(it->second, {coarsening_steps, top_faces}), "hierarchy of " + mesh));
   }
   return *slot;
 }
@@ -146,10 +147,17 @@ Json RunJson(const MeshHierarchy& hierarchy, const SolverParameters& params, con
     // A fresh objective, not the solver's: theta of each grasp the climb passed through.
     LevelObjective objective(hierarchy.level(level.level).contacts, params, &evaluator);
     Json theta_path = Json::array();
-    for (const GraspFaces& grasp : level.path) {
-      theta_path.push_back(Round(objective.Evaluate(grasp).theta));
+    double reach_start = 0, reach_end = 0;
+    for (size_t i = 0; i < level.path.size(); ++i) {
+      const ObjectiveValue value = objective.Evaluate(level.path[i]);
+      theta_path.push_back(Round(value.theta));
+      if (i == 0) reach_start = value.reachability;
+      reach_end = value.reachability;
     }
+    // R where the level's climb started (below the top: the grasp extended by Eq. 5) and ended.
     levels.push_back({{"level", level.level},
+                      {"reach_start", Round(reach_start)},
+                      {"reach_end", Round(reach_end)},
                       {"faces", level.level_faces},
                       {"steps", level.steps},
                       {"moves", level.moves},

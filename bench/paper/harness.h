@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -51,16 +52,18 @@ std::vector<PaperObject> PaperObjects(const HarnessConfig& config);
 PaperObject StandIn(const HarnessConfig& config, const std::string& paper_name);
 Json ObjectJson(const PaperObject& object, const MeshHierarchy& hierarchy);
 
-// Meshes are loaded and hierarchies built once per (mesh, coarsening steps); not thread-safe.
+// Meshes are loaded and hierarchies built once per (mesh, coarsening steps, top faces); not
+// thread-safe. top_faces <= 0: the configuration's (100).
 class MeshCache {
  public:
   explicit MeshCache(const HarnessConfig& config) : config_(config) {}
-  const MeshHierarchy& Hierarchy(const std::string& mesh, int coarsening_steps);
+  const MeshHierarchy& Hierarchy(const std::string& mesh, int coarsening_steps,
+                                 int64_t top_faces = 0);
 
  private:
   const HarnessConfig& config_;
   std::map<std::string, TriangleMesh> meshes_;
-  std::map<std::pair<std::string, int>, std::unique_ptr<MeshHierarchy>> hierarchies_;
+  std::map<std::tuple<std::string, int, int64_t>, std::unique_ptr<MeshHierarchy>> hierarchies_;
 };
 
 // `count` independent runs from random top-level grasps (run i: seed RestartSeed(seed, i)) on

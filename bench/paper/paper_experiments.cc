@@ -4,6 +4,8 @@
 //
 //   paper_experiments --out DIR [--quick] [--threads 2] [--seed 2014] [--only A,C]
 //                     [--max-starts N]   (caps every run count: to time a reduced run)
+//   paper_experiments --out DIR --diagnose-fig4   (only the Fig. 4 diagnosis: prints a table,
+//                     writes OUT/A_diagnosis.json; see bench/paper/README.md)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -40,7 +42,7 @@ using graspd::paper::Json;
 [[noreturn]] void Usage(const char* why) {
   std::fprintf(stderr,
                "paper_experiments: %s\nusage: paper_experiments --out DIR [--quick] [--threads N] "
-               "[--seed S] [--only A,B,...] [--max-starts N]\n",
+               "[--seed S] [--only A,B,...] [--max-starts N] [--diagnose-fig4]\n",
                why);
   std::exit(2);
 }
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
   graspd::paper::HarnessConfig config;
   std::string out_dir;
   std::set<std::string> only;
+  bool diagnose_fig4 = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> std::string {
@@ -79,6 +82,8 @@ int main(int argc, char** argv) {
       config.seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--max-starts") {
       config.max_starts = std::atoi(value().c_str());
+    } else if (a == "--diagnose-fig4") {
+      diagnose_fig4 = true;
     } else if (a == "--only") {
       const std::string list = value();
       for (char c : list) {
@@ -90,6 +95,12 @@ int main(int argc, char** argv) {
   }
   if (out_dir.empty()) Usage("--out is required");
   std::filesystem::create_directories(out_dir);
+  if (diagnose_fig4) {
+    graspd::paper::MeshCache cache(config);
+    const Json diagnosis = graspd::paper::DiagnoseReach(config, cache);
+    std::ofstream(out_dir + "/A_diagnosis.json") << diagnosis.dump() << "\n";
+    return 0;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   Json meta = {{"quick", config.quick},
