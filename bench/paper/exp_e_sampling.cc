@@ -1,5 +1,6 @@
 // Sec. V-E (Fig. 10): ours (adaptive, 4 coarsening steps, random start) against the best of
-// 50,000 random reachable grasps of the input mesh, r = 0.133, 100 runs each, wall time of each.
+// 50,000 random reachable grasps of the input mesh, r = 0.133, 100 runs each, wall time of each,
+// on every object (the paper ran the plane only).
 #include <cstdio>
 #include <functional>
 
@@ -59,34 +60,36 @@ Json RunSampling(const HarnessConfig& config, MeshCache& cache,
   params.adaptive = true;
   params.coarsening_steps = 4;
   params.top_faces = config.top_faces;
-  const PaperObject object = StandIn(config, "plane");
-  const MeshHierarchy& hierarchy = cache.Hierarchy(object.mesh, params.coarsening_steps);
   const int runs_count = config.Starts(100, 4);
   const int64_t samples = config.quick ? 2'000 : 50'000;
   const uint64_t seed = config.ExperimentSeed('E');
 
-  const std::vector<RunResult> runs =
-      RunRandomStarts(hierarchy, params, runs_count, seed, config.threads);
-  std::fprintf(stderr, "  E ours: %zu runs\n", runs.size());
-  const std::vector<SamplingResult> batches =
-      SampleBatches(hierarchy, params, runs_count, samples, true, seed, config.threads);
-  std::fprintf(stderr, "  E sampling: %zu batches of %lld\n", batches.size(),
-               static_cast<long long>(samples));
-  // The library skips the hull of samples a bound proves cannot win (same result). A few batches
-  // without that skipping time the plain baseline the paper ran (every sample's Q computed).
-  const std::vector<SamplingResult> plain =
-      SampleBatches(hierarchy, params, config.Starts(4, 1), samples, false, seed, config.threads);
-  std::fprintf(stderr, "  E plain sampling: %zu batches\n", plain.size());
+  Json objects = Json::array();
+  for (const PaperObject& object : PaperObjects(config)) {
+    const MeshHierarchy& hierarchy = cache.Hierarchy(object.mesh, params.coarsening_steps);
+    const std::vector<RunResult> runs =
+        RunRandomStarts(hierarchy, params, runs_count, seed, config.threads);
+    const std::vector<SamplingResult> batches =
+        SampleBatches(hierarchy, params, runs_count, samples, true, seed, config.threads);
+    // The library skips the hull of samples a bound proves cannot win (same result). A few
+    // batches without that skipping time the plain baseline the paper ran (every sample's Q).
+    const std::vector<SamplingResult> plain =
+        SampleBatches(hierarchy, params, config.Starts(4, 1), samples, false, seed, config.threads);
+    std::fprintf(stderr, "  E %s: %zu runs, %zu batches of %lld, %zu plain batches\n",
+                 object.paper_name.c_str(), runs.size(), batches.size(),
+                 static_cast<long long>(samples), plain.size());
+    objects.push_back({{"object", ObjectJson(object, hierarchy)},
+                       {"hierarchy", HierarchyJson(hierarchy)},
+                       {"ours", RunsJson(hierarchy, params, runs)},
+                       {"sampling", BatchesJson(batches, params)},
+                       {"sampling_plain", BatchesJson(plain, params)}});
+  }
   return {{"experiment", "E"},
           {"figures", {"fig10"}},
-          {"object", ObjectJson(object, hierarchy)},
-          {"hierarchy", HierarchyJson(hierarchy)},
           {"params", ParamsJson(params)},
           {"samples_per_batch", samples},
           {"threads", config.threads},
-          {"ours", RunsJson(hierarchy, params, runs)},
-          {"sampling", BatchesJson(batches, params)},
-          {"sampling_plain", BatchesJson(plain, params)}};
+          {"objects", objects}};
 }
 
 }  // namespace graspd::paper
