@@ -16,7 +16,7 @@ using ExperimentFn =
     std::function<Json(const HarnessConfig&, MeshCache&, const std::map<std::string, Json>& done)>;
 
 struct Experiment {
-  std::string id;     // "A" .. "G"; also the output file name
+  std::string id;     // "A" .. "H"; also the output file name
   std::string title;  // for logs
   ExperimentFn run;
 };
@@ -47,5 +47,7 @@ Json RunHeuristic(const HarnessConfig& config, MeshCache& cache,
                   const std::map<std::string, Json>& done);  // F: Fig. 11
 Json RunReachability(const HarnessConfig& config, MeshCache& cache,
                      const std::map<std::string, Json>& done);  // G: Fig. 12, 13
+Json RunQualityTime(const HarnessConfig& config, MeshCache& cache,
+                    const std::map<std::string, Json>& done);  // H: quality against time
 
 }  // namespace graspd::paper
