@@ -21,7 +21,7 @@ from plot_paper import FIGURES  # noqa: E402
 
 # Q of a unit-ball object with mu = 1 and rho = 1 stays far below this; a larger value is a bug.
 Q_MAX = 2.0
-EXPERIMENTS = "ABCDEFG"
+EXPERIMENTS = "ABCDEFGH"
 
 failures = []
 
@@ -78,6 +78,66 @@ def check_runs(runs, params, levels, where, expected=None):
     check(0 <= share <= 1, "%s: reachable share %r" % (where, share))
 
 
+def check_h(h):
+    kinds = ["sampling", "run", "restarts", "budget"]
+    check(len(h["settings"]) > 0 and sorted({st["r"] for st in h["settings"]}) ==
+          sorted(h["bounds"]), "H: settings do not cover the bounds %r" % h["bounds"])
+    t = h["targets"]
+    for st in h["settings"]:
+        where = "H %s r=%g" % (st["mesh"], st["r"])
+        r = st["r"]
+        check(st["params"]["reach_mode"] == "strict" and st["params"]["r"] == r,
+              "%s: not the service's strict defaults" % where)
+        check(st["hierarchy"]["levels"] == 5 and st["hierarchy"]["level_faces"][-1] <= 200,
+              "%s: hierarchy %r is not 4 steps to ~100 faces" % (where, st["hierarchy"]))
+        have = {m["kind"] for m in st["methods"]}
+        check(have == set(kinds), "%s: methods %r" % (where, sorted(have)))
+        check(any(m["kind"] == "sampling" and m["setting"]["samples"] == t["sampling_reference"]
+                  for m in st["methods"]), "%s: no best-of-%d row" % (where,
+                                                                    t["sampling_reference"]))
+        for b in (t["budget_small"], t["budget_large"]):
+            check(any(m["kind"] == "budget" and m["setting"]["budget_seconds"] == b
+                      for m in st["methods"]), "%s: no %g s budget row" % (where, b))
+        for m in st["methods"]:
+            w = "%s %s" % (where, m["method"])
+            runs = m["runs"]
+            check(len(runs) >= 1, "%s: no seeds" % w)
+            if m["kind"] not in ("run",):
+                check(len(runs) == h["seeds"], "%s: %d seeds, expected %d"
+                      % (w, len(runs), h["seeds"]))
+            for x in runs:
+                check(finite(x["q"]) and 0 <= x["q"] <= Q_MAX, "%s: Q %r" % (w, x["q"]))
+                check(x["reachable"] == (x["reachability"] <= r * (1 + 1e-6))
+                      or abs(x["reachability"] - r) < 1e-6,
+                      "%s: reachable %r but R = %r" % (w, x["reachable"], x["reachability"]))
+                check(len(x["faces"]) == 3 and len(set(x["faces"])) == 3, "%s: faces" % w)
+                check(x["seconds"] > 0 and x["evaluations"] > 0, "%s: seconds/evaluations" % w)
+                # Strict reach: a reachable answer's theta is its Q (no penalty).
+                if x["reachable"]:
+                    check(abs(x["theta"] - x["q"]) <= 1e-6 * max(1, x["q"]),
+                          "%s: reachable but theta %r != Q %r" % (w, x["theta"], x["q"]))
+                if m["kind"] == "budget":
+                    check(x["runs"] >= 1, "%s: a budget answer with no run" % w)
+                if m["kind"] == "restarts":
+                    check(x["runs"] == m["setting"]["restarts"], "%s: %d runs" % (w, x["runs"]))
+        samp = sorted((m for m in st["methods"] if m["kind"] == "sampling"),
+                      key=lambda m: m["setting"]["samples"])
+        for a, b in zip(samp, samp[1:]):
+            for x, y in zip(a["runs"], b["runs"]):
+                check(x["seed"] == y["seed"] and y["q"] >= x["q"],
+                      "%s: best of %d (Q %r) below best of %d (Q %r), seed %r" % (
+                          where, b["setting"]["samples"], y["q"], a["setting"]["samples"],
+                          x["q"], x["seed"]))
+        bk = st["best_known"]
+        if bk.get("available") and "q_recomputed" in bk:
+            check(abs(bk["q_recomputed"] - bk["q"]) <= 1e-6 * max(1, bk["q"]),
+                  "%s: best-known faces re-evaluate to Q %r, not %r" % (where, bk["q_recomputed"],
+                                                                       bk["q"]))
+            check(bk["reachability_recomputed"] <= r * (1 + 1e-9),
+                  "%s: best-known grasp not reachable (R %r)" % (where,
+                                                              bk["reachability_recomputed"]))
+
+
 def main():
     if len(sys.argv) not in (2, 3):
         sys.exit(__doc__)
@@ -130,17 +190,20 @@ def main():
         check_runs(s["runs"], s["params"], d["hierarchy"]["levels"], "D eta=%s" % s["setting"])
 
     e = data["E"]
-    check_runs(e["ours"], e["params"], e["hierarchy"]["levels"], "E ours")
-    check(len(e["sampling"]) == len(e["ours"]), "E: %d batches for %d runs"
-          % (len(e["sampling"]), len(e["ours"])))
-    for i, s in enumerate(e["sampling"] + e["sampling_plain"]):
-        check(finite(s["q"]) and 0 <= s["q"] <= Q_MAX, "E batch %d: Q %r" % (i, s["q"]))
-        check(s["reachable"] and s["reachable_samples"] == e["samples_per_batch"],
-              "E batch %d: %d reachable samples" % (i, s["reachable_samples"]))
-        check(s["full_evals"] > 0 and s["seconds"] > 0 and s["draws"] >= s["reachable_samples"],
-              "E batch %d: counters" % i)
-    for p, s in zip(e["sampling_plain"], e["sampling"]):
-        check(p["q"] == s["q"], "E: bounds changed the sampling result")
+    check(len(e["objects"]) == n_objects, "E: %d objects" % len(e["objects"]))
+    for o in e["objects"]:
+        name = "E %s" % o["object"]["paper_name"]
+        check_runs(o["ours"], e["params"], o["hierarchy"]["levels"], name + " ours")
+        check(len(o["sampling"]) == len(o["ours"]), "%s: %d batches for %d runs"
+              % (name, len(o["sampling"]), len(o["ours"])))
+        for i, s in enumerate(o["sampling"] + o["sampling_plain"]):
+            check(finite(s["q"]) and 0 <= s["q"] <= Q_MAX, "%s batch %d: Q %r" % (name, i, s["q"]))
+            check(s["reachable"] and s["reachable_samples"] == e["samples_per_batch"],
+                  "%s batch %d: %d reachable samples" % (name, i, s["reachable_samples"]))
+            check(s["full_evals"] > 0 and s["seconds"] > 0
+                  and s["draws"] >= s["reachable_samples"], "%s batch %d: counters" % (name, i))
+        for p, s in zip(o["sampling_plain"], o["sampling"]):
+            check(p["q"] == s["q"], "%s: bounds changed the sampling result" % name)
 
     f = data["F"]
     check(len(f["objects"]) == n_objects, "F: objects")
@@ -178,6 +241,8 @@ def main():
     for c_ in g["contacts"]:
         check_runs(c_["runs"], c_["params"], 5 if not meta["quick"] else len(
             c_["runs"][0]["levels"]), "G m=%d" % c_["contacts"])
+
+    check_h(data["H"])
 
     for key, name in FIGURES.items():
         path = os.path.join(out, "figures", name)

@@ -28,7 +28,11 @@ FIGURES = {
     "fig11": "fig11_heuristic.png",
     "fig12": "fig12_paths.png",
     "fig13": "fig13_contacts.png",
+    "figH_r0133": "figH_quality_time_r0.133.png",
+    "figH_r05": "figH_quality_time_r0.5.png",
 }
+# H's figures by reachability bound.
+FIGURES_H = {0.133: "figH_r0133", 0.5: "figH_r05"}
 
 
 def load(raw, name):
@@ -41,11 +45,29 @@ def label(obj):
     return "%s\n(%s)" % (obj["paper_name"], obj["mesh"].replace(".obj", ""))
 
 
-def boxplot(ax, data, labels):
+def annotate_n(ax, counts, positions=None):
+    """Writes 'n = N' (the values behind each box) just inside the top of the axes."""
+    positions = positions if positions is not None else range(1, len(counts) + 1)
+    for x, n in zip(positions, counts):
+        ax.text(x, 0.985, "n=%d" % n, transform=ax.get_xaxis_transform(), ha="center",
+                va="top", fontsize=6.5, color="0.35")
+
+
+def boxplot(ax, data, labels, positions=None, **kwargs):
     # An empty group (e.g. no reachable grasp) still gets its slot.
+    counts = [len(d) for d in data]
     data = [d if len(d) else [np.nan] for d in data]
-    ax.boxplot(data, labels=labels, flierprops={"markersize": 3})
+    out = ax.boxplot(data, labels=labels, positions=positions, flierprops={"markersize": 3},
+                     **kwargs)
+    annotate_n(ax, counts, positions)
     ax.grid(axis="y", alpha=0.3)
+    return out
+
+
+def headroom(ax, frac=0.08):
+    """Room at the top for the n labels."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + (hi - lo) * frac)
 
 
 def save(fig, out, key):
@@ -64,18 +86,21 @@ def fig4_fig5(a, out):
     ax.set_ylabel("reachable grasps [%]")
     ax.set_xticks(steps)
     ax.set_ylim(0, 105)
-    ax.set_title("Fig. 4: share of reachable grasps (r = 0.5, eta = 1)")
+    n = sorted({len(s["runs"]) for o in a["objects"] for s in o["settings"]})
+    ax.set_title("Fig. 4: share of reachable grasps (r = 0.5, eta = 1; n = %s runs per point)"
+                 % "/".join(map(str, n)), fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     save(fig, out, "fig4")
 
     n = len(a["objects"])
-    fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), squeeze=False)
+    fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), squeeze=False, sharey=True)
     for ax, o in zip(axes[0], a["objects"]):
         data = [[r["q"] for r in s["runs"] if r["reachable"]] for s in o["settings"]]
         boxplot(ax, data, [str(u) for u in steps])
         ax.set_title(label(o["object"]).replace("\n", " "), fontsize=9)
         ax.set_xlabel("coarsening steps")
+    headroom(axes[0][0])
     axes[0][0].set_ylabel("Q of reachable grasps")
     fig.suptitle("Fig. 5: grasp quality of the reachable grasps")
     save(fig, out, "fig5")
@@ -93,8 +118,9 @@ def fig6_fig7(b, out):
         ax.set_ylabel("%s hill-climbing steps" % what)
         ax.grid(alpha=0.3)
     ax2.legend(fontsize=7, ncol=2)
-    fig.suptitle("Fig. 6: hill-climbing steps per level (%s, r = 0.5, eta = 1)"
-                 % b["object"]["paper_name"])
+    fig.suptitle("Fig. 6: hill-climbing steps per level (%s, r = 0.5, eta = 1; n = %s runs "
+                 "per line)" % (b["object"]["paper_name"], "/".join(sorted(
+                     {str(r.get("runs", "?")) for r in b["steps_table"]}))))
     save(fig, out, "fig6")
 
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -119,6 +145,7 @@ def fig8(c, out):
     fig, ax = plt.subplots(figsize=(7, 4))
     boxplot(ax, [[r["q"] for r in o["runs"]] for o in objs],
             ["%s\n%d faces" % (label(o["object"]), o["object"]["faces"]) for o in objs])
+    headroom(ax)
     ax.set_ylabel("Q")
     ax.set_title("Fig. 8: grasp quality across objects (r = 1.0, 4 coarsening steps)")
     save(fig, out, "fig8")
@@ -134,14 +161,18 @@ def fig9(d, out):
     cand = [[r["evals"]["full"] + r["evals"]["bounded"] for r in s["runs"]]
             for s in d["settings"]]
     pos = np.arange(1, len(names) + 1)
+    headroom(ax1)
     ax2.boxplot(full, positions=pos - 0.18, widths=0.3, flierprops={"markersize": 3})
     b2 = ax2.boxplot(cand, positions=pos + 0.18, widths=0.3, flierprops={"markersize": 3},
                      patch_artist=True)
+    annotate_n(ax2, [len(x) for x in full], pos)
     for patch in b2["boxes"]:
         patch.set_facecolor("#cccccc")
     ax2.set_xticks(pos)
     ax2.set_xticklabels(names)
     ax2.set_yscale("log")
+    lo, hi = ax2.get_ylim()
+    ax2.set_ylim(lo, hi * 3)
     ax2.set_xlabel("neighbourhood order eta")
     ax2.set_ylabel("evaluations per run")
     ax2.set_title("white: exact Q computations; grey: + candidates settled by a bound",
@@ -153,18 +184,29 @@ def fig9(d, out):
 
 
 def fig10(e, out):
-    ours = [r["q"] for r in e["ours"]]
-    samp = [b["q"] for b in e["sampling"]]
-    fig, ax = plt.subplots(figsize=(7, 4))
-    bins = np.linspace(0, max(ours + samp) * 1.05 + 1e-9, 30)
-    ax.hist(samp, bins=bins, color="tab:green", alpha=0.6,
-            label="best of %d random reachable grasps" % e["samples_per_batch"])
-    ax.hist(ours, bins=bins, color="tab:blue", alpha=0.6, label="ours (adaptive, 4 steps)")
-    ax.set_xlabel("Q")
-    ax.set_ylabel("runs")
-    ax.legend(fontsize=8)
-    ax.set_title("Fig. 10: ours vs. random sampling, %s, r = 0.133"
-                 % label(e["object"]).replace("\n", " "))
+    objs = e["objects"]
+    fig, axes = plt.subplots(1, len(objs), figsize=(4 * len(objs), 3.8), squeeze=False,
+                             sharey=True)
+    for ax, o in zip(axes[0], objs):
+        ours = [r["q"] for r in o["ours"]]
+        samp = [b["q"] for b in o["sampling"]]
+        # Bins over the data's own range (the values of one object lie in a narrow band).
+        lo, hi = min(ours + samp), max(ours + samp)
+        pad = max((hi - lo) * 0.03, 1e-4)
+        bins = np.linspace(lo - pad, hi + pad, 26)
+        ax.hist(samp, bins=bins, color="tab:green", alpha=0.6,
+                label="best of %d random reachable (n=%d)" % (e["samples_per_batch"], len(samp)))
+        ax.hist(ours, bins=bins, color="tab:blue", alpha=0.6,
+                label="ours, adaptive, u = 4 (n=%d)" % len(ours))
+        ax.set_xlabel("Q")
+        ax.set_title(label(o["object"]).replace("\n", " "), fontsize=9)
+        ax.legend(fontsize=6.5, loc="upper left")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("runs")
+    lo, hi = axes[0][0].get_ylim()
+    axes[0][0].set_ylim(lo, hi * 1.35)  # room for the legends
+    fig.suptitle("Fig. 10: ours vs. random sampling, r = 0.133 (x: each object's own range)",
+                 fontsize=10)
     save(fig, out, "fig10")
 
 
@@ -173,18 +215,22 @@ def fig11(f, out):
     data, labels, diffs, dlabels = [], [], [], []
     for k, o in enumerate(f["objects"]):
         letter = "ABCD"[k]
-        ft = [p["fingertip"]["q"] for p in o["starts"]]
-        ours = [p["ours"]["q"] for p in o["starts"]]
-        data += [ft, ours]
+        # Q of the reachable answers only: an unreachable grasp is no answer.
+        data += [[p["fingertip"]["q"] for p in o["starts"] if p["fingertip"]["reachable"]],
+                 [p["ours"]["q"] for p in o["starts"] if p["ours"]["reachable"]]]
         labels += ["%s1" % letter, "%s2" % letter]
-        diffs.append([b - a for a, b in zip(ft, ours)])
+        diffs.append([p["ours"]["theta"] - p["fingertip"]["theta"] for p in o["starts"]])
         dlabels.append("%s: %s" % (letter, o["object"]["paper_name"]))
     boxplot(ax1, data, labels)
-    ax1.set_ylabel("Q")
-    ax1.set_title("1 = fingertip closing, 2 = ours, from the same k-means starts", fontsize=9)
+    headroom(ax1)
+    ax1.set_ylabel("Q of the reachable grasps")
+    ax1.set_title("1 = fingertip closing, 2 = ours, from the same k-means starts "
+                  "(reachable answers only)", fontsize=9)
     boxplot(ax2, diffs, dlabels)
+    headroom(ax2)
     ax2.axhline(0, color="k", lw=0.8)
-    ax2.set_ylabel("Q(ours) - Q(fingertip closing), per start")
+    ax2.set_ylabel("theta(2) - theta(1), per start")
+    ax2.set_title("theta of Eq. 2 (Q less the reach penalty), every start", fontsize=9)
     fig.suptitle("Fig. 11: heuristic initialisation (r = 0.33): " + ", ".join(
         "%s = %s (%s)" % ("ABCD"[k], o["object"]["paper_name"], o["object"]["mesh"])
         for k, o in enumerate(f["objects"])), fontsize=9)
@@ -240,10 +286,88 @@ def fig13(g, out):
     fig, ax = plt.subplots(figsize=(5, 4))
     boxplot(ax, [[r["q"] for r in c["runs"]] for c in g["contacts"]],
             ["%d contacts" % c["contacts"] for c in g["contacts"]])
+    headroom(ax)
     ax.set_ylabel("Q")
     ax.set_title("Fig. 13: 3 vs. 4 contacts, %s, r = 0.33"
                  % label(g["contacts_object"]).replace("\n", " "), fontsize=9)
     save(fig, out, "fig13")
+
+
+def bootstrap_median_ci(values, resamples=2000, seed=2014):
+    """95 % bootstrap interval of the median (percentile method, fixed seed: reproducible)."""
+    v = np.asarray(values, dtype=float)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    meds = np.median(v[rng.integers(0, len(v), size=(resamples, len(v)))], axis=1)
+    return float(np.percentile(meds, 2.5)), float(np.percentile(meds, 97.5))
+
+
+H_STYLE = {"sampling": ("tab:green", "s", "best of N sampling"),
+           "run": ("tab:blue", "o", "single run, eta"),
+           "restarts": ("tab:orange", "D", "8 restarts (2 workers)"),
+           "budget": ("tab:red", "^", "budget (2 workers)")}
+
+
+def h_short(m):
+    st = m["setting"]
+    if m["kind"] == "sampling":
+        n = st["samples"]
+        return "%dk" % (n // 1000) if n >= 1000 else str(n)
+    if m["kind"] == "run":
+        return "eta=%d" % st["eta"]
+    if m["kind"] == "budget":
+        return "%g s" % st["budget_seconds"]
+    return "8x"
+
+
+def figH(h, out):
+    for r in h["bounds"]:
+        key = FIGURES_H.get(r)
+        if key is None:
+            continue
+        settings = [s for s in h["settings"] if s["r"] == r]
+        fig, axes = plt.subplots(1, len(settings), figsize=(max(6.5, 4.2 * len(settings)), 4.6),
+                                 squeeze=False, sharex=True, sharey=True)
+        for ax, st in zip(axes[0], settings):
+            for kind, (color, marker, name) in H_STYLE.items():
+                ms = [m for m in st["methods"] if m["kind"] == kind]
+                if not ms:
+                    continue
+                xs, ys, lo, hi = [], [], [], []
+                for m in ms:
+                    q = [x["q"] for x in m["runs"]]
+                    med = float(np.median(q))
+                    a, b = bootstrap_median_ci(q)
+                    xs.append(float(np.median([x["seconds"] for x in m["runs"]])))
+                    ys.append(med)
+                    lo.append(med - a)
+                    hi.append(b - med)
+                ax.errorbar(xs, ys, yerr=[lo, hi], color=color, marker=marker, ms=5, capsize=3,
+                            lw=1 if kind in ("sampling", "run", "budget") else 0,
+                            label=name)
+                for x, y, m in zip(xs, ys, ms):
+                    ax.annotate("%s\nn=%d" % (h_short(m), len(m["runs"])), (x, y),
+                                textcoords="offset points", xytext=(4, -14), fontsize=6,
+                                color=color)
+            bk = st["best_known"]
+            if bk.get("available"):
+                ax.axhline(bk["q"], color="k", ls="--", lw=0.8)
+                ax.text(0.02, bk["q"], " best known %.4f" % bk["q"], fontsize=7, va="bottom",
+                        transform=ax.get_yaxis_transform())
+            else:
+                ax.text(0.02, 0.02, "best-known Q not available", fontsize=7,
+                        transform=ax.transAxes)
+            ax.set_xscale("log")
+            ax.set_title("%s (%d faces)" % (st["mesh"].replace(".obj", ""), st["faces"]),
+                         fontsize=9)
+            ax.set_xlabel("median wall seconds per answer")
+            ax.grid(alpha=0.3, which="both")
+        axes[0][0].set_ylabel("median Q (bootstrap 95 % CI of the median)")
+        axes[0][0].legend(fontsize=7, loc="lower right")
+        fig.suptitle("H: quality against time, r = %g\nservice defaults (strict reach), "
+                     "hierarchy cached" % r, fontsize=10)
+        save(fig, out, key)
 
 
 def main():
@@ -260,6 +384,7 @@ def main():
     g = load(raw, "G")
     fig12(g, out)
     fig13(g, out)
+    figH(load(raw, "H"), out)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import numpy as np
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_paper import FIGURES  # noqa: E402
+from plot_paper import FIGURES, FIGURES_H, bootstrap_median_ci  # noqa: E402
 
 # The paper's Fig. 6 (Sec. V-B, bunny): per number of coarsening steps u, {level: value},
 # level 0 = the input mesh. The paper's table has columns 0 1 2 3 4 6 8 10 only. Its u = 8 row
@@ -58,6 +58,22 @@ def iqr(xs):
         return "–"
     q1, q3 = np.percentile(xs, [25, 75])
     return "%.4f–%.4f" % (q1, q3)
+
+
+def bootstrap_mean_ci(values, resamples=2000, seed=2014):
+    v = np.asarray(values, dtype=float)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    means = v[rng.integers(0, len(v), size=(resamples, len(v)))].mean(axis=1)
+    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def with_ci(x, ci):
+    """'0.0463 [0.0460, 0.0517]'"""
+    if x != x:
+        return "–"
+    return "%.4f [%.4f, %.4f]" % (x, ci[0], ci[1])
 
 
 def pct(xs):
@@ -110,6 +126,26 @@ def section_a(a, summary):
     q_trend = {n: (d[0]["median_q"], d[1]["median_q"], d[steps[-1]]["median_q"])
                for n, d in s.items()}
     runs = len(a["objects"][0]["settings"][0]["runs"])
+    # Where reachability is lost: R at the end of the top level's climb (on the top level),
+    # after the extension onto level 0 (Eq. 5, the start of level 0's climb) and at the end.
+    lost_header = ["u"] + ["%s: top end / extended to L0 / final" % o["object"]["paper_name"]
+                           for o in a["objects"]]
+    lost_rows = []
+    for k, u in enumerate(steps):
+        if u == 0:
+            continue
+        row = [str(u)]
+        for o in a["objects"]:
+            rs = o["settings"][k]["runs"]
+            row.append("%.0f %% / %.0f %% / %.0f %%" % (
+                pct(r["levels"][0]["reach_end"] <= 0.5 for r in rs),
+                pct(r["levels"][-1]["reach_start"] <= 0.5 for r in rs),
+                pct(r["reachable"] for r in rs)))
+            s[o["object"]["paper_name"]][u]["top_end_reachable_pct"] = pct(
+                r["levels"][0]["reach_end"] <= 0.5 for r in rs)
+            s[o["object"]["paper_name"]][u]["extended_reachable_pct"] = pct(
+                r["levels"][-1]["reach_start"] <= 0.5 for r in rs)
+        lost_rows.append(row)
     return "\n\n".join([
         "## A. Varying the number of levels (Sec. V-A, Fig. 4 and 5)",
         "**Setup.** Every object; u = 0, 1, 2, 3, 4, 6, 8, 10 coarsening steps, top level %d "
@@ -131,6 +167,10 @@ def section_a(a, summary):
             ", ".join("%s %d" % kv for kv in best_u.items()), steps[-1],
             "; ".join("%s %s → %s → %s" % (n, f4(t[0]), f4(t[1]), f4(t[2]))
                       for n, t in q_trend.items())),
+        "**Where reachability is lost** (share of runs with R ≤ r at three points: the end of "
+        "the top level's climb, measured on the top level; the grasp extended onto the input "
+        "mesh by Eq. 5, where level 0's climb starts; the answer):",
+        table(lost_header, lost_rows),
         fig("fig4", "Share of reachable grasps per number of coarsening steps."),
         fig("fig5", "Q of the reachable grasps (box plots: median, quartiles, 1.5 IQR "
                     "whiskers, outliers)."),
@@ -252,56 +292,78 @@ def section_d(d, summary):
 
 
 def section_e(e, summary):
-    ours = [r["q"] for r in e["ours"]]
-    samp = [b["q"] for b in e["sampling"]]
-    t_ours = [r["seconds"] for r in e["ours"]]
-    t_samp = [b["seconds"] for b in e["sampling"]]
-    t_plain = [b["seconds"] for b in e["sampling_plain"]]
-    wins = np.mean([a > b for a in ours for b in samp]) * 100
-    paired = np.mean([a > b for a, b in zip(ours, samp)]) * 100
-    ours_reach = [r["q"] for r in e["ours"] if r["reachable"]]
-    wins_reach = np.mean([a > b for a in ours_reach for b in samp]) * 100 if ours_reach else 0
-    summary["E"] = {"median_q_ours": med(ours), "median_q_sampling": med(samp),
-                    "mean_q_ours": float(np.mean(ours)), "mean_q_sampling": float(np.mean(samp)),
-                    "median_s_ours": med(t_ours), "median_s_sampling": med(t_samp),
-                    "median_s_plain": med(t_plain)}
-    rows = [
-        ["ours (adaptive, u = 4, random start)", len(ours),
-         "%.0f %%" % pct(r["reachable"] for r in e["ours"]), f4(float(np.mean(ours))),
-         f4(med(ours)), iqr(ours), "%.3f / %.3f" % (med(t_ours), max(t_ours)),
-         "%.0f" % np.mean([r["evals"]["full"] for r in e["ours"]]),
-         "< 60 s (\"below one minute\")"],
-        ["ours, reachable runs only", len(ours_reach), "100 %",
-         f4(float(np.mean(ours_reach))) if ours_reach else "–", f4(med(ours_reach)),
-         iqr(ours_reach), "", "", ""],
-        ["best of %d reachable random grasps" % e["samples_per_batch"], len(samp), "100 %",
-         f4(float(np.mean(samp))), f4(med(samp)), iqr(samp),
-         "%.3f / %.3f" % (med(t_samp), max(t_samp)),
-         "%.0f" % np.mean([b["full_evals"] for b in e["sampling"]]), "85 s"],
-        ["the same without bound-based skipping (first %d batches)" % len(t_plain),
-         len(t_plain), "100 %", "", "", "", "%.3f / %.3f" % (med(t_plain), max(t_plain)),
-         "%.0f" % np.mean([b["full_evals"] for b in e["sampling_plain"]]), ""],
-    ]
+    rows, s, lines = [], {}, []
+    for o in e["objects"]:
+        name = o["object"]["paper_name"]
+        ours = [r["q"] for r in o["ours"]]
+        ours_reach = [r["q"] for r in o["ours"] if r["reachable"]]
+        samp = [b["q"] for b in o["sampling"]]
+        t_ours = [r["seconds"] for r in o["ours"]]
+        t_samp = [b["seconds"] for b in o["sampling"]]
+        t_plain = [b["seconds"] for b in o["sampling_plain"]]
+        wins = np.mean([a > b for a in ours_reach for b in samp]) * 100 if ours_reach else 0
+        # Paired by index, an unreachable answer of ours counts as a loss.
+        paired = np.mean([r["reachable"] and r["q"] > b["q"]
+                          for r, b in zip(o["ours"], o["sampling"])]) * 100
+        s[name] = {"median_q_ours": med(ours), "median_q_ours_reachable": med(ours_reach),
+                   "median_q_sampling": med(samp),
+                   "median_q_ours_reachable_ci95": bootstrap_median_ci(ours_reach),
+                   "median_q_sampling_ci95": bootstrap_median_ci(samp),
+                   "mean_q_ours_reachable": float(np.mean(ours_reach)) if ours_reach else None,
+                   "mean_q_sampling": float(np.mean(samp)),
+                   "reachable_pct_ours": pct(r["reachable"] for r in o["ours"]),
+                   "wins_pct": float(wins), "median_s_ours": med(t_ours),
+                   "median_s_sampling": med(t_samp), "median_s_plain": med(t_plain)}
+        mean_or = float(np.mean(ours_reach)) if ours_reach else float("nan")
+        rows += [
+            [objname(o["object"]), "ours (adaptive, u = 4, random start), all runs", len(ours),
+             "%.0f %%" % pct(r["reachable"] for r in o["ours"]),
+             with_ci(float(np.mean(ours)), bootstrap_mean_ci(ours)),
+             with_ci(med(ours), bootstrap_median_ci(ours)),
+             "%.3f / %.3f" % (med(t_ours), max(t_ours)),
+             "%.0f" % np.mean([r["evals"]["full"] for r in o["ours"]])],
+            ["", "ours, reachable runs only", len(ours_reach), "100 %",
+             with_ci(mean_or, bootstrap_mean_ci(ours_reach)),
+             with_ci(med(ours_reach), bootstrap_median_ci(ours_reach)), "", ""],
+            ["", "best of %d reachable random grasps" % e["samples_per_batch"], len(samp),
+             "100 %", with_ci(float(np.mean(samp)), bootstrap_mean_ci(samp)),
+             with_ci(med(samp), bootstrap_median_ci(samp)),
+             "%.3f / %.3f" % (med(t_samp), max(t_samp)),
+             "%.0f" % np.mean([b["full_evals"] for b in o["sampling"]])],
+            ["", "the same without bound-based skipping (first %d batches)" % len(t_plain),
+             len(t_plain), "100 %", "", "", "%.3f / %.3f" % (med(t_plain), max(t_plain)),
+             "%.0f" % np.mean([b["full_evals"] for b in o["sampling_plain"]])],
+        ]
+        lo_o, hi_o = bootstrap_median_ci(ours_reach)
+        lo_s, hi_s = bootstrap_median_ci(samp)
+        verdict = ("ours higher" if lo_o > hi_s else "sampling higher" if hi_o < lo_s
+                   else "the intervals overlap")
+        lines.append("%s: ours (reachable) beat a batch in %.0f %% of all pairs, in %.0f %% of the "
+                     "runs paired by index (an unreachable run counts as a loss); medians %s vs. "
+                     "%s: %s" % (name, wins, paired, f4(med(ours_reach)), f4(med(samp)), verdict))
+    summary["E"] = s
+    n_runs = len(e["objects"][0]["ours"])
     return "\n\n".join([
         "## E. Comparison to random sampling (Sec. V-E, Fig. 10)",
-        "**Setup.** %s, r = 0.133; ours: adaptive η, u = 4, random start; baseline: the best "
-        "Q of %d uniformly drawn *reachable* grasps (R ≤ r) of the input mesh. %d runs each, "
-        "every run with its own seed, %d runs at a time on the 2 cores (wall time is per run)."
-        " The baseline skips the hull of samples that a bound proves cannot beat the best so "
-        "far (the result is identical, checked on the plain batches); the plain batches "
-        "compute every sample's Q, as the paper's did." % (
-            objname(e["object"]), e["samples_per_batch"], len(ours), e["threads"]),
-        table(["method", "runs", "reachable", "mean Q", "median Q", "IQR",
-               "wall s per run (median / max)", "mean exact Q", "paper's time"], rows),
-        "Ours beats a baseline batch in %.0f %% of all (ours, baseline) pairs (%.0f %% with "
-        "ours' reachable runs only) and in %.0f %% of the runs paired by index." % (
-            wins, wins_reach, paired),
+        "**Setup.** Every object (the paper ran the plane only), r = 0.133; ours: adaptive η, "
+        "u = 4, random start, the paper's soft penalty; baseline: the best Q of %d uniformly "
+        "drawn *reachable* grasps (R ≤ r) of the input mesh. %d runs each per object, every run "
+        "with its own seed, %d runs at a time on the 2 cores (wall time is per run). The "
+        "baseline skips the hull of samples that a bound proves cannot beat the best so far "
+        "(the result is identical, checked on the plain batches); the plain batches compute "
+        "every sample's Q, as the paper's did. Brackets: bootstrap 95 %% confidence intervals "
+        "(2,000 resamples, percentile method) of the mean and the median." % (
+            e["samples_per_batch"], n_runs, e["threads"]),
+        table(["object → mesh", "method", "runs", "reachable", "mean Q [95 % CI]",
+               "median Q [95 % CI]", "wall s per run (median / max)", "mean exact Q"], rows),
+        "Per object: " + "; ".join(lines) + ". Paper's times: ours \"below one minute\", "
+        "sampling 85 s per batch.",
         "**Paper.** \"The best grasps of each batch were on average worse than the resulting "
         "grasps from our approach\"; ours \"stayed below one minute total execution time\", "
         "the sampling \"consumed 85s\" (we read both as per run; Fig. 10's values are not in "
         "the text).",
-        fig("fig10", "Histogram of Q: ours (blue) and the best of each sampling batch "
-                     "(green)."),
+        fig("fig10", "Histograms of Q per object: ours (blue, all runs) and the best of each "
+                     "sampling batch (green); bins span each object's range."),
         DISCUSSION["E"],
     ])
 
@@ -309,34 +371,51 @@ def section_e(e, summary):
 def section_f(f, summary):
     rows, s = [], {}
     for k, o in enumerate(f["objects"]):
-        ft = [p["fingertip"]["q"] for p in o["starts"]]
-        ours = [p["ours"]["q"] for p in o["starts"]]
-        diff = [b - a for a, b in zip(ft, ours)]
-        s[o["object"]["paper_name"]] = {"median_q_fingertip": med(ft), "median_q_ours": med(ours),
-                                        "positive_pct": pct(x > 0 for x in diff)}
-        rows.append(["%s (%s)" % ("ABCD"[k], objname(o["object"])), len(ft), f4(med(ft)),
-                     f4(med(ours)), f4(med(diff)),
-                     "%d / %d / %d" % (sum(x > 0 for x in diff), sum(x == 0 for x in diff),
-                                       sum(x < 0 for x in diff)),
-                     "%.0f %% / %.0f %%" % (pct(p["fingertip"]["reachable"] for p in o["starts"]),
-                                           pct(p["ours"]["reachable"] for p in o["starts"])),
-                     sum(p["fingertip"]["missed_contacts"] > 0 for p in o["starts"])])
+        st = o["starts"]
+        th_ft = [p["fingertip"]["theta"] for p in st]
+        th_ours = [p["ours"]["theta"] for p in st]
+        dth = [b - a for a, b in zip(th_ft, th_ours)]
+        q_ft = [p["fingertip"]["q"] for p in st if p["fingertip"]["reachable"]]
+        q_ours = [p["ours"]["q"] for p in st if p["ours"]["reachable"]]
+        both = [(p["fingertip"]["q"], p["ours"]["q"]) for p in st
+                if p["fingertip"]["reachable"] and p["ours"]["reachable"]]
+        dq = [b - a for a, b in both]
+        s[o["object"]["paper_name"]] = {
+            "median_theta_fingertip": med(th_ft), "median_theta_ours": med(th_ours),
+            "theta_positive_pct": pct(x > 0 for x in dth),
+            "median_q_reachable_fingertip": med(q_ft), "median_q_reachable_ours": med(q_ours),
+            "pairs_both_reachable": len(both),
+            "reachable_pct_fingertip": pct(p["fingertip"]["reachable"] for p in st),
+            "reachable_pct_ours": pct(p["ours"]["reachable"] for p in st)}
+        rows.append(["%s (%s)" % ("ABCD"[k], objname(o["object"])), len(st),
+                     "%s / %s" % (f4(med(th_ft)), f4(med(th_ours))), f4(med(dth)),
+                     "%d / %d / %d" % (sum(x > 0 for x in dth), sum(x == 0 for x in dth),
+                                       sum(x < 0 for x in dth)),
+                     "%d / %d" % (len(q_ft), len(q_ours)),
+                     "%s / %s" % (f4(med(q_ft)), f4(med(q_ours))),
+                     "%d: %s, %d / %d / %d" % (len(both), f4(med(dq)), sum(x > 0 for x in dq),
+                                               sum(x == 0 for x in dq), sum(x < 0 for x in dq)),
+                     sum(p["fingertip"]["missed_contacts"] > 0 for p in st)])
     summary["F"] = s
     return "\n\n".join([
         "## F. Heuristic initialisation (Sec. V-F, Fig. 11)",
         "**Setup.** r = 0.33, u = 4. The k-means heuristic (6 clusters of the top level's "
         "(midpoint, normal), the best grasp of each of the C(6,3) = 20 cluster triples) gives "
-        "20 starts per object; each is refined by ours (adaptive η) and, separately, closed "
-        "onto the input mesh by fingertip closing (each contact approaches along its inward "
-        "normal from outside until it touches the input mesh).",
-        table(["object", "starts", "median Q fingertip (1)", "median Q ours (2)",
-               "median difference (2) − (1)", "difference > 0 / = 0 / < 0",
-               "reachable (1) / (2)", "starts with a missed fingertip"], rows),
+        "20 starts per object; each is refined by ours (adaptive η, the paper's soft penalty) "
+        "and, separately, closed onto the input mesh by fingertip closing (each contact "
+        "approaches along its inward normal from outside until it touches the input mesh). An "
+        "unreachable grasp (R > r) is not an answer, so the two are compared on θ (Eq. 2: Q "
+        "less the reach penalty, every start) and on Q of the reachable answers only.",
+        table(["object", "starts", "median θ (1) / (2)", "median θ difference (2) − (1)",
+               "θ difference > 0 / = 0 / < 0", "reachable answers (1) / (2)",
+               "median Q of reachable (1) / (2)",
+               "starts with both reachable: median Q difference, > 0 / = 0 / < 0",
+               "starts with a missed fingertip"], rows),
         "**Paper.** \"Automatic fingertip closing generally produces grasps with lower "
         "quality\"; the per-start difference \"was positive\" \"in the majority of the cases\" "
         "(Fig. 11; no values in the text).",
-        fig("fig11", "Left: Q of fingertip closing (1) and ours (2) from the same starts; "
-                     "right: the per-start difference."),
+        fig("fig11", "Left: Q of the reachable answers of fingertip closing (1) and ours (2) "
+                     "from the same starts; right: the per-start difference in θ."),
         DISCUSSION["F"],
     ])
 
@@ -383,6 +462,127 @@ def section_g(g, summary):
         fig("fig13", "Q with 3 and 4 contacts."),
         DISCUSSION["G"],
     ])
+
+
+def h_method(setting, kind, **match):
+    for m in setting["methods"]:
+        if m["kind"] == kind and all(m["setting"].get(k) == v for k, v in match.items()):
+            return m
+    return None
+
+
+def section_h(h, summary):
+    t = h["targets"]
+    ref, small, large, within = (t["sampling_reference"], t["budget_small"], t["budget_large"],
+                                 t["within_best_known"])
+    key_rows, full_rows, s = [], [], []
+    met_i, met_ii, ii_known = [], [], []
+    for st in h["settings"]:
+        bk = st["best_known"]
+        bkq = bk["q"] if bk.get("available") else None
+        samp = h_method(st, "sampling", samples=ref)
+        bs = h_method(st, "budget", budget_seconds=small)
+        bl = h_method(st, "budget", budget_seconds=large)
+        qs = [x["q"] for x in samp["runs"]]
+        qb = [x["q"] for x in bs["runs"]]
+        ql = [x["q"] for x in bl["runs"]]
+        all_reach = all(x["reachable"] for x in bs["runs"])
+        ok_i = med(qb) >= med(qs) and all_reach
+        met_i.append(ok_i)
+        ok_ii = None if bkq is None else med(ql) >= (1 - within) * bkq
+        if ok_ii is not None:
+            met_ii.append(ok_ii)
+        ii_known.append(ok_ii is not None)
+        mesh = st["mesh"].replace(".obj", "")
+        key_rows.append([
+            mesh, "%g" % st["r"], f4(bkq) if bkq is not None else "not available",
+            with_ci(med(qs), bootstrap_median_ci(qs)), with_ci(med(qb), bootstrap_median_ci(qb)),
+            "%d / %d" % (sum(x["reachable"] for x in bs["runs"]), len(bs["runs"])),
+            with_ci(med(ql), bootstrap_median_ci(ql)),
+            "%.1f %%" % (100 * med(ql) / bkq) if bkq else "–",
+            "yes" if ok_i else "**no**",
+            "–" if ok_ii is None else ("yes" if ok_ii else "**no**")])
+        entry = {"mesh": st["mesh"], "r": st["r"], "best_known_q": bkq,
+                 "best_known_recomputed_q": bk.get("q_recomputed"), "methods": {}}
+        for m in st["methods"]:
+            q = [x["q"] for x in m["runs"]]
+            secs = [x["seconds"] for x in m["runs"]]
+            ci = bootstrap_median_ci(q)
+            entry["methods"][m["method"]] = {
+                "seeds": len(q), "median_q": med(q), "median_q_ci95": ci,
+                "median_seconds": med(secs),
+                "reachable": sum(x["reachable"] for x in m["runs"]),
+                "best_q": max(q)}
+            full_rows.append([mesh, "%g" % st["r"], m["method"], m["workers"], len(q),
+                              with_ci(med(q), ci), "%.3f" % med(secs),
+                              "%d / %d" % (sum(x["reachable"] for x in m["runs"]), len(q)),
+                              "%.4f" % max(q),
+                              "%.1f %%" % (100 * med(q) / bkq) if bkq else "–",
+                              "%.0f" % med([x["runs"] for x in m["runs"]]),
+                              "%.0f" % med([x["evaluations"] for x in m["runs"]])])
+        s.append(entry)
+    summary["H"] = {"settings": s, "target_i_met": all(met_i),
+                    "target_ii_met": all(met_ii) if met_ii and all(ii_known) else None}
+    n_set = len(h["settings"])
+    if not any(ii_known):
+        ii_text = "**best-known Q not available** (%s), so target (ii) is not evaluated" % (
+            h["settings"][0]["best_known"].get("why", "?"))
+    else:
+        ii_text = "target (ii) is **%s** on %d of the %d settings with a best-known Q%s" % (
+            "met" if all(met_ii) else "not met", sum(met_ii), len(met_ii),
+            "" if all(ii_known) else " (best-known Q not available for %d)" % (
+                n_set - sum(ii_known)))
+    bkf = h["best_known_file"]
+    seeds = sorted({(m["method"], len(m["runs"])) for st in h["settings"]
+                    for m in st["methods"]}, key=lambda x: x[0])
+    fewer = sorted({"%s: %d" % (mm, n) for mm, n in seeds if n != h["seeds"]})
+    exceed = ["%s r=%g %s %.4f > %.4f" % (e["mesh"].replace(".obj", ""), e["r"], mm, v["best_q"],
+                                           e["best_known_q"])
+              for e in s if e["best_known_q"] for mm, v in e["methods"].items()
+              if v["best_q"] > e["best_known_q"] + 1e-9]
+    return "\n\n".join([
+        "## H. Quality against time (not in the paper; issue 11)",
+        "**Setup.** The service's defaults (`SolverParameters{}`: strict reach — the answer is "
+        "the best evaluated grasp with R ≤ r —, automatic moves, η = 1 adaptive, μ = 1, "
+        "α = 4, m = 3), not the paper's parameters; one hierarchy per mesh, built once and "
+        "cached (4 coarsening steps, 100 top faces); meshes %s; r = %s; %d seeds per method "
+        "(the same seeds for every method)%s. Methods: best of N reachable random grasps "
+        "(N = %s), single multilevel runs (η = %s), 8 random restarts on %d workers, and "
+        "budget planning (`PlanWithinBudget`) with %s s wall budgets on %d workers. Timing: "
+        "single-thread methods (sampling, single runs) ran two seeds at a time, one per core, "
+        "each timing itself; restarts and budgets (which use both workers) ran alone. "
+        "Brackets: bootstrap 95 %% intervals of the median (2,000 resamples). Best-known Qs: "
+        "`tests/data/best_known.json`%s, matched on mesh file and r and re-evaluated on our "
+        "hierarchy's input mesh." % (
+            ", ".join("`%s`" % m for m in sorted({st["mesh"] for st in h["settings"]},
+                                                 key=[st["mesh"] for st in h["settings"]].index)),
+            " and ".join("%g" % r for r in h["bounds"]), h["seeds"],
+            " except %s" % ", ".join(fewer) if fewer else "",
+            ", ".join("{:,}".format(m["setting"]["samples"]) for m in h["settings"][0]["methods"]
+                      if m["kind"] == "sampling"),
+            ", ".join(str(m["setting"]["eta"]) for m in h["settings"][0]["methods"]
+                      if m["kind"] == "run"), h["threads"],
+            " and ".join("%g" % m["setting"]["budget_seconds"] for m in h["settings"][0]["methods"]
+                         if m["kind"] == "budget"), h["threads"],
+            " (made by `%s`)" % bkf["command"] if bkf.get("available") else
+            " — **not available** in this tree"),
+        "**Targets** (issue 11): (i) with a %g s budget the median Q is at least the median of "
+        "best-of-%s sampling on every mesh and r, and every returned grasp is reachable; (ii) "
+        "with a %g s budget the median Q is within %.0f %% of the best-known Q." % (
+            small, "{:,}".format(ref), large, within * 100),
+        table(["mesh", "r", "best-known Q", "best of %s: median Q" % "{:,}".format(ref),
+               "budget %g s: median Q" % small, "reachable", "budget %g s: median Q" % large,
+               "of best known", "(i)", "(ii)"], key_rows),
+        "**Result.** Target (i) is **%s** (%d of %d settings); %s.%s" % (
+            "met" if all(met_i) else "not met", sum(met_i), len(met_i), ii_text,
+            " Answers above the best-known Q: %s." % "; ".join(exceed) if exceed else ""),
+        "**Every method** (workers: threads it used; runs: multilevel runs behind one answer, "
+        "median; evaluations: exact Q computations per answer, median):",
+        table(["mesh", "r", "method", "workers", "seeds", "median Q [95 % CI]", "median s",
+               "reachable", "best Q", "of best known", "runs", "evaluations"], full_rows),
+    ] + [fig(FIGURES_H[r], "Median Q against median wall seconds per answer, r = %g; error "
+                           "bars: bootstrap 95 %% CI of the median; dashed: best-known Q." % r)
+         for r in h["bounds"] if r in FIGURES_H] + [DISCUSSION["H"]])
 
 
 # One or two sentences per experiment on where and why our numbers differ from the paper's,
@@ -449,6 +649,7 @@ DISCUSSION = {
          "does not optimise anything, so its grasps are also less often reachable on three of "
          "the four objects; the paper does not give its numbers, so only the direction can be "
          "compared.",
+    "H": "",
     "G": "**Where and why ours differ.** As in the paper's pictures, the contacts move a long "
          "way from the random start and every final grasp respects the bound closely: over all "
          "objects and bounds the median R is 0.89–1.00 r and no grasp exceeds 1.042 r. Counted "
@@ -478,7 +679,7 @@ def main():
     sections = [section_a(load(raw, "A"), summary), section_b(load(raw, "B"), summary),
                 section_c(load(raw, "C"), summary), section_d(load(raw, "D"), summary),
                 section_e(load(raw, "E"), summary), section_f(load(raw, "F"), summary),
-                section_g(load(raw, "G"), summary)]
+                section_g(load(raw, "G"), summary), section_h(load(raw, "H"), summary)]
     secs = meta.get("experiment_seconds", {})
     why = {"bunny": "the paper's own model (another scan resolution)",
            "plane": "man-made, large flat panels and sharp edges, like an aeroplane model",

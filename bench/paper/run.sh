@@ -40,7 +40,7 @@ if [ ! -x "$harness" ]; then
 fi
 mkdir -p "$out/figures" "$raw"
 # Outputs of an earlier run must not pass for this run's.
-rm -f "$raw"/{A,B,C,D,E,F,G,meta,run_info}.json "$out"/figures/fig*.png "$out"/RESULTS.md \
+rm -f "$raw"/{A,B,C,D,E,F,G,H,meta,run_info}.json "$out"/figures/fig*.png "$out"/RESULTS.md \
   "$out"/summary.json
 
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
