@@ -188,16 +188,18 @@ def fig10(e, out):
     fig, axes = plt.subplots(1, len(objs), figsize=(4 * len(objs), 3.8), squeeze=False,
                              sharey=True)
     for ax, o in zip(axes[0], objs):
-        ours = [r["q"] for r in o["ours"]]
+        # Ours: the reachable runs only (an unreachable grasp is no answer).
+        ours = [r["q"] for r in o["ours"] if r["reachable"]]
         samp = [b["q"] for b in o["sampling"]]
         # Bins over the data's own range (the values of one object lie in a narrow band).
-        lo, hi = min(ours + samp), max(ours + samp)
+        lo, hi = min(ours + samp), max(ours + samp)  # sampling is never empty
         pad = max((hi - lo) * 0.03, 1e-4)
         bins = np.linspace(lo - pad, hi + pad, 26)
         ax.hist(samp, bins=bins, color="tab:green", alpha=0.6,
                 label="best of %d random reachable (n=%d)" % (e["samples_per_batch"], len(samp)))
         ax.hist(ours, bins=bins, color="tab:blue", alpha=0.6,
-                label="ours, adaptive, u = 4 (n=%d)" % len(ours))
+                label="ours, adaptive, u = 4: reachable (n=%d of %d)" % (len(ours),
+                                                                         len(o["ours"])))
         ax.set_xlabel("Q")
         ax.set_title(label(o["object"]).replace("\n", " "), fontsize=9)
         ax.legend(fontsize=6.5, loc="upper left")
@@ -327,9 +329,11 @@ def figH(h, out):
         if key is None:
             continue
         settings = [s for s in h["settings"] if s["r"] == r]
-        fig, axes = plt.subplots(1, len(settings), figsize=(max(6.5, 4.2 * len(settings)), 4.6),
+        cols = min(2, len(settings))
+        rows = (len(settings) + cols - 1) // cols
+        fig, axes = plt.subplots(rows, cols, figsize=(max(6.5, 5.2 * cols), 0.6 + 4.2 * rows),
                                  squeeze=False, sharex=True, sharey=True)
-        for ax, st in zip(axes[0], settings):
+        for ax, st in zip(axes.flat, settings):
             for kind, (color, marker, name) in H_STYLE.items():
                 ms = [m for m in st["methods"] if m["kind"] == kind]
                 if not ms:
@@ -363,7 +367,10 @@ def figH(h, out):
                          fontsize=9)
             ax.set_xlabel("median wall seconds per answer")
             ax.grid(alpha=0.3, which="both")
-        axes[0][0].set_ylabel("median Q (bootstrap 95 % CI of the median)")
+        for row in axes:
+            row[0].set_ylabel("median Q (bootstrap 95 % CI)")
+        for ax in axes.flat[len(settings):]:
+            ax.set_visible(False)
         axes[0][0].legend(fontsize=7, loc="lower right")
         fig.suptitle("H: quality against time, r = %g\nservice defaults (strict reach), "
                      "hierarchy cached" % r, fontsize=10)

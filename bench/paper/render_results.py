@@ -336,7 +336,8 @@ def section_e(e, summary):
         ]
         lo_o, hi_o = bootstrap_median_ci(ours_reach)
         lo_s, hi_s = bootstrap_median_ci(samp)
-        verdict = ("ours higher" if lo_o > hi_s else "sampling higher" if hi_o < lo_s
+        verdict = ("ours higher, the intervals apart" if lo_o > hi_s else
+                   "sampling higher, the intervals apart" if hi_o < lo_s
                    else "the intervals overlap")
         lines.append("%s: ours (reachable) beat a batch in %.0f %% of all pairs, in %.0f %% of the "
                      "runs paired by index (an unreachable run counts as a loss); medians %s vs. "
@@ -362,8 +363,8 @@ def section_e(e, summary):
         "grasps from our approach\"; ours \"stayed below one minute total execution time\", "
         "the sampling \"consumed 85s\" (we read both as per run; Fig. 10's values are not in "
         "the text).",
-        fig("fig10", "Histograms of Q per object: ours (blue, all runs) and the best of each "
-                     "sampling batch (green); bins span each object's range."),
+        fig("fig10", "Histograms of Q per object: ours (blue, reachable runs only) and the "
+                     "best of each sampling batch (green); bins span each object's range."),
         DISCUSSION["E"],
     ])
 
@@ -476,7 +477,7 @@ def section_h(h, summary):
     ref, small, large, within = (t["sampling_reference"], t["budget_small"], t["budget_large"],
                                  t["within_best_known"])
     key_rows, full_rows, s = [], [], []
-    met_i, met_ii, ii_known = [], [], []
+    met_i, met_ii, ii_known, bound_missed = [], [], [], []
     for st in h["settings"]:
         bk = st["best_known"]
         bkq = bk["q"] if bk.get("available") else None
@@ -490,6 +491,11 @@ def section_h(h, summary):
         ok_i = med(qb) >= med(qs) and all_reach
         met_i.append(ok_i)
         ok_ii = None if bkq is None else med(ql) >= (1 - within) * bkq
+        # The best Q any method found here is a lower bound of the best-known Q: a 1 s median
+        # more than 2 % below it misses target (ii) whatever the best-known Q turns out to be.
+        seen = max(x["q"] for m in st["methods"] for x in m["runs"])
+        lower = max(seen, bkq or 0)
+        missed_anyway = med(ql) < (1 - within) * lower
         if ok_ii is not None:
             met_ii.append(ok_ii)
         ii_known.append(ok_ii is not None)
@@ -500,8 +506,11 @@ def section_h(h, summary):
             "%d / %d" % (sum(x["reachable"] for x in bs["runs"]), len(bs["runs"])),
             with_ci(med(ql), bootstrap_median_ci(ql)),
             "%.1f %%" % (100 * med(ql) / bkq) if bkq else "–",
+            "%.4f (%.1f %%)" % (seen, 100 * med(ql) / seen),
             "yes" if ok_i else "**no**",
-            "–" if ok_ii is None else ("yes" if ok_ii else "**no**")])
+            ("yes" if ok_ii else "**no**") if ok_ii is not None else
+            ("**no** (below H's best)" if missed_anyway else "unknown")])
+        bound_missed.append(missed_anyway and ok_ii is None)
         entry = {"mesh": st["mesh"], "r": st["r"], "best_known_q": bkq,
                  "best_known_recomputed_q": bk.get("q_recomputed"), "methods": {}}
         for m in st["methods"]:
@@ -528,10 +537,15 @@ def section_h(h, summary):
         ii_text = "**best-known Q not available** (%s), so target (ii) is not evaluated" % (
             h["settings"][0]["best_known"].get("why", "?"))
     else:
-        ii_text = "target (ii) is **%s** on %d of the %d settings with a best-known Q%s" % (
-            "met" if all(met_ii) else "not met", sum(met_ii), len(met_ii),
-            "" if all(ii_known) else " (best-known Q not available for %d)" % (
+        ii_text = "target (ii) is met on %d of the %d settings with a best-known Q%s" % (
+            sum(met_ii), len(met_ii),
+            "" if all(ii_known) else " (best-known Q not available for the other %d)" % (
                 n_set - sum(ii_known)))
+    if sum(bound_missed):
+        ii_text += ("; where no best-known Q is available, the 1 s median is more than %.0f %% "
+                    "below the best Q that H itself found (a lower bound of the best-known Q) "
+                    "on %d settings, so (ii) is missed there too" % (within * 100,
+                                                                    sum(bound_missed)))
     bkf = h["best_known_file"]
     seeds = sorted({(m["method"], len(m["runs"])) for st in h["settings"]
                     for m in st["methods"]}, key=lambda x: x[0])
@@ -572,7 +586,8 @@ def section_h(h, summary):
             small, "{:,}".format(ref), large, within * 100),
         table(["mesh", "r", "best-known Q", "best of %s: median Q" % "{:,}".format(ref),
                "budget %g s: median Q" % small, "reachable", "budget %g s: median Q" % large,
-               "of best known", "(i)", "(ii)"], key_rows),
+               "of best known", "best Q found in H (1 s median of it)", "(i)", "(ii)"],
+              key_rows),
         "**Result.** Target (i) is **%s** (%d of %d settings); %s.%s" % (
             "met" if all(met_i) else "not met", sum(met_i), len(met_i), ii_text,
             " Answers above the best-known Q: %s." % "; ".join(exceed) if exceed else ""),
@@ -591,16 +606,30 @@ def section_h(h, summary):
 DISCUSSION = {
     "A": "**Where and why ours differ.** Our reachable shares are lower and noisier than the "
          "paper's (down to 36 % on the bunny at u = 1 against its \"at least 73 %\", and no "
-         "consistent peak at u = 6–8) because almost every final grasp sits *on* the bound: Eq. 2's "
-         "penalty is soft (θ drops by only about α (R − r) just past r), so a grasp a hair beyond "
-         "r = 0.5 with a higher Q wins; on plane and dinopet every unreachable grasp has "
-         "R ≤ 0.501, and counting R ≤ 1.01 r the shares are 100 % there and 40–100 % (bunny), "
-         "81–100 % (homer). The quality trend agrees with the paper's text: hill climbing on "
-         "the input mesh alone (u = 0) often ends in grasps that are not force-closed (only "
-         "32–62 % are force-closed; median Q of reachable grasps 0–0.12) and one coarsening step "
-         "already lifts the median to 0.19–0.24; beyond u = 1 the median and spread change little "
-         "and not monotonically on our meshes (the bunny's spread is smallest at u = 10), where "
-         "the paper reports a steady gain.",
+         "consistent peak at u = 6–8). The table above says where the grasps are lost, and "
+         "`paper_experiments --diagnose-fig4` (bench/paper/README.md, output quoted there) says "
+         "why. At u = 1 every bunny run ends its top-level climb reachable (100 %), but after "
+         "the extension onto the input mesh only 35 % are: from 100 faces straight onto 69,451 "
+         "(694×; the paper's bunny has 52,000) Eq. 5 sends each contact to the face of most "
+         "similar (own-normalised midpoint, normal), on a fine scan often far from the coarse "
+         "face (median largest shift 0.13; the object fits the unit ball), and level 0's "
+         "1st-order climb does not walk back: the soft penalty of Eq. 2 loses to the noisy Q "
+         "of neighbouring faces and the climb stops after a median of 1 move, with all 64 "
+         "unreachable runs on 4 grasps at R = 0.547 (random top-level starts fall into few "
+         "basins, so the share moves in big steps). The diagnosis shows each factor alone: "
+         "with the top level at u = 2's 2,635 faces the shift is 0.04 and 96 % are reachable; "
+         "with α = 100 level 0's climb repairs the same grasps in ~13 moves (100 %, median Q "
+         "0.2157 against 0.2144); strict reach, the service's default, returns a reachable "
+         "grasp in 100 % of the runs. So it is the method as the paper specifies it on a "
+         "finer mesh, not a code defect. For u ≥ 2 no answer exceeds 1.03 r: the rest sit on "
+         "the bound (a grasp a hair beyond r with a higher Q wins under the soft penalty); "
+         "counting R ≤ 1.01 r the shares are 100 % on plane and dinopet, 87–100 % on the bunny "
+         "and 88–100 % on homer for u ≥ 2. The quality trend agrees with the paper's text: "
+         "hill climbing on the input mesh alone (u = 0) often ends in grasps that are not "
+         "force-closed (only 32–62 % are force-closed; median Q of reachable grasps 0–0.12) and "
+         "one coarsening step already lifts the median to 0.19–0.24; beyond u = 1 the median "
+         "and spread change little and not monotonically on our meshes (the bunny's spread is "
+         "smallest at u = 10), where the paper reports a steady gain.",
     "B": "**Where and why ours differ.** The pattern is the paper's: a random start on the "
          "input mesh needs by far the most steps (ours: 7.9 on average, 27 at most; paper 10.6 "
          "and 38), the first coarsening step removes most of that, the top level (100 faces, "
@@ -629,27 +658,52 @@ DISCUSSION = {
          "Q computations from ~1,700 to ~1.2 million, 30× the paper's \"less than 40.000\" "
          "(η ≤ 2 stay below it, η = 3 needs ~70,000). If the paper's neighbours share an edge, "
          "its N^4 is far smaller, which would explain the gap. η = 3 and 4 rest on 4 and 2 runs "
-         "only (one η = 4 run takes about a minute here).",
-    "E": "**Where and why ours differ.** Unlike the paper, the sampling baseline wins on our "
-         "plane stand-in: its batches have mean Q 0.0518 against our 0.0467, and ours beats a "
-         "batch in only 14 % of the pairs. The fandisk's reachable grasps at r = 0.133 lie on "
-         "a few flat panels with few distinct normals, so 50,000 samples cover the good ones "
-         "densely, while our runs fall into a few local optima (Q 0.0463 in 40 runs, 0.0517 in "
-         "26, 0.0455 in 22). On the bunny the solver had the higher median Q (bench/README.md, "
-         "20 seeds). Time: a run of ours took 0.044 s (median wall) and a sampling batch 1.0 s. "
-         "The paper's \"below one minute\" and 85 s are ~1,400× and ~85× slower: our Q "
-         "evaluator is ~130× faster than qhull (bench/README.md) and bounds skip most hulls, "
-         "while most of the baseline's time here goes into the ~9.7 million random grasps it "
-         "draws and rejects as unreachable. Ours computed ~1,350 exact Q per run, far below the "
-         "paper's \"less than 40.000\".",
-    "F": "**Where and why ours differ.** The paper's finding holds on every object: from the "
-         "same k-means start, ours has the higher Q in 79 of the 80 starts (the per-start "
-         "difference is negative once, on dinopet), with medians of 0.14–0.17 against "
-         "0.05–0.08 for fingertip closing. Fingertip closing here keeps the touched face and "
-         "does not optimise anything, so its grasps are also less often reachable on three of "
-         "the four objects; the paper does not give its numbers, so only the direction can be "
-         "compared.",
-    "H": "",
+         "only (one η = 4 run takes one to two minutes here, with the machine's load).",
+    "E": "**Where and why ours differ.** On three of the four objects the paper's finding "
+         "holds: ours has the higher median Q on the bunny (0.0447 against 0.0436, the "
+         "intervals apart; the means' intervals overlap; ours wins 56 % of the pairs), dinopet (0.0614 against "
+         "0.0405 for the 68 reachable runs, each of which beats every batch) and homer (0.0619 against 0.0522, "
+         "96 %). On the plane's stand-in the sampling baseline wins (0.0515 against 0.0463, "
+         "ours beats a batch in 15 % of the pairs): the fandisk's reachable grasps at "
+         "r = 0.133 lie on a few flat panels with few distinct normals, so 50,000 samples "
+         "cover the good ones densely, while our runs fall into a few local optima (Q 0.0463 "
+         "in 40 runs, 0.0517 in 26, 0.0455 in 22). Reachability: every bunny and homer run is "
+         "reachable, 97 % on the plane and only 68 % on dinopet, whose unreachable answers "
+         "sit on the bound (R = 0.1334 against r = 0.133; the soft penalty, as in A). Time: a run of ours "
+         "takes 0.07–0.09 s (median wall) and a sampling batch 1.2–2.7 s in this run (the "
+         "machine was shared, see Run). The paper's \"below one minute\" and 85 s are far "
+         "slower: our Q evaluator is ~130× faster than qhull (bench/README.md) and bounds skip "
+         "most hulls, while most of the baseline's time here goes into the 4.6–12 million "
+         "random grasps per batch that it draws and rejects as unreachable. Ours computes "
+         "~500–1,350 exact Q per run, far below the paper's \"less than 40.000\".",
+    "F": "**Where and why ours differ.** The paper's finding holds on every object and "
+         "on both fair measures: from the same k-means start ours has the higher θ in all 80 "
+         "starts, and in every one of the 41 starts where both answers are reachable ours "
+         "has the higher Q. Fingertip closing keeps the touched face and optimises nothing, so "
+         "its answers are reachable no more often than ours (7, 18, 9 and 13 of 20 against 8, "
+         "18, 10 and 20; the median Q of the bunny's 7 is 0: not force-closed); ours that are "
+         "not reachable end a hair beyond r = 0.33 (R ≤ 0.344; the soft penalty, as in A). Counting unreachable grasps "
+         "as answers (the earlier version of this table) flattered fingertip closing on the "
+         "bunny. The paper gives no numbers, so only the direction can be compared.",
+    "H": "**Discussion.** Target (i) holds everywhere, the fandisk included (0.0528 against "
+         "0.0512 at r = 0.133), and all 320 budget answers (both budgets) are reachable: the budget's first "
+         "runs start from the coarse search, which is the same for every seed, so its medians "
+         "barely move with the seed (the narrow intervals). Target (ii) is missed wherever it "
+         "can be judged: on the bunny at r = 0.5 the 1 s median is 97.5 % of the best-known Q "
+         "(0.2936 against 0.3012), and on four more settings it is 10–19 % below a Q that H "
+         "itself found — η = 3 single runs reach 0.0601 on the fandisk at r = 0.133 (1.4 s), "
+         "0.2900 on homer at r = 0.5 (6.3 s) and 0.3010 on the bunny at r = 0.5 (15.6 s), and "
+         "8 random restarts find 0.2662 in 9 of 20 seeds on the fandisk at r = 0.5, where the "
+         "1 s budget answers 0.2211 in 17 of 20: within 1 s the budget stays in the basins "
+         "of its coarse starts and its polish, and its random starts (η = 1) rarely leave "
+         "them. On spot (both r) and homer at r = 0.133 the 1 s median is within 2 % of the "
+         "best H found, so (ii) waits for their best-known Qs. Sampling improves slowly with N "
+         "(best of 200,000 still below the 0.25 s budget except on the fandisk at r = 0.133, "
+         "0.0531 in 8.6 s); a single η = 1 run costs 0.04–0.14 s. Load: this run shared the "
+         "2 cores with another job (load average 4–7, see Run), so a wall budget bought about "
+         "half the CPU of an idle machine (bench/README.md's idle run of the same methods has "
+         "the bunny's 1 s budget at 0.3012 at r = 0.5): the bunny's 97.5 % is load-sensitive, "
+         "the 10–19 % gaps are not.",
     "G": "**Where and why ours differ.** As in the paper's pictures, the contacts move a long "
          "way from the random start and every final grasp respects the bound closely: over all "
          "objects and bounds the median R is 0.89–1.00 r and no grasp exceeds 1.042 r. Counted "
