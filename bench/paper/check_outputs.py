@@ -5,9 +5,13 @@ usage: check_outputs.py OUT_DIR [RAW_DIR]   (RAW_DIR (default OUT_DIR/raw)/*.jso
 
 Invariants: Q finite and in [0, Q_MAX]; theta <= Q; "reachable" is exactly R <= r; theta never
 decreases along a level's hill-climbing path; every run evaluates Q at least once; a run has
-one report per level, top first, ending on level 0; reachable shares are in [0, 1]; every
-figure is a non-empty PNG; RESULTS.md has a section per experiment A-G. Exits 1 on the first
-list of failures.
+one report per level, top first, ending on level 0; reachable shares are in [0, 1]. E: every
+object, every batch has its N reachable samples, bounds never change a batch's result. H: every
+method ran its seeds on every (mesh, r) with the service's strict defaults, each answer's
+reachable flag is R <= r, reachable answers have theta = Q, best-of-N sampling never gets worse
+with N on the same seed (the draws of N are a prefix of those of a larger N), a best-known
+grasp re-evaluates to its Q and is reachable. Every figure is a non-empty PNG; RESULTS.md has a
+section per experiment A-H. Exits 1 on the first list of failures.
 """
 import json
 import math

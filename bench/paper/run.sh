@@ -7,8 +7,10 @@
 #            fresh temp dir with --quick)
 # --raw DIR  the harness's JSON (default: DIR/raw)
 # --quick    spot simplified to 1,500 faces, a few starts: the CI check (ctest
-#            paper_experiments_quick). The full run takes ~5 min on 2 idle cores (281 s),
-#            ~20 min on a loaded machine.
+#            paper_experiments_quick, ~35 s). The full run (A-H) takes an estimated ~17 min on
+#            2 idle cores (A-G ~7, H ~10), 33 min on a shared machine (load 4-7).
+# With --out bench/paper/results, results/raw/.gitignore keeps only the small raw JSON
+# (B, E, F, H, meta, run_info) for committing; bench/paper/README.md says why.
 # Every run ends with check_outputs.py (shape and invariants); its exit status is run.sh's.
 # Builds nothing: the harness is $PAPER_EXPERIMENTS, else build/bench/paper/paper_experiments.
 set -euo pipefail
