@@ -553,7 +553,7 @@ def section_h(h, summary):
     exceed = ["%s r=%g %s %.4f > %.4f" % (e["mesh"].replace(".obj", ""), e["r"], mm, v["best_q"],
                                            e["best_known_q"])
               for e in s if e["best_known_q"] for mm, v in e["methods"].items()
-              if v["best_q"] > e["best_known_q"] + 1e-9]
+              if v["best_q"] > e["best_known_q"] * (1 + 1e-6)]  # H's JSON has 7 digits
     return "\n\n".join([
         "## H. Quality against time (not in the paper; issue 11)",
         "**Setup.** The service's defaults (`SolverParameters{}`: strict reach — the answer is "
@@ -670,7 +670,7 @@ DISCUSSION = {
          "in 40 runs, 0.0517 in 26, 0.0455 in 22). Reachability: every bunny and homer run is "
          "reachable, 97 % on the plane and only 68 % on dinopet, whose unreachable answers "
          "sit on the bound (R = 0.1334 against r = 0.133; the soft penalty, as in A). Time: a run of ours "
-         "takes 0.05–0.10 s (median wall) and a sampling batch 1.2–2.2 s in this run (the "
+         "takes 0.04–0.07 s (median wall) and a sampling batch 1.2–2.2 s in this run (the "
          "machine was shared, see Run). The paper's \"below one minute\" and 85 s are far "
          "slower: our Q evaluator is ~130× faster than qhull (bench/README.md) and bounds skip "
          "most hulls, while most of the baseline's time here goes into the 4.6–12 million "
@@ -689,20 +689,20 @@ DISCUSSION = {
          "budgets) are reachable, but on the fandisk at r = 0.133 only just: 0.0517 against "
          "0.0512 for best-of-50,000, whose interval [0.0502, 0.0527] contains it. The budget's "
          "first runs start from the coarse search, the same for every seed, so its medians "
-         "barely move with the seed (the narrow intervals). Target (ii) is met where a "
-         "best-known Q exists (the bunny at r = 0.5: 0.3012, the best-known Q itself, in 1 s) "
-         "and missed on three settings against a Q that H itself found: the bunny at "
-         "r = 0.133 (0.0543 against 0.0602 from one η = 2 run, 90 %), the fandisk at r = 0.5 "
-         "(0.2211 in 16 of 20 seeds and 0.2662 in 3, where 8 random restarts find 0.2662 in 9 "
-         "of 20, 83 %) and homer at r = 0.5 (0.2364 against 0.2900, the median of the 6 η = 3 "
-         "runs, ~3 s each, 82 %): within 1 s the budget stays in the basins of its coarse starts and their "
-         "polish. On the other four settings the 1 s median is within 2 % of the best H found "
-         "(the fandisk at r = 0.133 now reaches 0.0601, 99.7 % of η = 3's 0.0603), so (ii) "
-         "waits for their best-known Qs. Sampling improves slowly with N (best of 200,000 "
-         "beats the 0.25 s budget only on the fandisk at r = 0.133, 0.0531 in ~7 s); a single "
-         "η = 1 run costs 0.04–0.16 s. Load: this run shared the 2 cores with another job "
-         "(load average 2–6, see Run), so a wall budget bought less CPU than on an idle "
-         "machine (the bunny's 1 s answer is 0.3012 in 13 of 20 seeds, 0.2936 in the rest).",
+         "barely move with the seed (the narrow intervals). Target (ii) is met on 4 of the 8 "
+         "settings (fandisk r = 0.133: 0.0601 against 0.0603; spot at both r; homer "
+         "r = 0.133: 98.2 %) and missed on 4: the bunny at r = 0.5 narrowly (0.2936, 97.6 % "
+         "of 0.3010, in 18 of 20 seeds; 8 restarts reach 0.2948 once), the bunny at r = 0.133 "
+         "(0.0543 against 0.0630, 86 %), the fandisk at r = 0.5 (0.2211 in most seeds against "
+         "0.2662, which 8 random restarts find in 9 of 20 seeds, 83 %) and homer at r = 0.5 "
+         "(0.2364 against 0.2900, which every η = 3 single run reaches in ~6 s, 82 %): within "
+         "1 s the budget stays in the basins of its coarse starts and their polish, and its "
+         "η = 1 random starts rarely leave them. Sampling improves slowly with N (best of "
+         "200,000 beats the 0.25 s budget only on the fandisk at r = 0.133, 0.0531 in ~7 s); "
+         "a single η = 1 run costs 0.04–0.16 s. Load: this run shared the 2 cores with "
+         "another job for most of H (load average ~4, see Run), so a wall budget bought less "
+         "CPU than on an idle machine; the bunny's 97.6 % may be load-sensitive, the "
+         "14–18 % gaps are not.",
     "G": "**Where and why ours differ.** As in the paper's pictures, the contacts move a long "
          "way from the random start and every final grasp respects the bound closely: over all "
          "objects and bounds the median R is 0.89–1.00 r and no grasp exceeds 1.042 r. Counted "

@@ -8,7 +8,7 @@
 # --raw DIR  the harness's JSON (default: DIR/raw)
 # --quick    spot simplified to 1,500 faces, a few starts: the CI check (ctest
 #            paper_experiments_quick, ~35 s). The full run (A-H) takes an estimated ~17 min on
-#            2 idle cores (A-G ~7, H ~10), 32 min on a shared machine (load 2-6).
+#            2 idle cores (A-G ~7, H ~10), 29 min on a shared machine (load ~4).
 # With --out bench/paper/results, results/raw/.gitignore keeps only the small raw JSON
 # (B, E, F, H, meta, run_info) for committing; bench/paper/README.md says why.
 # Every run ends with check_outputs.py (shape and invariants); its exit status is run.sh's.
