@@ -63,6 +63,10 @@ struct BudgetState {
   int64_t evaluations = 0;
   std::optional<size_t> best;                         // index into `counted`
   std::optional<std::pair<int, absl::Status>> error;  // the lowest failing run and its error
+
+  void NoteError(int run, absl::Status status) {
+    if (!error.has_value() || run < error->first) error.emplace(run, std::move(status));
+  }
 };
 
 // Hill climbing on level 0 from `faces` with neighbourhood orders eta + 1, eta + 2 (at most 4),
@@ -274,9 +278,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         absl::StatusOr<RunResult> run = SolveMultilevelFrom(hierarchy, params, initial, solve);
         std::lock_guard<std::mutex> lock(state.mu);
         if (!run.ok()) {
-          if (!state.error.has_value() || i < state.error->first) {
-            state.error.emplace(i, run.status());
-          }
+          state.NoteError(i, run.status());
           return;
         }
         if (count_in_order) {
@@ -330,9 +332,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
           Polish(hierarchy, params, from, index, options.seed, &budget_stop, cap);
       std::lock_guard<std::mutex> lock(state.mu);
       if (!polished.ok()) {
-        if (!state.error.has_value() || index < state.error->first) {
-          state.error.emplace(index, polished.status());
-        }
+        state.NoteError(index, polished.status());
         return;
       }
       if (count_in_order) {

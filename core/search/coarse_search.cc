@@ -110,44 +110,12 @@ int64_t CountTuplesUpTo(const LaterNeighbours& later, int m, int64_t limit) {
   return count;
 }
 
-absl::StatusOr<std::vector<GraspFaces>> SearchTuples(const HierarchyLevel& level,
-                                                     LevelObjective& objective, uint64_t seed,
-                                                     int count, const std::vector<int32_t>& faces,
-                                                     const std::vector<Vec6>& keys,
-                                                     const LaterNeighbours& later,
-                                                     int64_t num_tuples, const StopToken* stop);
-
-}  // namespace
-
-absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& level,
-                                                         LevelObjective& objective, uint64_t seed,
-                                                         int count, int64_t max_tuples,
-                                                         const StopToken* stop,
-                                                         double max_pair_distance) {
-  const int m = objective.params().contacts;
-  std::vector<int32_t> faces;
-  std::vector<Vec6> keys;
-  UsableFacesAndKeys(level, &faces, &keys);
-  const int n = static_cast<int>(faces.size());
-  if (count < 1 || n < std::max(6, m)) return std::vector<GraspFaces>{};
-  if (std::isinf(max_pair_distance) && BinomialUpTo(n, m, max_tuples) > max_tuples) {
-    return std::vector<GraspFaces>{};  // known without listing neighbours
-  }
-  const LaterNeighbours later = FindLaterNeighbours(level.contacts, faces, max_pair_distance);
-  const int64_t num_tuples = CountTuplesUpTo(later, m, max_tuples);
-  if (num_tuples > max_tuples) return std::vector<GraspFaces>{};
-  return SearchTuples(level, objective, seed, count, faces, keys, later, num_tuples, stop);
-}
-
-namespace {
-
-absl::StatusOr<std::vector<GraspFaces>> SearchTuples(const HierarchyLevel& level,
-                                                     LevelObjective& objective, uint64_t seed,
+// The search of BestCoarseGrasps over the `num_tuples` tuples ForEachTuple(later, m) visits.
+absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, uint64_t seed,
                                                      int count, const std::vector<int32_t>& faces,
                                                      const std::vector<Vec6>& keys,
                                                      const LaterNeighbours& later,
                                                      int64_t num_tuples, const StopToken* stop) {
-  (void)level;
   const int m = objective.params().contacts;
   const int clusters = std::max(6, m);
   const std::vector<int> label = KMeansClusters(keys, clusters, seed);
@@ -278,6 +246,26 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(const HierarchyLevel& level
 
 }  // namespace
 
+absl::StatusOr<std::vector<GraspFaces>> BestCoarseGrasps(const HierarchyLevel& level,
+                                                         LevelObjective& objective, uint64_t seed,
+                                                         int count, int64_t max_tuples,
+                                                         const StopToken* stop,
+                                                         double max_pair_distance) {
+  const int m = objective.params().contacts;
+  std::vector<int32_t> faces;
+  std::vector<Vec6> keys;
+  UsableFacesAndKeys(level, &faces, &keys);
+  const int n = static_cast<int>(faces.size());
+  if (count < 1 || n < std::max(6, m)) return std::vector<GraspFaces>{};
+  if (std::isinf(max_pair_distance) && BinomialUpTo(n, m, max_tuples) > max_tuples) {
+    return std::vector<GraspFaces>{};  // known without listing neighbours
+  }
+  const LaterNeighbours later = FindLaterNeighbours(level.contacts, faces, max_pair_distance);
+  const int64_t num_tuples = CountTuplesUpTo(later, m, max_tuples);
+  if (num_tuples > max_tuples) return std::vector<GraspFaces>{};
+  return SearchTuples(objective, seed, count, faces, keys, later, num_tuples, stop);
+}
+
 double MaxReachablePairDistance(const SolverParameters& params) {
   // Two contacts are at most |p_i - psi| + |p_j - psi| <= sum_k |p_k - psi| = m R apart.
   return params.contacts * params.reach_bound;
@@ -336,8 +324,8 @@ absl::StatusOr<CoarseStartsResult> CoarseStarts(const MeshHierarchy& hierarchy,
   LevelObjective objective(hierarchy.level(chosen).contacts, params, &evaluator);
   CoarseStartsResult result;
   result.level = chosen;
-  ASSIGN_OR_RETURN(result.grasps, SearchTuples(hierarchy.level(chosen), objective, seed, count,
-                                               faces, keys, later, num_tuples, stop));
+  ASSIGN_OR_RETURN(result.grasps,
+                   SearchTuples(objective, seed, count, faces, keys, later, num_tuples, stop));
   result.counters = objective.counters();
   return result;
 }
