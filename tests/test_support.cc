@@ -15,8 +15,8 @@ Vec3 ToVec3(const nlohmann::json& j) {
   return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
 }
 
-nlohmann::json LoadVectorsJson() {
-  return nlohmann::json::parse(ReadFileOrDie(TestDataPath("quality_vectors.json")));
+nlohmann::json LoadVectorsJson(const std::string& file = "quality_vectors.json") {
+  return nlohmann::json::parse(ReadFileOrDie(TestDataPath(file)));
 }
 
 }  // namespace
@@ -36,8 +36,8 @@ std::string ReadFileOrDie(const std::string& path) {
   return out.str();
 }
 
-std::vector<QualityVector> LoadQualityVectors() {
-  const nlohmann::json doc = LoadVectorsJson();
+std::vector<QualityVector> LoadQualityVectors(const std::string& file) {
+  const nlohmann::json doc = LoadVectorsJson(file);
   std::vector<QualityVector> vectors;
   for (const auto& v : doc.at("vectors")) {
     QualityVector q;
@@ -52,6 +52,8 @@ std::vector<QualityVector> LoadQualityVectors() {
     q.rho = v.value("rho", 1.0);
     q.r = v.value("r", 0.5);
     q.alpha = v.value("alpha", 4.0);
+    q.soft_finger = v.value("contact_model", "point") == "soft_finger";
+    q.gamma = v.value("gamma", 0.0);
     q.q = v.at("Q").get<double>();
     q.reachability = v.at("R").get<double>();
     q.theta = v.at("theta").get<double>();

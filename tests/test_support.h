@@ -14,7 +14,8 @@ std::string TestDataPath(const std::string& relative);
 // The whole file; aborts the test binary if it cannot be read.
 std::string ReadFileOrDie(const std::string& path);
 
-// One record of tests/data/quality_vectors.json (fields as in tests/data/README.md).
+// One record of tests/data/quality_vectors.json or soft_finger_vectors.json (fields as in
+// tests/data/README.md).
 struct QualityVector {
   int id = -1;
   std::string mesh;            // relative to tests/data, e.g. "meshes/stanford-bunny.obj"
@@ -27,6 +28,8 @@ struct QualityVector {
   double rho = 1.0;
   double r = 0.5;
   double alpha = 4.0;
+  bool soft_finger = false;  // contact_model "soft_finger"
+  double gamma = 0.0;        // its torsional coefficient
   double q = 0.0;
   double reachability = 0.0;
   double theta = 0.0;
@@ -43,7 +46,8 @@ struct ReferenceMesh {
   double normalization_scale = 1.0;
 };
 
-std::vector<QualityVector> LoadQualityVectors();
+// `file` is relative to tests/data.
+std::vector<QualityVector> LoadQualityVectors(const std::string& file = "quality_vectors.json");
 std::vector<ReferenceMesh> LoadReferenceMeshes();
 
 // The tolerance of tests/data/README.md: |x - ref| <= 1e-9 + 1e-6 |ref|.

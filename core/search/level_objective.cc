@@ -30,11 +30,11 @@ LevelObjective::LevelObjective(const ContactSurface& surface, const SolverParame
       params_(params),
       evaluator_(evaluator),
       wrench_slot_(surface.num_faces(), -1) {
-  gathered_.reserve(static_cast<size_t>(kMaxContacts) * params.friction.cone_edges);
+  gathered_.reserve(static_cast<size_t>(kMaxContacts) * WrenchesPerContact(params.friction));
 }
 
 absl::Span<const Vec6> LevelObjective::FaceWrenches(int32_t face) {
-  const size_t k = params_.friction.cone_edges;
+  const size_t k = WrenchesPerContact(params_.friction);
   int32_t& slot = wrench_slot_[face];
   if (slot < 0) {
     slot = static_cast<int32_t>(wrench_pool_.size() / k);

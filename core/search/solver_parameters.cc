@@ -19,20 +19,7 @@ absl::Status ValidateSolverParameters(const SolverParameters& p) {
   if (p.contacts < 2 || p.contacts > 8) {
     return OutOfRange("contacts (m)", p.contacts, "an integer from 2 to 8");
   }
-  const FrictionModel& f = p.friction;
-  if (!std::isfinite(f.mu) || f.mu < 0 || f.mu > 100) {
-    return OutOfRange("mu", f.mu, "a finite friction coefficient from 0 to 100");
-  }
-  if (f.cone_edges < 3 || f.cone_edges > 64) {
-    return OutOfRange("cone_edges (k)", f.cone_edges, "an integer from 3 to 64");
-  }
-  if (!f.center_of_mass.allFinite() || f.center_of_mass.norm() > 1e3) {
-    return absl::InvalidArgumentError(
-        "center_of_mass must be finite and within 1000 normalised units of the origin.");
-  }
-  if (!std::isfinite(f.torque_scale) || f.torque_scale <= 0 || f.torque_scale > 1e6) {
-    return OutOfRange("torque_scale (rho)", f.torque_scale, "positive and at most 1e6");
-  }
+  if (absl::Status s = ValidateFrictionModel(p.friction); !s.ok()) return s;
   if (!std::isfinite(p.alpha) || p.alpha <= 0 || p.alpha > 1000) {
     return OutOfRange("alpha", p.alpha, "positive and at most 1000");
   }

@@ -29,7 +29,7 @@ inline constexpr int64_t kAutoFullProductLimit = 1'000'000;
 
 struct SolverParameters {
   int contacts = 3;          // m: contacts per grasp, 2..8
-  FrictionModel friction;    // mu = 1, k = 8 cone edges, z = origin, rho = 1
+  FrictionModel friction;    // mu = 1, k = 8 cone edges, z = origin, rho = 1, point contacts
   double alpha = 4.0;        // penalty factor of Eq. 2, > 0
   double reach_bound = 0.5;  // r of Eq. 2 (normalised units), > 0
   int coarsening_steps = 4;  // u: levels above the input mesh

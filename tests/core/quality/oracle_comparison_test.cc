@@ -1,4 +1,5 @@
-// The fast evaluator against the qhull oracle on many random grasps (force-closed and not).
+// The fast evaluator against the qhull oracle on many random grasps (force-closed and not), with
+// point contacts and with soft fingers.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +30,8 @@ constexpr double kWitnessTolerance = 1e-9;
 constexpr double kMaxSkippedFraction = 0.02;
 constexpr int kShards = 10;
 constexpr int kGraspsPerShard = 10000;
+constexpr int kSoftFingerShards = 3;
+constexpr int kSoftFingerGraspsPerShard = 4000;
 
 // Sizes: mostly small hulls, because qhull's cost grows steeply with the point count (about
 // 0.04 ms when flat, 0.3-0.9 ms for 12-18 points, 2-3 ms for 24, 20-45 ms for 64-96), yet
@@ -53,12 +56,25 @@ void PickSize(RandomGraspGenerator* gen, int* m, int* k) {
   }
 }
 
-class OracleComparison : public ::testing::TestWithParam<int> {};
+// Soft fingers: mostly the two-contact pinch (no longer flat: 2 (k + 2) wrenches), the rest m = 3
+// and 4 with small k; gamma uniform up to 0.3 (a few at 0, which must equal point contacts).
+void PickSoftFingerSize(RandomGraspGenerator* gen, int* m, int* k) {
+  const int r = gen->UniformInt(0, 999);
+  if (r < 500) {
+    *m = 2;
+    *k = gen->UniformInt(4, 8);
+  } else if (r < 900) {
+    *m = 3;
+    *k = gen->UniformInt(4, 6);
+  } else {
+    *m = 4;
+    *k = 4;
+  }
+}
 
-TEST_P(OracleComparison, MatchesQhull) {
-  const int shard = GetParam();
-  const int count = std::max(1, static_cast<int>(std::lround(kGraspsPerShard * TestScale())));
-  RandomGraspGenerator gen(0x5eed0000u + static_cast<unsigned>(shard));
+// Compares `count` grasps of the generator seeded with `seed`; soft_fingers picks the model.
+void CompareWithQhull(int shard, unsigned seed, int count, bool soft_fingers) {
+  RandomGraspGenerator gen(seed);
   QualityEvaluator evaluator;
   int skipped = 0;
   std::vector<int> skipped_by_family(::graspd::testing::kGraspFamilies, 0);
@@ -70,8 +86,16 @@ TEST_P(OracleComparison, MatchesQhull) {
   for (int t = 0; t < count; ++t) {
     int m;
     int k;
-    PickSize(&gen, &m, &k);
-    const RandomGrasp g = gen.Next(m, k);
+    if (soft_fingers) {
+      PickSoftFingerSize(&gen, &m, &k);
+    } else {
+      PickSize(&gen, &m, &k);
+    }
+    RandomGrasp g = gen.Next(m, k);
+    if (soft_fingers) {
+      g.model.contact_model = ContactModel::kSoftFinger;
+      g.model.torsional_friction = gen.UniformInt(0, 19) == 0 ? 0.0 : gen.Uniform(0.0, 0.3);
+    }
     const std::vector<Vec6> w = GraspWrenches(g.contacts, g.normals, g.model);
     const auto t0 = std::chrono::steady_clock::now();
     const QualityResult fast = evaluator.Evaluate(w);
@@ -112,14 +136,34 @@ TEST_P(OracleComparison, MatchesQhull) {
   EXPECT_LE(skipped, kMaxSkippedFraction * count);
   EXPECT_GT(force_closed, count / 10);
   EXPECT_LT(force_closed, count - count / 10);
-  std::printf("shard %d: %d grasps, %d force-closed, %d flat, %d skipped (by family:", shard, count,
-              force_closed, flat, skipped);
+  std::printf("%s shard %d: %d grasps, %d force-closed, %d flat, %d skipped (by family:",
+              soft_fingers ? "soft-finger" : "point", shard, count, force_closed, flat, skipped);
   for (const int s : skipped_by_family) std::printf(" %d", s);
   std::printf("), %lld retries; fast %.2f us/eval, qhull %.1f us/eval\n", evaluator.stats().retries,
               1e6 * fast_seconds / count, 1e6 * qhull_seconds / count);
 }
 
+class OracleComparison : public ::testing::TestWithParam<int> {};
+
+TEST_P(OracleComparison, MatchesQhull) {
+  const int shard = GetParam();
+  const int count = std::max(1, static_cast<int>(std::lround(kGraspsPerShard * TestScale())));
+  CompareWithQhull(shard, 0x5eed0000u + static_cast<unsigned>(shard), count, false);
+}
+
 INSTANTIATE_TEST_SUITE_P(Shards, OracleComparison, ::testing::Range(0, kShards));
+
+class SoftFingerOracleComparison : public ::testing::TestWithParam<int> {};
+
+TEST_P(SoftFingerOracleComparison, MatchesQhull) {
+  const int shard = GetParam();
+  const int count =
+      std::max(1, static_cast<int>(std::lround(kSoftFingerGraspsPerShard * TestScale())));
+  CompareWithQhull(shard, 0x50f70000u + static_cast<unsigned>(shard), count, true);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shards, SoftFingerOracleComparison,
+                         ::testing::Range(0, kSoftFingerShards));
 
 }  // namespace
 }  // namespace graspd

@@ -1,4 +1,5 @@
-// The 300 reference grasps of tests/data/quality_vectors.json, from their own contacts and
+// The reference grasps of tests/data/quality_vectors.json (300, point contacts) and
+// soft_finger_vectors.json (205, soft fingers, half of them m = 2), from their own contacts and
 // normals: Q, R and theta within the reference tolerance, force closure exactly.
 #include <cmath>
 
@@ -16,7 +17,15 @@ using ::graspd::testing::LoadQualityVectors;
 using ::graspd::testing::QualityVector;
 using ::graspd::testing::WithinReferenceTolerance;
 
-constexpr size_t kExpectedVectors = 300;
+struct VectorFile {
+  const char* name;     // in tests/data
+  size_t vectors;       // records it holds
+  bool soft_fingers;    // every record is a soft-finger one
+  size_t two_contacts;  // records with m = 2
+};
+
+constexpr VectorFile kPointVectors{"quality_vectors.json", 300, false, 0};
+constexpr VectorFile kSoftFingerVectors{"soft_finger_vectors.json", 205, true, 105};
 
 FrictionModel ModelOf(const QualityVector& v) {
   FrictionModel model;
@@ -24,25 +33,39 @@ FrictionModel ModelOf(const QualityVector& v) {
   model.cone_edges = v.k;
   model.center_of_mass = v.com;
   model.torque_scale = v.rho;
+  if (v.soft_finger) {
+    model.contact_model = ContactModel::kSoftFinger;
+    model.torsional_friction = v.gamma;
+  }
   return model;
 }
 
-TEST(QualityVectors, FileIsComplete) {
-  const std::vector<QualityVector> vectors = LoadQualityVectors();
-  ASSERT_EQ(vectors.size(), kExpectedVectors);
+class QualityVectors : public ::testing::TestWithParam<VectorFile> {};
+
+TEST_P(QualityVectors, FileIsComplete) {
+  const std::vector<QualityVector> vectors = LoadQualityVectors(GetParam().name);
+  ASSERT_EQ(vectors.size(), GetParam().vectors);
   int closed = 0;
-  for (const QualityVector& v : vectors) closed += v.force_closed;
+  size_t soft = 0;
+  size_t two = 0;
+  for (const QualityVector& v : vectors) {
+    closed += v.force_closed;
+    soft += v.soft_finger && v.gamma > 0;
+    two += v.contacts.size() == 2;
+  }
   EXPECT_GT(closed, 0);
   EXPECT_LT(closed, static_cast<int>(vectors.size()));
+  EXPECT_EQ(soft, GetParam().soft_fingers ? vectors.size() : 0);
+  EXPECT_EQ(two, GetParam().two_contacts);
 }
 
-TEST(QualityVectors, FastEvaluatorMatchesReference) {
+TEST_P(QualityVectors, FastEvaluatorMatchesReference) {
   QualityEvaluator evaluator;
-  int checked = 0;
-  for (const QualityVector& v : LoadQualityVectors()) {
+  size_t checked = 0;
+  for (const QualityVector& v : LoadQualityVectors(GetParam().name)) {
     SCOPED_TRACE("vector id " + std::to_string(v.id));
     const std::vector<Vec6> w = GraspWrenches(v.contacts, v.normals, ModelOf(v));
-    ASSERT_EQ(w.size(), v.contacts.size() * static_cast<size_t>(v.k));
+    ASSERT_EQ(w.size(), v.contacts.size() * static_cast<size_t>(v.k + (v.soft_finger ? 2 : 0)));
     const QualityResult q = evaluator.Evaluate(w);
     EXPECT_TRUE(WithinReferenceTolerance(q.q, v.q)) << q.q << " vs " << v.q;
     EXPECT_EQ(q.force_closed, v.force_closed);
@@ -61,17 +84,20 @@ TEST(QualityVectors, FastEvaluatorMatchesReference) {
     EXPECT_EQ(metrics.force_closed, q.force_closed);
     ++checked;
   }
-  EXPECT_EQ(checked, static_cast<int>(kExpectedVectors));
+  EXPECT_EQ(checked, GetParam().vectors);
   EXPECT_EQ(evaluator.stats().fallbacks, 0);
 }
 
-TEST(QualityVectors, QhullOracleMatchesReference) {
-  for (const QualityVector& v : LoadQualityVectors()) {
+TEST_P(QualityVectors, QhullOracleMatchesReference) {
+  for (const QualityVector& v : LoadQualityVectors(GetParam().name)) {
     SCOPED_TRACE("vector id " + std::to_string(v.id));
     const QhullQualityResult q = QhullQuality(GraspWrenches(v.contacts, v.normals, ModelOf(v)));
     EXPECT_TRUE(WithinReferenceTolerance(q.q, v.q)) << q.q << " vs " << v.q;
     EXPECT_EQ(q.q > 0, v.force_closed);
-    ASSERT_EQ(q.hull_margin.has_value(), v.hull_margin.has_value());
+    // The soft-finger file records no hull margins.
+    if (!GetParam().soft_fingers) {
+      ASSERT_EQ(q.hull_margin.has_value(), v.hull_margin.has_value());
+    }
     if (v.hull_margin.has_value()) {
       EXPECT_TRUE(WithinReferenceTolerance(*q.hull_margin, *v.hull_margin))
           << *q.hull_margin << " vs " << *v.hull_margin;
@@ -79,7 +105,13 @@ TEST(QualityVectors, QhullOracleMatchesReference) {
   }
 }
 
-TEST(QualityVectors, ReachabilityPenalty) {
+INSTANTIATE_TEST_SUITE_P(BothContactModels, QualityVectors,
+                         ::testing::Values(kPointVectors, kSoftFingerVectors),
+                         [](const ::testing::TestParamInfo<VectorFile>& info) {
+                           return info.param.soft_fingers ? "SoftFinger" : "Point";
+                         });
+
+TEST(QualityFormulas, ReachabilityPenalty) {
   EXPECT_EQ(ReachabilityPenalty(0.3, 0.5, 4.0), 0.0);
   EXPECT_EQ(ReachabilityPenalty(0.5, 0.5, 4.0), 0.0);
   EXPECT_NEAR(ReachabilityPenalty(0.75, 0.5, 4.0), std::exp(1.0) - 1.0, 1e-15);
