@@ -5,22 +5,32 @@ centre of mass are in the mesh's normalised frame (the mesh fits the unit
 ball); *_original fields are in the uploaded file's frame and unit.
 """
 
+from __future__ import annotations
+
 import dataclasses
 import hashlib
 import os
 import re
+from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence, Union
 
 import grpc
+import numpy as np
 
-from graspd.v1 import graspd_pb2, graspd_pb2_grpc
-import health_pb2
-import health_pb2_grpc
-
+from graspd_client._stubs import graspd_pb2, graspd_pb2_grpc, health_pb2, health_pb2_grpc
+from graspd_client.arrays import (GraspArrays, MeshArrays, as_mesh_arrays, encode_obj,
+                                  face_indices, points_array)
 from graspd_client.errors import GraspdError
 
 CHUNK_BYTES = 64 * 1024
 _MAX_RECEIVE_BYTES = 64 * 1024 * 1024
 _MESH_ID = re.compile(r"[0-9a-f]{64}")
+
+# What plan and evaluate take as a mesh: a file path, the file's bytes, a mesh id (a str of 64
+# lower-case hex digits that names no file), or arrays: MeshArrays, a (vertices, faces) tuple
+# or an object with vertices and faces attributes (see graspd_client.arrays).
+Mesh = Union[str, os.PathLike, bytes, bytearray, memoryview, MeshArrays, tuple, Any]
+# 3-D points or vectors: an (m, 3) array or a sequence of (x, y, z).
+Points = Union[np.ndarray, Sequence[Sequence[float]]]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,14 +47,21 @@ class PlanOutcome:
     """What a Plan stream carried, and whether the client had to upload."""
 
     result: graspd_pb2.PlanResult
-    updates: list  # every graspd_pb2.LevelUpdate, in arrival order
+    updates: list[graspd_pb2.LevelUpdate]  # every LevelUpdate, in arrival order
     uploaded: bool  # the server did not know the mesh, so it was uploaded
     # Budget planning: every graspd_pb2.BestUpdate, in arrival order (each strictly better
     # than the one before; the last is result.best). Empty without a budget.
-    best_updates: list = dataclasses.field(default_factory=list)
+    best_updates: list[graspd_pb2.BestUpdate] = dataclasses.field(default_factory=list)
+
+    @property
+    def best(self) -> GraspArrays:
+        """``result.best`` (the best grasp on the input mesh) with numpy arrays: faces,
+        contacts in both frames, normals."""
+        return GraspArrays.from_proto(self.result.best)
 
 
-def _enum(enum_type, prefix, value, what, aliases=None, unlisted=()):
+def _enum(enum_type, prefix: str, value: str | int | None, what: str,
+          aliases: Mapping[str, str] | None = None, unlisted: Sequence[str] = ()) -> int:
     """Maps None, a short name such as "kmeans", a full name such as "INIT_METHOD_KMEANS"
     (both case-insensitive) or a number to an enum value.
 
@@ -81,7 +98,7 @@ _INIT_ALIASES = {"coarse": "COARSE_BEST"}
 _INIT_UNLISTED = ("POLISH",)
 
 
-def init_name(value):
+def init_name(value: int) -> str:
     """The short name of an InitMethod value (as plan's ``init`` takes it), e.g. "random" or
     "coarse" for INIT_METHOD_COARSE_BEST; for RunResult.start and BestUpdate.start (where
     "polish" marks a budget's refinement of its best answer)."""
@@ -90,7 +107,8 @@ def init_name(value):
     return shown.get(name, name.lower())
 
 
-def _budget(seconds, evaluations):
+def _budget(seconds: float | None,
+            evaluations: int | None) -> graspd_pb2.PlanBudget | None:
     """The PlanBudget of plan's budget_seconds and budget_evaluations; None when both are
     None (no budget). A field given as 0 is sent as 0 (no limit of that kind)."""
     if seconds is None and evaluations is None:
@@ -103,33 +121,36 @@ def _budget(seconds, evaluations):
     return budget
 
 
-def _vec3(values):
-    x, y, z = values
+def _vec3(values: Sequence[float]) -> graspd_pb2.Vec3:
+    x, y, z = (float(value) for value in values)
     return graspd_pb2.Vec3(x=x, y=y, z=z)
 
 
-def _parameters(message_type, parameters):
+def _parameters(message_type, parameters: Mapping[str, Any] | None):
     """Builds SolverParameters or GraspQualityParameters from a dict of field names.
 
-    An (x, y, z) sequence (center_of_mass) becomes a Vec3; reach_mode may be "strict" or
-    "paper" (see _enum); an unknown name raises ValueError.
+    Any field of the message can be given by its name, so fields added to the proto need no
+    change here. An (x, y, z) sequence or array (center_of_mass) becomes a Vec3; reach_mode
+    may be "strict" or "paper" (see _enum); an unknown name raises ValueError.
     """
     def field(name, value):
         if name in _ENUM_PARAMETERS:
             return _enum(*_ENUM_PARAMETERS[name], value, name)
-        return _vec3(value) if isinstance(value, (list, tuple)) else value
+        if isinstance(value, (list, tuple, np.ndarray)):
+            return _vec3(points_array([value], name)[0])
+        return value.item() if isinstance(value, np.generic) else value
 
     fields = {name: field(name, value) for name, value in (parameters or {}).items()}
     return message_type(**fields)
 
 
-def _file_chunks(path):
+def _file_chunks(path: str | os.PathLike) -> Iterator[bytes]:
     with open(path, "rb") as file:
         while chunk := file.read(CHUNK_BYTES):
             yield chunk
 
 
-def read_token_file(path):
+def read_token_file(path: str | os.PathLike) -> str:
     """The token of a token file: its first line that is neither empty nor a '#'
     comment, stripped (the format graspd --auth_token_file reads)."""
     with open(path, encoding="ascii") as file:
@@ -144,15 +165,20 @@ class GraspdClient:
     """A connection to one graspd server; use it as a context manager or call close().
 
     ``timeout`` is the deadline of every call in seconds (None: no deadline).
-    A ``mesh`` argument is a file path, the file's bytes, or the id of a mesh the
-    server already holds (64 lower-case hex digits that name no file); paths and
-    bytes are hashed locally (SHA-256) and uploaded only when the server answers
-    NOT_FOUND.
+    A ``mesh`` argument is a file path, the file's bytes, the id of a mesh the
+    server already holds (64 lower-case hex digits that name no file), or the mesh
+    as numpy arrays: ``(vertices, faces)`` (or MeshArrays, or an object with
+    ``vertices`` and ``faces`` attributes), vertices (V, 3) float64 and faces
+    (F, 3) integer, sent as an OBJ at full double precision (graspd_client.arrays;
+    face indices in results are rows of ``faces``). Paths, bytes and arrays are
+    hashed locally (SHA-256 of the bytes sent) and uploaded only when the server
+    answers NOT_FOUND.
     """
 
-    def __init__(self, address, timeout=60.0, channel_options=(), *, tls=False,
-                 root_certificates=None, private_key=None, certificate_chain=None,
-                 token=None):
+    def __init__(self, address: str, timeout: float | None = 60.0,
+                 channel_options: Iterable[tuple[str, Any]] = (), *, tls: bool = False,
+                 root_certificates: bytes | None = None, private_key: bytes | None = None,
+                 certificate_chain: bytes | None = None, token: str | None = None) -> None:
         """``address``: any gRPC target, e.g. "127.0.0.1:50051" or, for several
         replicas, "ipv4:127.0.0.1:50051,127.0.0.1:50052" with
         ``channel_options=[("grpc.lb_policy_name", "round_robin")]``.
@@ -186,31 +212,48 @@ class GraspdClient:
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self._timeout = timeout
 
-    def __enter__(self):
+    def __enter__(self) -> GraspdClient:
         return self
 
-    def __exit__(self, *exc_info):
+    def __exit__(self, *exc_info) -> None:
         self.close()
 
-    def close(self):
+    def close(self) -> None:
         """Closes the channel."""
         self._channel.close()
 
-    def upload_file(self, path, format=None):
+    def upload_file(self, path: str | os.PathLike, format: str | int | None = None) -> UploadResult:
         """Uploads a mesh file; ``format`` is "obj", "ply", ... (None: from the file name)."""
-        return self._upload(_file_chunks(path), os.path.basename(path),
+        return self._upload(_file_chunks(path), os.path.basename(os.fspath(path)),
                             os.path.getsize(path), format)
 
-    def upload_bytes(self, data, file_name="", format=None):
+    def upload_bytes(self, data: bytes | bytearray | memoryview, file_name: str = "",
+                     format: str | int | None = None) -> UploadResult:
         """Uploads a mesh file's bytes; ``file_name`` only helps guess the format."""
         data = bytes(data)
         chunks = (data[i:i + CHUNK_BYTES] for i in range(0, len(data), CHUNK_BYTES))
         return self._upload(chunks, file_name, len(data), format)
 
-    def plan(self, mesh, *, parameters=None, restarts=1, seed=0, init=None,
-             initial_faces=None, on_level=None, timeout=None, format=None,
-             budget_seconds=None, budget_evaluations=None, on_best=None):
-        """Plans a grasp on ``mesh`` and returns a PlanOutcome.
+    def upload_arrays(self, vertices: Any, faces: Any) -> UploadResult:
+        """Uploads a mesh given as arrays (see the class docstring); the id is the SHA-256 of
+        graspd_client.arrays.encode_obj(vertices, faces). Bad arrays raise ValueError or
+        TypeError before anything is sent."""
+        return self.upload_bytes(encode_obj(vertices, faces), file_name="arrays.obj",
+                                 format="obj")
+
+    def plan(self, mesh: Mesh, *, parameters: Mapping[str, Any] | None = None,
+             restarts: int = 1, seed: int = 0, init: str | int | None = None,
+             initial_faces: Sequence[int] | np.ndarray | None = None,
+             on_level: Callable[[graspd_pb2.LevelUpdate], Any] | None = None,
+             timeout: float | None = None, format: str | int | None = None,
+             budget_seconds: float | None = None, budget_evaluations: int | None = None,
+             on_best: Callable[[graspd_pb2.BestUpdate], Any] | None = None) -> PlanOutcome:
+        """Plans a grasp on ``mesh`` and returns a PlanOutcome (``outcome.best``: the best
+        grasp with numpy arrays; ``outcome.result``: the PlanResult message).
+
+        ``mesh``: a path, bytes, a mesh id or arrays (see the class docstring);
+        ``format`` ("obj", "ply", ...; None: from the file name or contents) applies
+        to paths and bytes only.
 
         ``parameters``: SolverParameters field names to values, e.g.
         {"reach_bound": 0.133} (normalised units); unset ones take the paper's
@@ -239,7 +282,8 @@ class GraspdClient:
             parameters=_parameters(graspd_pb2.SolverParameters, parameters),
             init_method=_enum(graspd_pb2.InitMethod, "INIT_METHOD_", init, "init",
                               _INIT_ALIASES, _INIT_UNLISTED),
-            initial_faces=initial_faces or [],
+            initial_faces=face_indices(initial_faces if initial_faces is not None else [],
+                                       "initial_faces"),
             restarts=restarts,
             seed=seed,
             budget=_budget(budget_seconds, budget_evaluations))
@@ -254,15 +298,19 @@ class GraspdClient:
         result, uploaded = self._with_upload(mesh, format, plan_by_id)
         return PlanOutcome(result, updates, uploaded, best_updates)
 
-    def evaluate(self, mesh, faces, parameters=None, format=None):
-        """Scores the grasp whose contacts are the midpoints of level-0 ``faces``.
+    def evaluate(self, mesh: Mesh, faces: Sequence[int] | np.ndarray,
+                 parameters: Mapping[str, Any] | None = None,
+                 format: str | int | None = None) -> graspd_pb2.Grasp:
+        """Scores the grasp whose contacts are the midpoints of level-0 ``faces`` (face
+        indices of ``mesh``: a path, bytes, a mesh id or arrays, see the class docstring).
 
         ``parameters``: GraspQualityParameters field names to values. Returns a
-        graspd_pb2.Grasp (q, reachability, theta, contacts in both frames).
+        graspd_pb2.Grasp (q, reachability, theta, contacts in both frames);
+        grasp_arrays(grasp) gives its contacts and normals as numpy arrays.
         """
         request = graspd_pb2.EvaluateGraspRequest(
             parameters=_parameters(graspd_pb2.GraspQualityParameters, parameters))
-        request.faces.faces.extend(faces)
+        request.faces.faces.extend(face_indices(faces, "faces"))
 
         def evaluate_by_id(mesh_id):
             request.faces.mesh_id = mesh_id
@@ -270,23 +318,29 @@ class GraspdClient:
 
         return self._with_upload(mesh, format, evaluate_by_id)[0]
 
-    def evaluate_points(self, positions, normals, parameters=None):
-        """Scores contacts given as (x, y, z) points and inward unit normals.
+    def evaluate_points(self, positions: Points, normals: Points,
+                        parameters: Mapping[str, Any] | None = None) -> graspd_pb2.Grasp:
+        """Scores contacts given as (x, y, z) points and inward unit normals: (m, 3) arrays
+        or sequences of triples (a wrong shape or a non-finite value raises ValueError).
 
         Points are in the normalised frame (normalised units). Returns a
         graspd_pb2.Grasp without faces or contacts_original.
         """
+        positions = points_array(positions, "positions")
+        normals = points_array(normals, "normals")
+        if len(positions) != len(normals):
+            raise ValueError(f"{len(positions)} positions but {len(normals)} normals")
         request = graspd_pb2.EvaluateGraspRequest(
             points=graspd_pb2.PointContacts(positions=[_vec3(p) for p in positions],
                                             normals=[_vec3(n) for n in normals]),
             parameters=_parameters(graspd_pb2.GraspQualityParameters, parameters))
         return self._call(self._stub.EvaluateGrasp, request).grasp
 
-    def get_mesh(self, mesh_id):
+    def get_mesh(self, mesh_id: str) -> graspd_pb2.GetMeshResponse:
         """Returns the GetMeshResponse (stats, built hierarchies) of a stored mesh."""
         return self._call(self._stub.GetMesh, graspd_pb2.GetMeshRequest(mesh_id=mesh_id))
 
-    def health(self, service=""):
+    def health(self, service: str = "") -> str:
         """Returns the serving status name, e.g. "SERVING" ("": the whole server)."""
         response = self._call(self._health.Check,
                               health_pb2.HealthCheckRequest(service=service))
@@ -319,7 +373,16 @@ class GraspdClient:
 
         Returns (call's result, whether the mesh was uploaded).
         """
-        if isinstance(mesh, (bytes, bytearray, memoryview)):
+        arrays = None if isinstance(mesh, (str, os.PathLike)) else as_mesh_arrays(mesh)
+        if arrays is not None:
+            if format is not None:
+                raise ValueError("format is for paths and bytes: arrays are sent as OBJ")
+            data = encode_obj(*arrays)  # validates them before anything is sent
+            mesh_id = hashlib.sha256(data).hexdigest()
+
+            def upload():
+                return self.upload_bytes(data, file_name="arrays.obj", format="obj")
+        elif isinstance(mesh, (bytes, bytearray, memoryview)):
             mesh_id = hashlib.sha256(mesh).hexdigest()
 
             def upload():

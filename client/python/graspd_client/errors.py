@@ -10,12 +10,12 @@ class GraspdError(Exception):
     or ``"NOT_FOUND"``); ``message`` is the server's explanation.
     """
 
-    def __init__(self, code, message):
+    def __init__(self, code: str, message: str) -> None:
         super().__init__(f"{code}: {message}")
         self.code = code
         self.message = message
 
     @classmethod
-    def from_rpc_error(cls, error: grpc.RpcError):
+    def from_rpc_error(cls, error: grpc.RpcError) -> "GraspdError":
         """Wraps the ``grpc.RpcError`` a stub raised."""
         return cls(error.code().name, error.details() or "")
