@@ -1,7 +1,8 @@
 """End-to-end tests of graspd_client against the real graspd at $GRASPD_SERVER.
 
-Run through tests/clients/with_server.sh, with the generated stubs and client/python on
-PYTHONPATH (tests/clients/python.cmake does both).
+Run through tests/clients/with_server.sh with the python of a virtual environment the package
+is installed in (tests/clients/python.cmake); works from the source tree too, with the CMake
+build's stubs and client/python on PYTHONPATH.
 """
 
 import hashlib
@@ -14,8 +15,7 @@ import time
 import unittest
 import uuid
 
-from graspd.v1 import graspd_pb2
-from graspd_client import GraspdClient, GraspdError, init_name
+from graspd_client import GraspdClient, GraspdError, graspd_pb2, init_name
 
 REPOSITORY = pathlib.Path(__file__).resolve().parents[2]
 MESHES = REPOSITORY / "tests" / "data" / "meshes"
