@@ -76,3 +76,18 @@ if(TARGET graspd_python_stubs)
       "^mesh [^\n]*: id [0-9a-f]+, 5856 faces[^\n]*\n${graspd_level_lines}best run [01]: faces "
     FAIL_REGULAR_EXPRESSION "--- graspd log ---")
 endif()
+
+# examples/plan_arrays.py on its ellipsoid, with the installed package: the arrays' shapes, the
+# best grasp, the three contacts in each frame and the midpoint check (which exits 1 on failure).
+if(TARGET graspd_python_stubs)
+  add_test(NAME python_arrays_example_test
+    COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
+      ${graspd_venv_python} ${graspd_python_client_dir}/examples/plan_arrays.py --seed 1)
+  string(CONCAT graspd_row_line "\n ?\\[?\\[ *-?[0-9.]+ +-?[0-9.]+ +-?[0-9.]+ *\\]\\]?")
+  string(REPEAT "${graspd_row_line}" 3 graspd_rows)
+  set_tests_properties(python_arrays_example_test PROPERTIES
+    FIXTURES_REQUIRED python_package TIMEOUT 120
+    PASS_REGULAR_EXPRESSION
+      "^mesh: vertices \\(762, 3\\) float64, faces \\(1520, 3\\) int64\nmesh id [0-9a-f]+ \\(uploaded\\)\nbest grasp: faces \\[[0-9]+, [0-9]+, [0-9]+\\]  Q [0-9.]+  R [0-9.]+  reachable  force-closed\ncontacts \\(mesh frame and unit\\):${graspd_rows}\ncontacts \\(normalised frame\\):${graspd_rows}\ninward normals:${graspd_rows}\nlargest distance of a contact from its face's midpoint: [0-9.e+-]+\n$"
+    FAIL_REGULAR_EXPRESSION "--- graspd log ---")
+endif()
