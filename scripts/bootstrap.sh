@@ -9,6 +9,8 @@ PACKAGES=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
   python3 python3-grpcio python3-protobuf libhiredis-dev redis-server
   python3-matplotlib
+  # pip install --no-build-isolation ./client/python into a venv (client/python/README.md)
+  python3-venv python3-setuptools python3-wheel python3-numpy
 )
 # Only the tests need these, not the image's build stage (GRASPD_BOOTSTRAP_NO_NPM=1).
 TEST_PACKAGES=(
