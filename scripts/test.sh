@@ -10,6 +10,9 @@ scripts/bootstrap.sh
 scripts/build.sh default
 scripts/lint-proto.sh
 # bootstrap.sh installed chromium: the viewer's screenshot test must run, not skip.
+# ctest also pip-installs client/python into a fresh virtual environment
+# (build/client/python/venv, --system-site-packages, --no-build-isolation, no package index) and
+# runs the Python client's tests with it against a real graspd (tests/clients/python.cmake).
 GRASPD_REQUIRE_CHROMIUM=1 ctest --preset default
 # Every unit and integration test again under AddressSanitizer + UndefinedBehaviorSanitizer
 # (graspd processes stopped with SIGTERM there, so LeakSanitizer checks them at exit).
