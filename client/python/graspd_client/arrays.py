@@ -10,7 +10,7 @@ positions: two vertices that differ only below float32 precision are merged into
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, NamedTuple, Sequence
+from typing import Any, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
@@ -24,6 +24,13 @@ class MeshArrays(NamedTuple):
     to float64), in the caller's frame and unit. ``faces``: (F, 3) integer indices into
     ``vertices`` (0-based), one row per triangle.
     """
+
+    vertices: Any
+    faces: Any
+
+
+class HasVerticesAndFaces(Protocol):
+    """Any mesh object with (V, 3) ``vertices`` and (F, 3) ``faces``, e.g. trimesh.Trimesh."""
 
     vertices: Any
     faces: Any

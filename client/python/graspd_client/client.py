@@ -17,8 +17,8 @@ import grpc
 import numpy as np
 
 from graspd_client._stubs import graspd_pb2, graspd_pb2_grpc, health_pb2, health_pb2_grpc
-from graspd_client.arrays import (GraspArrays, MeshArrays, as_mesh_arrays, encode_obj,
-                                  face_indices, points_array)
+from graspd_client.arrays import (GraspArrays, HasVerticesAndFaces, MeshArrays,
+                                  as_mesh_arrays, encode_obj, face_indices, points_array)
 from graspd_client.errors import GraspdError
 
 CHUNK_BYTES = 64 * 1024
@@ -28,7 +28,8 @@ _MESH_ID = re.compile(r"[0-9a-f]{64}")
 # What plan and evaluate take as a mesh: a file path, the file's bytes, a mesh id (a str of 64
 # lower-case hex digits that names no file), or arrays: MeshArrays, a (vertices, faces) tuple
 # or an object with vertices and faces attributes (see graspd_client.arrays).
-Mesh = Union[str, os.PathLike, bytes, bytearray, memoryview, MeshArrays, tuple, Any]
+Mesh = Union[str, os.PathLike, bytes, bytearray, memoryview, MeshArrays, tuple[Any, Any],
+             HasVerticesAndFaces]
 # 3-D points or vectors: an (m, 3) array or a sequence of (x, y, z).
 Points = Union[np.ndarray, Sequence[Sequence[float]]]
 
