@@ -43,6 +43,15 @@ def read_obj(path):
     return np.array(vertices, dtype=np.float64), np.array(faces, dtype=np.int64)
 
 
+def run(command, **kwargs):
+    """Runs a command; a failure shows its output."""
+    completed = subprocess.run(command, capture_output=True, text=True, check=False, **kwargs)
+    if completed.returncode != 0:
+        raise AssertionError(f"{command} exited {completed.returncode}:\n{completed.stdout}"
+                             f"{completed.stderr}")
+    return completed
+
+
 def without_json_names(file):
     """The FileDescriptorProto without fields' json_name, which protoc's descriptor sets carry
     and the descriptors compiled into *_pb2.py leave out."""
@@ -91,9 +100,8 @@ class InstalledPackageTest(unittest.TestCase):
                  graspd_client._stubs.health_pb2)]:
             with self.subTest(proto), tempfile.TemporaryDirectory() as scratch:
                 out = pathlib.Path(scratch, "set.pb")
-                subprocess.run([os.environ.get("GRASPD_PROTOC", "protoc"), f"-I{include}",
-                                f"--descriptor_set_out={out}", str(include / proto)],
-                               check=True)
+                run([os.environ.get("GRASPD_PROTOC", "protoc"), f"-I{include}",
+                     f"--descriptor_set_out={out}", str(include / proto)])
                 expected = descriptor_pb2.FileDescriptorSet.FromString(out.read_bytes()).file[0]
                 installed = descriptor_pb2.FileDescriptorProto.FromString(
                     module.DESCRIPTOR.serialized_pb)
@@ -104,9 +112,8 @@ class InstalledPackageTest(unittest.TestCase):
     def test_sdist_carries_the_protos_and_builds_a_wheel_elsewhere(self):
         with tempfile.TemporaryDirectory() as scratch:
             scratch = pathlib.Path(scratch)
-            subprocess.run([sys.executable, "setup.py", "-q", "sdist", "-d", str(scratch)],
-                           cwd=REPOSITORY / "client" / "python", check=True,
-                           capture_output=True)
+            run([sys.executable, "setup.py", "-q", "sdist", "-d", str(scratch)],
+                cwd=REPOSITORY / "client" / "python")
             (sdist,) = scratch.glob("graspd*.tar.gz")
             with tarfile.open(sdist) as archive:
                 names = archive.getnames()
@@ -118,10 +125,9 @@ class InstalledPackageTest(unittest.TestCase):
             self.assertEqual([name for name in names if "_pb2" in name], [])
             # Outside the checkout (no ../../proto) and without GRASPD_PROTO_DIR.
             env = {k: v for k, v in os.environ.items() if k != "GRASPD_PROTO_DIR"}
-            subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-build-isolation",
-                            "--no-index", "--no-deps", "--no-cache-dir", "-w",
-                            str(scratch / "wheels"), str(scratch / "src" / root)],
-                           check=True, capture_output=True, env=env)
+            run([sys.executable, "-m", "pip", "wheel", "-q", "--no-build-isolation",
+                 "--no-index", "--no-deps", "--no-cache-dir", "-w", str(scratch / "wheels"),
+                 str(scratch / "src" / root)], env=env)
             (wheel,) = (scratch / "wheels").glob("graspd*.whl")
             with zipfile.ZipFile(wheel) as archive:
                 names = archive.namelist()
@@ -248,6 +254,38 @@ class ArraysTest(unittest.TestCase):
         level = grasp_arrays(outcome.updates[0].grasp)
         self.assertEqual(level.level, outcome.updates[0].level)
         self.assertEqual(level.contacts_normalized.shape, (3, 3))
+
+
+class ParametersTest(unittest.TestCase):
+    """Parameters are converted by the field types of the generated messages, so fields the
+    proto gains need no client change: every enum field takes its values' short names."""
+
+    def test_every_enum_parameter_takes_short_and_full_names(self):
+        from graspd_client.client import _parameters
+        enum_fields = 0
+        for message_type in (graspd_pb2.SolverParameters, graspd_pb2.GraspQualityParameters):
+            for field in message_type.DESCRIPTOR.fields:
+                if field.enum_type is None:
+                    continue
+                enum_fields += 1
+                names = [value.name for value in field.enum_type.values]
+                prefix = os.path.commonprefix(names)
+                prefix = prefix[:prefix.rindex("_") + 1]  # e.g. REACH_MODE_
+                for value in field.enum_type.values:
+                    short = value.name[len(prefix):].lower()  # e.g. paper
+                    for given in (short, short.upper(), value.name, value.name.lower(),
+                                  value.number):
+                        with self.subTest(message_type.__name__, field=field.name,
+                                          given=given):
+                            message = _parameters(message_type, {field.name: given})
+                            self.assertEqual(getattr(message, field.name), value.number)
+        self.assertGreaterEqual(enum_fields, 1)  # reach_mode at least
+        self.assertEqual(_parameters(graspd_pb2.SolverParameters,
+                                     {"reach_mode": "paper"}).reach_mode,
+                         graspd_pb2.REACH_MODE_PAPER)
+        com = _parameters(graspd_pb2.SolverParameters,
+                          {"center_of_mass": np.array([1, 2, 3]), "contacts": np.int64(4)})
+        self.assertEqual((com.center_of_mass.x, com.center_of_mass.z, com.contacts), (1, 3, 4))
 
 
 class ValidationTest(unittest.TestCase):

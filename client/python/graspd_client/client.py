@@ -90,8 +90,12 @@ def _enum(enum_type, prefix: str, value: str | int | None, what: str,
     return value
 
 
-# SolverParameters fields that are enums: (enum type, prefix of its value names).
-_ENUM_PARAMETERS = {"reach_mode": (graspd_pb2.ReachMode, "REACH_MODE_")}
+def _enum_type(field_descriptor):
+    """(enum type, prefix of its value names) of an enum field: ReachMode's values are
+    REACH_MODE_*, the proto style every graspd enum follows."""
+    enum = field_descriptor.enum_type
+    prefix = re.sub(r"(?<!^)(?=[A-Z])", "_", enum.name).upper() + "_"
+    return getattr(graspd_pb2, enum.name), prefix
 
 # Short names of InitMethod values beyond their own ("coarse_best" works too), and the values
 # only the server sends (in RunResult.start and BestUpdate.start).
@@ -130,15 +134,24 @@ def _vec3(values: Sequence[float]) -> graspd_pb2.Vec3:
 def _parameters(message_type, parameters: Mapping[str, Any] | None):
     """Builds SolverParameters or GraspQualityParameters from a dict of field names.
 
-    Any field of the message can be given by its name, so fields added to the proto need no
-    change here. An (x, y, z) sequence or array (center_of_mass) becomes a Vec3; reach_mode
-    may be "strict" or "paper" (see _enum); an unknown name raises ValueError.
+    Any field of the message can be given by its name, and the conversions below follow the
+    field's type in the message's descriptor, so fields added to the proto need no change
+    here: an enum field takes a short name such as "paper" for reach_mode (see _enum), a Vec3
+    field an (x, y, z) sequence or array (center_of_mass), a field of another message type a
+    dict of its own fields; numpy scalars become Python numbers. An unknown name raises
+    ValueError.
     """
+    fields_by_name = message_type.DESCRIPTOR.fields_by_name
+
     def field(name, value):
-        if name in _ENUM_PARAMETERS:
-            return _enum(*_ENUM_PARAMETERS[name], value, name)
-        if isinstance(value, (list, tuple, np.ndarray)):
-            return _vec3(points_array([value], name)[0])
+        descriptor = fields_by_name.get(name)
+        if descriptor is not None and descriptor.enum_type is not None:
+            return _enum(*_enum_type(descriptor), value, name)
+        if descriptor is not None and descriptor.message_type is not None:
+            if descriptor.message_type.full_name == "graspd.v1.Vec3":
+                return _vec3(points_array([value], name)[0])
+            if isinstance(value, Mapping):
+                return _parameters(getattr(graspd_pb2, descriptor.message_type.name), value)
         return value.item() if isinstance(value, np.generic) else value
 
     fields = {name: field(name, value) for name, value in (parameters or {}).items()}
