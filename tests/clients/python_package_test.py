@@ -92,6 +92,30 @@ class InstalledPackageTest(unittest.TestCase):
         self.assertTrue((package.parent / "py.typed").is_file())
         self.assertTrue((package.parent / "_proto" / "graspd_pb2.pyi").is_file())
 
+    def test_public_api_is_typed_and_documented(self):
+        import inspect
+        import typing
+        functions = [graspd_client.encode_obj, graspd_client.validate_mesh,
+                     graspd_client.grasp_arrays, graspd_client.init_name,
+                     graspd_client.read_token_file, GraspArrays.from_proto]
+        functions += [member for name, member in inspect.getmembers(GraspdClient,
+                                                                    inspect.isfunction)
+                      if not name.startswith("_") or name == "__init__"]
+        self.assertGreaterEqual(len(functions), 15)
+        for function in functions:
+            with self.subTest(function.__qualname__):
+                self.assertTrue(inspect.getdoc(function), "no docstring")
+                hints = typing.get_type_hints(function)  # every annotation resolves
+                self.assertIn("return", hints)
+                parameters = [name for name in inspect.signature(function).parameters
+                              if name not in ("self", "cls")]
+                self.assertEqual([name for name in parameters if name not in hints], [])
+        self.assertEqual(typing.get_type_hints(GraspdClient.plan)["return"],
+                         graspd_client.PlanOutcome)
+        for cls in (GraspdClient, GraspArrays, MeshArrays, graspd_client.PlanOutcome,
+                    graspd_client.UploadResult, GraspdError):
+            self.assertTrue(inspect.getdoc(cls), cls)
+
     def test_installed_stubs_are_those_of_the_current_proto(self):
         # The descriptor compiled into the installed graspd_pb2 equals protoc's of proto/ now.
         for include, proto, module in [
