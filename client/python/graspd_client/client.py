@@ -97,6 +97,7 @@ def _enum_type(field_descriptor):
     prefix = re.sub(r"(?<!^)(?=[A-Z])", "_", enum.name).upper() + "_"
     return getattr(graspd_pb2, enum.name), prefix
 
+
 # Short names of InitMethod values beyond their own ("coarse_best" works too), and the values
 # only the server sends (in RunResult.start and BestUpdate.start).
 _INIT_ALIASES = {"coarse": "COARSE_BEST"}
@@ -147,6 +148,8 @@ def _parameters(message_type, parameters: Mapping[str, Any] | None):
         descriptor = fields_by_name.get(name)
         if descriptor is not None and descriptor.enum_type is not None:
             return _enum(*_enum_type(descriptor), value, name)
+        if value is None:  # unset, as protobuf takes it
+            return None
         if descriptor is not None and descriptor.message_type is not None:
             if descriptor.message_type.full_name == "graspd.v1.Vec3":
                 return _vec3(points_array([value], name)[0])
@@ -236,7 +239,8 @@ class GraspdClient:
         """Closes the channel."""
         self._channel.close()
 
-    def upload_file(self, path: str | os.PathLike, format: str | int | None = None) -> UploadResult:
+    def upload_file(self, path: str | os.PathLike,
+                    format: str | int | None = None) -> UploadResult:
         """Uploads a mesh file; ``format`` is "obj", "ply", ... (None: from the file name)."""
         return self._upload(_file_chunks(path), os.path.basename(os.fspath(path)),
                             os.path.getsize(path), format)
