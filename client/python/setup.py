@@ -98,6 +98,12 @@ class BuildPy(build_py):
     """build_py, then the stubs into the built graspd_client/_proto."""
 
     def run(self):
+        if getattr(self, "editable_mode", False):
+            # An editable install imports graspd_client from the source tree, where no stubs
+            # may be written (never committed); the source tree has its own way instead.
+            raise SystemExit("graspd_client: editable installs (pip install -e) are not "
+                             "supported: install normally, or put client/python and the CMake "
+                             "build's stubs (build/client/python/stubs) on PYTHONPATH")
         # A build folder left by an earlier in-tree build may hold modules since removed.
         shutil.rmtree(pathlib.Path(self.build_lib, "graspd_client"), ignore_errors=True)
         super().run()
