@@ -5,6 +5,37 @@
 #include "absl/strings/str_cat.h"
 
 namespace graspd::server {
+namespace {
+
+// The contact-model fields, which SolverParameters and GraspQualityParameters share.
+template <typename Proto>
+absl::Status ContactModelFromProto(const Proto& proto, FrictionModel* friction) {
+  switch (proto.contact_model()) {
+    case v1::CONTACT_MODEL_UNSPECIFIED:
+    case v1::CONTACT_MODEL_POINT:
+      friction->contact_model = ContactModel::kPoint;
+      break;
+    case v1::CONTACT_MODEL_SOFT_FINGER:
+      friction->contact_model = ContactModel::kSoftFinger;
+      break;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat(
+          "contact_model = ", static_cast<int>(proto.contact_model()),
+          " is not a ContactModel: give CONTACT_MODEL_POINT (1), CONTACT_MODEL_SOFT_FINGER (2) "
+          "or leave it unset"));
+  }
+  if (proto.has_torsional_friction()) {
+    if (friction->contact_model != ContactModel::kSoftFinger) {
+      return absl::InvalidArgumentError(
+          "torsional_friction (gamma) is a parameter of soft fingers: set contact_model = "
+          "CONTACT_MODEL_SOFT_FINGER too, or leave torsional_friction unset");
+    }
+    friction->torsional_friction = proto.torsional_friction();
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParameters& proto) {
   SolverParameters p;
@@ -37,6 +68,7 @@ absl::StatusOr<SolverParameters> SolverParametersFromProto(const v1::SolverParam
   if (proto.has_max_candidates_per_step()) {
     p.max_candidates_per_step = proto.max_candidates_per_step();
   }
+  if (absl::Status s = ContactModelFromProto(proto, &p.friction); !s.ok()) return s;
   const absl::Status status = ValidateSolverParameters(p);
   if (!status.ok()) return status;
   return p;
@@ -52,6 +84,7 @@ absl::StatusOr<QualityParameters> QualityParametersFromProto(
   if (proto.has_torque_scale()) p.friction.torque_scale = proto.torque_scale();
   if (proto.has_alpha()) p.alpha = proto.alpha();
   if (proto.has_reach_bound()) p.reach_bound = proto.reach_bound();
+  if (absl::Status s = ContactModelFromProto(proto, &p.friction); !s.ok()) return s;
   const absl::Status status = ValidateSolverParameters(p);
   if (!status.ok()) return status;
   return QualityParameters{.friction = p.friction, .alpha = p.alpha, .reach_bound = p.reach_bound};

@@ -26,9 +26,15 @@ std::string Digest(absl::string_view canonical) {
   return Sha256Hex(canonical).substr(0, kParamsDigestLength);
 }
 
+// Point contacts add nothing, so their digests are the ones logged before soft fingers existed.
 std::string Friction(const FrictionModel& friction) {
-  return absl::StrCat("mu=", Number(friction.mu), " k=", friction.cone_edges,
-                      " z=", Vec(friction.center_of_mass), " rho=", Number(friction.torque_scale));
+  std::string text =
+      absl::StrCat("mu=", Number(friction.mu), " k=", friction.cone_edges,
+                   " z=", Vec(friction.center_of_mass), " rho=", Number(friction.torque_scale));
+  if (friction.contact_model == ContactModel::kSoftFinger) {
+    absl::StrAppend(&text, " contact=soft gamma=", Number(friction.torsional_friction));
+  }
+  return text;
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    R"(graspctl: stable point-contact grasps on triangle meshes (Hang et al. 2014)
+    R"(graspctl: stable contact-level grasps on triangle meshes (Hang et al. 2014)
 
 usage (in-process):
   graspctl plan MESH [parameters] [--restarts N] [--seed S] [--init random|kmeans|coarse]
@@ -40,6 +40,9 @@ parameters (paper defaults):
   --max-moved K (0: automatic)  contacts one hill-climbing step may move; K >= M is the paper's
       full product; 0: full for M <= 3, else 2 contacts, then 3 where 2 find nothing
   --max-candidates N (2e7)  a step with more grasps fails (INVALID_ARGUMENT)
+  --contact-model point|soft (point)  soft: soft fingers, which also resist torsion about the
+      normal up to --gamma G (0.05, 0..1 normalised units) times the normal force; what a
+      two-finger (--contacts 2) parallel-jaw gripper needs
 )";
 
 }  // namespace

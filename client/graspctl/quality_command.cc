@@ -28,8 +28,19 @@ nlohmann::json ScoreOne(const nlohmann::json& v) {
   model.cone_edges = v.value("k", 8);
   if (v.contains("com") && !v["com"].is_null()) model.center_of_mass = ReadVec3(v["com"]);
   model.torque_scale = v.value("rho", 1.0);
-  if (model.cone_edges < 3 || model.cone_edges > 1024 || model.mu < 0 || model.torque_scale <= 0) {
-    throw std::invalid_argument("need k >= 3, mu >= 0 and rho > 0");
+  // The reference files' fields: "contact_model": "point" | "soft_finger", "gamma".
+  const std::string contact_model = v.value("contact_model", "point");
+  if (contact_model == "soft_finger") {
+    model.contact_model = ContactModel::kSoftFinger;
+    model.torsional_friction = v.value("gamma", model.torsional_friction);
+  } else if (contact_model != "point") {
+    throw std::invalid_argument("contact_model must be \"point\" or \"soft_finger\", not \"" +
+                                contact_model + "\"");
+  } else if (v.contains("gamma")) {
+    throw std::invalid_argument("gamma is the torsional friction of \"soft_finger\" contacts");
+  }
+  if (const absl::Status s = ValidateFrictionModel(model); !s.ok()) {
+    throw std::invalid_argument(std::string(s.message()));
   }
   const GraspMetrics m =
       EvaluateGraspMetrics(contacts, normals, model, v.value("r", 0.5), v.value("alpha", 4.0));

@@ -16,20 +16,24 @@ nlohmann::json Points(const std::vector<Vec3>& points) {
 
 nlohmann::json ParametersJson(const SolverParameters& p) {
   const Vec3& z = p.friction.center_of_mass;
-  return {{"contacts", p.contacts},
-          {"mu", p.friction.mu},
-          {"cone_edges", p.friction.cone_edges},
-          {"com", {z.x(), z.y(), z.z()}},
-          {"rho", p.friction.torque_scale},
-          {"r", p.reach_bound},
-          {"alpha", p.alpha},
-          {"levels", p.coarsening_steps},
-          {"top_faces", p.top_faces},
-          {"eta", p.eta},
-          {"adaptive", p.adaptive},
-          {"reach_mode", p.reach_mode == ReachMode::kPaper ? "paper" : "strict"},
-          {"max_moved_contacts", p.max_moved_contacts},
-          {"max_candidates_per_step", p.max_candidates_per_step}};
+  const bool soft = p.friction.contact_model == ContactModel::kSoftFinger;
+  nlohmann::json out = {{"contacts", p.contacts},
+                        {"mu", p.friction.mu},
+                        {"cone_edges", p.friction.cone_edges},
+                        {"com", {z.x(), z.y(), z.z()}},
+                        {"rho", p.friction.torque_scale},
+                        {"r", p.reach_bound},
+                        {"alpha", p.alpha},
+                        {"levels", p.coarsening_steps},
+                        {"top_faces", p.top_faces},
+                        {"eta", p.eta},
+                        {"adaptive", p.adaptive},
+                        {"reach_mode", p.reach_mode == ReachMode::kPaper ? "paper" : "strict"},
+                        {"max_moved_contacts", p.max_moved_contacts},
+                        {"max_candidates_per_step", p.max_candidates_per_step},
+                        {"contact_model", soft ? "soft_finger" : "point"}};
+  if (soft) out["gamma"] = p.friction.torsional_friction;
+  return out;
 }
 
 MeshSummary SummarizeHierarchy(const std::string& file, const MeshHierarchy& h,

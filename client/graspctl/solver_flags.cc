@@ -15,9 +15,10 @@
 namespace graspd::cli {
 
 std::set<std::string> SolverValueFlags() {
-  return {"contacts",  "mu",      "r",     "alpha",     "cone-edges",    "levels",
-          "top-faces", "eta",     "rho",   "com",       "format",        "json",
-          "seed",      "threads", "reach", "max-moved", "max-candidates"};
+  return {"contacts",  "mu",      "r",     "alpha",     "cone-edges",     "levels",
+          "top-faces", "eta",     "rho",   "com",       "format",         "json",
+          "seed",      "threads", "reach", "max-moved", "max-candidates", "contact-model",
+          "gamma"};
 }
 std::set<std::string> SolverSwitches() { return {"no-adaptive"}; }
 
@@ -61,8 +62,30 @@ absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl) {
     }
     p.friction.center_of_mass = Vec3(xyz[0], xyz[1], xyz[2]);
   }
+  RETURN_IF_ERROR(ParseContactModel(cl, &p.friction));
   RETURN_IF_ERROR(ValidateSolverParameters(p));
   return p;
+}
+
+absl::Status ParseContactModel(const CommandLine& cl, FrictionModel* friction) {
+  const std::string model = cl.GetString("contact-model", "point");
+  if (model == "point") {
+    friction->contact_model = ContactModel::kPoint;
+  } else if (model == "soft") {
+    friction->contact_model = ContactModel::kSoftFinger;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--contact-model must be point or soft, not \"", model, "\""));
+  }
+  if (cl.Has("gamma")) {
+    if (friction->contact_model != ContactModel::kSoftFinger) {
+      return absl::InvalidArgumentError(
+          "--gamma is the torsional friction of soft fingers: add --contact-model soft");
+    }
+    ASSIGN_OR_RETURN(friction->torsional_friction,
+                     cl.GetDouble("gamma", friction->torsional_friction));
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::string& text) {

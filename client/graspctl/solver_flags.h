@@ -21,6 +21,10 @@ std::set<std::string> SolverSwitches();
 // SolverParameters from the flags, validated.
 absl::StatusOr<SolverParameters> ParseSolverParameters(const CommandLine& cl);
 
+// --contact-model point|soft and --gamma G into *friction (not yet validated). InvalidArgument
+// for an unknown model or --gamma without soft fingers.
+absl::Status ParseContactModel(const CommandLine& cl, FrictionModel* friction);
+
 // "F1,F2,..." as face indices. InvalidArgument naming `flag` otherwise.
 absl::StatusOr<GraspFaces> ParseFaceList(const std::string& flag, const std::string& text);
 

@@ -25,6 +25,14 @@ EvaluationCounters CountersFromProto(const v1::Evaluations& e) {
   return counters;
 }
 
+// Point contacts leave both fields unset (what a request without them means).
+template <typename Proto>
+void ContactModelToProto(const FrictionModel& friction, Proto* out) {
+  if (friction.contact_model != ContactModel::kSoftFinger) return;
+  out->set_contact_model(v1::CONTACT_MODEL_SOFT_FINGER);
+  out->set_torsional_friction(friction.torsional_friction);
+}
+
 }  // namespace
 
 v1::MeshFormat MeshFormatToProto(MeshFormat format) {
@@ -63,6 +71,7 @@ void SolverParametersToProto(const SolverParameters& p, v1::SolverParameters* ou
                                                         : v1::REACH_MODE_STRICT);
   out->set_max_moved_contacts(p.max_moved_contacts);
   out->set_max_candidates_per_step(p.max_candidates_per_step);
+  ContactModelToProto(p.friction, out);
 }
 
 void QualityParametersToProto(const SolverParameters& p, v1::GraspQualityParameters* out) {
@@ -72,6 +81,7 @@ void QualityParametersToProto(const SolverParameters& p, v1::GraspQualityParamet
   out->set_torque_scale(p.friction.torque_scale);
   out->set_alpha(p.alpha);
   out->set_reach_bound(p.reach_bound);
+  ContactModelToProto(p.friction, out);
 }
 
 InitMethod InitMethodFromProto(v1::InitMethod method) {

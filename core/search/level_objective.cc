@@ -29,12 +29,13 @@ LevelObjective::LevelObjective(const ContactSurface& surface, const SolverParame
     : surface_(surface),
       params_(params),
       evaluator_(evaluator),
+      wrenches_per_contact_(static_cast<size_t>(WrenchesPerContact(params.friction))),
       wrench_slot_(surface.num_faces(), -1) {
-  gathered_.reserve(static_cast<size_t>(kMaxContacts) * WrenchesPerContact(params.friction));
+  gathered_.reserve(kMaxContacts * wrenches_per_contact_);
 }
 
 absl::Span<const Vec6> LevelObjective::FaceWrenches(int32_t face) {
-  const size_t k = WrenchesPerContact(params_.friction);
+  const size_t k = wrenches_per_contact_;
   int32_t& slot = wrench_slot_[face];
   if (slot < 0) {
     slot = static_cast<int32_t>(wrench_pool_.size() / k);

@@ -99,9 +99,10 @@ class LevelObjective {
   const ContactSurface& surface_;
   const SolverParameters& params_;
   QualityEvaluator* evaluator_;
-  std::vector<int32_t> wrench_slot_;  // per face: index into wrench_pool_ / k, or -1
+  size_t wrenches_per_contact_;       // WrenchesPerContact(params.friction)
+  std::vector<int32_t> wrench_slot_;  // per face: index into wrench_pool_ / wrenches_per_contact_
   std::vector<Vec6> wrench_pool_;
-  std::vector<Vec6> gathered_;                      // scratch: the m*k wrenches of one grasp
+  std::vector<Vec6> gathered_;                      // scratch: the wrenches of one grasp
   absl::flat_hash_map<Key, ObjectiveValue> table_;  // the paper's look-up table
   Vec6 last_witness_ = Vec6::Zero();
   EvaluationCounters counters_;

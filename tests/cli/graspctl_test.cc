@@ -3,6 +3,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -21,18 +23,21 @@ using ::graspd::testing::RunGraspctl;
 
 std::string TempPath(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
-TEST(GraspctlQuality, ReproducesEveryReferenceVector) {
-  const Output out = RunGraspctl("quality " + TestDataPath("quality_vectors.json"));
-  ASSERT_EQ(out.exit_code, 0) << out.text;
-  const nlohmann::json results = nlohmann::json::parse(out.text);
-  const auto vectors = graspd::testing::LoadQualityVectors();
-  ASSERT_EQ(results.size(), vectors.size());
-  for (size_t i = 0; i < vectors.size(); ++i) {
-    const auto& r = results[i];
-    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["Q"], vectors[i].q)) << i;
-    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["R"], vectors[i].reachability)) << i;
-    EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["theta"], vectors[i].theta)) << i;
-    EXPECT_EQ(r["force_closed"].get<bool>(), vectors[i].force_closed) << i;
+TEST(GraspctlQuality, ReproducesEveryReferenceVectorOfBothContactModels) {
+  for (const char* file : {"quality_vectors.json", "soft_finger_vectors.json"}) {
+    SCOPED_TRACE(file);
+    const Output out = RunGraspctl(std::string("quality ") + TestDataPath(file));
+    ASSERT_EQ(out.exit_code, 0) << out.text;
+    const nlohmann::json results = nlohmann::json::parse(out.text);
+    const auto vectors = graspd::testing::LoadQualityVectors(file);
+    ASSERT_EQ(results.size(), vectors.size());
+    for (size_t i = 0; i < vectors.size(); ++i) {
+      const auto& r = results[i];
+      EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["Q"], vectors[i].q)) << i;
+      EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["R"], vectors[i].reachability)) << i;
+      EXPECT_TRUE(graspd::testing::WithinReferenceTolerance(r["theta"], vectors[i].theta)) << i;
+      EXPECT_EQ(r["force_closed"].get<bool>(), vectors[i].force_closed) << i;
+    }
   }
 }
 
@@ -54,6 +59,21 @@ TEST(GraspctlQuality, BadInputIsAClearError) {
   EXPECT_NE(out.exit_code, 0);
   EXPECT_THAT(out.text, HasSubstr("grasp 0"));
   EXPECT_NE(RunGraspctl("quality /nonexistent.json").exit_code, 0);
+
+  // The parameter rules are the solver's (core's ValidateFrictionModel), names and ranges.
+  const std::string one = R"("contacts": [[1,0,0],[-1,0,0]], "normals": [[-1,0,0],[1,0,0]])";
+  for (const auto& [fields, expected] : std::vector<std::pair<std::string, std::string>>{
+           {R"("k": 1000)", "cone_edges (k) = 1000"},
+           {R"("mu": 1000)", "mu = 1000"},
+           {R"("contact_model": "soft_finger", "gamma": 2)", "torsional_friction (gamma) = 2"},
+           {R"("contact_model": "hard")", "contact_model must be"},
+           {R"("gamma": 0.1)", "gamma is the torsional friction"}}) {
+    const std::string bad = TempPath("bad_parameters.json");
+    std::ofstream(bad) << "[{" << one << ", " << fields << "}]";
+    const Output rejected = RunGraspctl("quality " + bad);
+    EXPECT_NE(rejected.exit_code, 0) << fields;
+    EXPECT_THAT(rejected.text, HasSubstr(expected)) << fields;
+  }
 }
 
 TEST(GraspctlPlan, PrintsEveryLevelAndWritesTheDocumentedJson) {
@@ -106,6 +126,32 @@ TEST(GraspctlPlan, RejectsBadParametersWithTheirNames) {
   out = RunGraspctl("plan /nonexistent.obj");
   EXPECT_NE(out.exit_code, 0);
   EXPECT_THAT(out.text, HasSubstr("cannot open"));
+}
+
+TEST(GraspctlPlan, TwoSoftFingersPlanAPinchAndTheJsonSaysSo) {
+  const std::string json_path = TempPath("pinch.json");
+  const Output out =
+      RunGraspctl("plan " + TestDataPath("meshes/spot.obj") +
+                  " --contacts 2 --contact-model soft --gamma 0.05 --seed 1 --json " + json_path);
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  EXPECT_THAT(out.text, HasSubstr(" force-closed"));
+  std::ifstream in(json_path);
+  const nlohmann::json plan = nlohmann::json::parse(in);
+  EXPECT_EQ(plan["parameters"]["contact_model"], "soft_finger");
+  EXPECT_EQ(plan["parameters"]["gamma"], 0.05);
+  EXPECT_EQ(plan["final"]["faces"].size(), 2u);
+  EXPECT_TRUE(plan["final"]["force_closed"].get<bool>());
+
+  const std::string mesh = TestDataPath("meshes/spot.obj");
+  Output bad = RunGraspctl("plan " + mesh + " --contact-model hard");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.text, HasSubstr("--contact-model must be point or soft"));
+  bad = RunGraspctl("plan " + mesh + " --gamma 0.1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.text, HasSubstr("add --contact-model soft"));
+  bad = RunGraspctl("plan " + mesh + " --contact-model soft --gamma 3");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.text, HasSubstr("from 0 to 1"));
 }
 
 TEST(GraspctlPlan, SaysWhenTheMeshWasRepaired) {

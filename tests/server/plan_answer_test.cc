@@ -1,6 +1,7 @@
-// The answer a real graspd gives (issue 11): reach modes, work caps, budget planning and its
-// streamed best updates, and the request values it refuses.
+// The answer a real graspd gives (issues 11, 12): reach modes, work caps, budget planning and its
+// streamed best updates, soft-finger contacts, and the request values it refuses.
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,13 @@ class PlanAnswerTest : public ::testing::Test {
       EXPECT_TRUE(!out.messages.empty() && out.messages.back().has_result());
     }
     return out;
+  }
+
+  grpc::Status Evaluate(const v1::EvaluateGraspRequest& request,
+                        v1::EvaluateGraspResponse* response) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    return stub_->EvaluateGrasp(&context, request, response);
   }
 
   graspd::testing::GraspdProcess server_;
@@ -135,6 +143,70 @@ TEST_F(PlanAnswerTest, ValuesOutsideTheEnumsAndBadBudgetsAreInvalidArguments) {
     EXPECT_EQ(plan.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << names;
     EXPECT_NE(plan.status.error_message().find(names), std::string::npos)
         << names << ": " << plan.status.error_message();
+  }
+}
+
+TEST_F(PlanAnswerTest, TwoSoftFingersPlanAForceClosedPinchThatPointContactsCannotHold) {
+  v1::PlanRequest request = Request();
+  request.mutable_parameters()->set_contacts(2);
+  request.mutable_parameters()->set_contact_model(v1::CONTACT_MODEL_SOFT_FINGER);
+  request.mutable_parameters()->set_torsional_friction(0.05);
+  const Streamed plan = Plan(request);
+  ASSERT_TRUE(plan.status.ok()) << plan.status.error_message();
+  const v1::Grasp& best = plan.result().best();
+  ASSERT_EQ(best.faces_size(), 2);
+  EXPECT_TRUE(best.force_closed());
+  EXPECT_TRUE(best.reachable());
+
+  // EvaluateGrasp with the same contact model reproduces Q; with point contacts it is 0.
+  v1::EvaluateGraspRequest evaluate;
+  evaluate.mutable_faces()->set_mesh_id(mesh_id_);
+  for (int32_t face : best.faces()) evaluate.mutable_faces()->add_faces(face);
+  evaluate.mutable_parameters()->set_contact_model(v1::CONTACT_MODEL_SOFT_FINGER);
+  v1::EvaluateGraspResponse soft;
+  ASSERT_TRUE(Evaluate(evaluate, &soft).ok());
+  EXPECT_NEAR(soft.grasp().q(), best.q(), 1e-12);  // gamma unset: the same default 0.05
+  evaluate.mutable_parameters()->clear_contact_model();
+  v1::EvaluateGraspResponse point;
+  ASSERT_TRUE(Evaluate(evaluate, &point).ok());
+  EXPECT_EQ(point.grasp().q(), 0.0);
+  EXPECT_FALSE(point.grasp().force_closed());
+}
+
+TEST_F(PlanAnswerTest, BadContactModelsAndGammasAreInvalidArgumentsOnPlanAndEvaluate) {
+  struct Case {
+    std::string names;  // the message must name it
+    int contact_model;
+    std::optional<double> gamma;
+  };
+  const std::vector<Case> cases = {
+      {"contact_model = 99", 99, std::nullopt},
+      {"CONTACT_MODEL_SOFT_FINGER", v1::CONTACT_MODEL_POINT, 0.1},  // gamma without soft fingers
+      {"CONTACT_MODEL_SOFT_FINGER", v1::CONTACT_MODEL_UNSPECIFIED, 0.1},
+      {"from 0 to 1", v1::CONTACT_MODEL_SOFT_FINGER, 1.5},
+      {"from 0 to 1", v1::CONTACT_MODEL_SOFT_FINGER, -0.01},
+  };
+  for (const Case& c : cases) {
+    v1::PlanRequest plan = Request();
+    plan.mutable_parameters()->set_contact_model(static_cast<v1::ContactModel>(c.contact_model));
+    if (c.gamma) plan.mutable_parameters()->set_torsional_friction(*c.gamma);
+    const Streamed planned = Plan(plan);
+    EXPECT_EQ(planned.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.names;
+    EXPECT_NE(planned.status.error_message().find(c.names), std::string::npos)
+        << c.names << ": " << planned.status.error_message();
+
+    v1::EvaluateGraspRequest evaluate;
+    evaluate.mutable_faces()->set_mesh_id(mesh_id_);
+    evaluate.mutable_faces()->add_faces(1);
+    evaluate.mutable_faces()->add_faces(2);
+    evaluate.mutable_parameters()->set_contact_model(
+        static_cast<v1::ContactModel>(c.contact_model));
+    if (c.gamma) evaluate.mutable_parameters()->set_torsional_friction(*c.gamma);
+    v1::EvaluateGraspResponse ignored;
+    const grpc::Status status = Evaluate(evaluate, &ignored);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.names;
+    EXPECT_NE(status.error_message().find(c.names), std::string::npos)
+        << c.names << ": " << status.error_message();
   }
 }
 

@@ -69,6 +69,18 @@ TEST(RequestLogTest, EffectivelyIdenticalPlansShareADigestAndOthersDoNot) {
   EXPECT_NE(PlanParamsDigest(other_mu, options), digest);
   EXPECT_NE(PlanParamsDigest(*unset, {.seed = 8, .restarts = 4}), digest);
   EXPECT_NE(PlanParamsDigest(*unset, {.seed = 7, .restarts = 5}), digest);
+  // Explicit point contacts are the default; soft fingers and their gamma count.
+  v1::SolverParameters point;
+  point.set_contact_model(v1::CONTACT_MODEL_POINT);
+  absl::StatusOr<SolverParameters> explicit_point = SolverParametersFromProto(point);
+  ASSERT_TRUE(explicit_point.ok());
+  EXPECT_EQ(PlanParamsDigest(*explicit_point, options), digest);
+  SolverParameters soft = *unset;
+  soft.friction.contact_model = ContactModel::kSoftFinger;
+  const std::string soft_digest = PlanParamsDigest(soft, options);
+  EXPECT_NE(soft_digest, digest);
+  soft.friction.torsional_friction = 0.1;
+  EXPECT_NE(PlanParamsDigest(soft, options), soft_digest);
   // -0 and 0 are the same centre of mass.
   SolverParameters negative_zero = *unset;
   negative_zero.friction.center_of_mass.x() = -0.0;

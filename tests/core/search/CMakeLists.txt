@@ -14,3 +14,5 @@ graspd_add_test(budget_planner_test SOURCES budget_planner_test.cc
   LIBS graspd_search_test_support LABELS tsan)
 graspd_add_test(best_known_test SOURCES best_known_test.cc
   LIBS graspd_search_test_support graspd_qhull_oracle)
+graspd_add_test(soft_finger_plan_test SOURCES soft_finger_plan_test.cc
+  LIBS graspd_search_test_support)
