@@ -20,6 +20,11 @@ add_executable(contacts_benchmark contacts_benchmark.cc)
 target_link_libraries(contacts_benchmark PRIVATE graspd_core graspd_bench_support)
 graspd_set_warnings(contacts_benchmark)
 
+# Two soft fingers against three point contacts (and two point contacts), same seeds.
+add_executable(soft_finger_benchmark soft_finger_benchmark.cc)
+target_link_libraries(soft_finger_benchmark PRIVATE graspd_core graspd_bench_support)
+graspd_set_warnings(soft_finger_benchmark)
+
 # Quality against time: sampling, single runs, restarts and budget planning on the same seeds.
 add_executable(quality_time_benchmark quality_time_benchmark.cc)
 target_link_libraries(quality_time_benchmark PRIVATE graspd_core graspd_bench_support

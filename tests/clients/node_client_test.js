@@ -289,6 +289,26 @@ test('strict with a reach_bound no grasp meets returns an unreachable best and a
   assert.equal(paper.result.warning, '');
 });
 
+test('two soft fingers plan a force-closed pinch; point contacts score it 0', async () => {
+  const parameters = { contacts: 2, contact_model: 'soft', torsional_friction: 0.05 };
+  const { result } = await client.plan(SPOT, { seed: 1, parameters });
+  assert.equal(result.best.faces.length, 2);
+  assert.equal(result.best.force_closed, true);
+  const soft = await client.evaluate(SPOT, result.best.faces, parameters);
+  assert.ok(Math.abs(soft.grasp.q - result.best.q) <= 1e-12, `${soft.grasp.q} vs ${result.best.q}`);
+  const point = await client.evaluate(SPOT, result.best.faces, { contact_model: 'point' });
+  assert.equal(point.grasp.q, 0);
+  assert.equal(point.grasp.force_closed, false);
+  for (const model of ['SOFT_FINGER', 'contact_model_soft_finger', 2]) {
+    const again = await client.plan(SPOT, { seed: 1, parameters: { ...parameters, contact_model: model } });
+    assert.deepEqual(again.result.best.faces, result.best.faces, `contact_model ${model}`);
+  }
+  const gamma = await rejectsWith(client.plan(SPOT, { parameters: { torsional_friction: 0.1 } }), 'INVALID_ARGUMENT');
+  assert.match(gamma.details, /CONTACT_MODEL_SOFT_FINGER/);
+  const local = await rejectsWith(client.plan(SPOT, { parameters: { contact_model: 'hard' } }), 'INVALID_ARGUMENT');
+  assert.match(local.details, /^contact_model "hard" is not one of point, soft, soft_finger$/);
+});
+
 test('a reach_mode outside the enum is the server INVALID_ARGUMENT, an unknown name the client', async () => {
   const server = await rejectsWith(client.plan(SPOT, { parameters: { reach_mode: 99 } }), 'INVALID_ARGUMENT');
   assert.match(server.details, /reach_mode/);

@@ -218,6 +218,29 @@ class PythonClientTest(unittest.TestCase):
         self.assertFalse(paper.best.reachable)
         self.assertEqual(paper.warning, "")
 
+    def test_two_soft_fingers_plan_a_pinch_point_contacts_cannot_hold(self):
+        parameters = {"contacts": 2, "contact_model": "soft", "torsional_friction": 0.05}
+        best = self.client.plan(str(SPOT), seed=1, parameters=parameters).result.best
+        self.assertEqual(len(best.faces), 2)
+        self.assertTrue(best.force_closed)
+        soft = self.client.evaluate(str(SPOT), list(best.faces),
+                                    {"contact_model": "soft", "torsional_friction": 0.05})
+        self.assertAlmostEqual(soft.q, best.q, delta=1e-12)
+        point = self.client.evaluate(str(SPOT), list(best.faces), {"contact_model": "point"})
+        self.assertEqual(point.q, 0.0)
+        self.assertFalse(point.force_closed)
+        for model in ["SOFT_FINGER", "soft_finger", "CONTACT_MODEL_SOFT_FINGER", 2]:
+            with self.subTest(contact_model=model):
+                again = self.client.plan(str(SPOT), seed=1,
+                                         parameters={**parameters, "contact_model": model})
+                self.assertEqual(list(again.result.best.faces), list(best.faces))
+        with self.assertRaises(GraspdError) as error:
+            self.client.plan(str(SPOT), parameters={"torsional_friction": 0.1})
+        self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
+        self.assertIn("CONTACT_MODEL_SOFT_FINGER", error.exception.message)
+        with self.assertRaisesRegex(ValueError, r"contact_model 'hard' is not one of point, soft"):
+            self.client.plan(str(SPOT), parameters={"contact_model": "hard"})
+
     def test_bad_reach_mode_fails(self):
         with self.assertRaises(GraspdError) as error:
             self.client.plan(str(SPOT), parameters={"reach_mode": 99})

@@ -98,6 +98,19 @@ const REACH_BY_NAME = {
   strict: 'REACH_MODE_STRICT',
   paper: 'REACH_MODE_PAPER',
 };
+const CONTACT_MODEL_BY_NAME = {
+  point: 'CONTACT_MODEL_POINT',
+  soft: 'CONTACT_MODEL_SOFT_FINGER',
+  soft_finger: 'CONTACT_MODEL_SOFT_FINGER',
+};
+
+/** The contact-model enum field of SolverParameters / GraspQualityParameters, by name. */
+function withContactModel(parameters) {
+  if (parameters && parameters.contact_model !== undefined) {
+    parameters.contact_model = enumValue(parameters.contact_model, CONTACT_MODEL_BY_NAME, 'CONTACT_MODEL_', 'contact_model');
+  }
+  return parameters;
+}
 
 /**
  * Maps a short name ('kmeans'), a full name ('INIT_METHOD_KMEANS'; both case-insensitive) or a
@@ -402,6 +415,10 @@ class GraspdClient {
    *   result.warning says when there was none) or 'paper' (the climb's end as it is), or a
    *   ReachMode name or number. max_moved_contacts (0..8, 0 = automatic) and
    *   max_candidates_per_step (int64: a number, decimal string or bigint) bound the work.
+   *   contact_model: 'point' (the default, the paper's) or 'soft' (soft fingers, which also
+   *   resist torsion about the normal up to torsional_friction, gamma: 0..1 normalised units,
+   *   default 0.05, times the normal force; what a two-finger gripper, contacts: 2, needs), or a
+   *   ContactModel name or number.
    * @param {number} [options.restarts] random restarts (default 1).
    * @param {number|string|bigint} [options.seed] uint64 seed (default 0).
    * @param {string} [options.init] 'random' | 'kmeans' | 'given' | 'coarse' (or an InitMethod
@@ -449,7 +466,7 @@ class GraspdClient {
       format,
       fileName,
     } = options;
-    const solverParameters = this._pickParameters(parameters, this._solverFields, 'SolverParameters');
+    const solverParameters = withContactModel(this._pickParameters(parameters, this._solverFields, 'SolverParameters'));
     if (solverParameters && solverParameters.reach_mode !== undefined) {
       solverParameters.reach_mode = enumValue(solverParameters.reach_mode, REACH_BY_NAME, 'REACH_MODE_', 'reach_mode');
     }
@@ -540,7 +557,8 @@ class GraspdClient {
    * @param {string|Buffer|{meshId: string}} mesh
    * @param {number[]} faces distinct level-0 face indices, one per contact (2..8).
    * @param {object} [parameters] GraspQualityParameters (mu, cone_edges, center_of_mass,
-   *   torque_scale, alpha, reach_bound); the search-only SolverParameters fields (contacts,
+   *   torque_scale, alpha, reach_bound, contact_model 'point' | 'soft', torsional_friction);
+   *   the search-only SolverParameters fields (contacts,
    *   coarsening_steps, top_faces, eta, adaptive, reach_mode, max_moved_contacts,
    *   max_candidates_per_step) are accepted and ignored, so the object given to plan() can be
    *   passed as is.
@@ -551,7 +569,7 @@ class GraspdClient {
   async evaluate(mesh, faces, parameters, options = {}) {
     const ignored = new Set([...this._solverFields].filter((f) => !this._qualityFields.has(f)));
     const request = {
-      parameters: this._pickParameters(parameters, this._qualityFields, 'GraspQualityParameters', ignored),
+      parameters: withContactModel(this._pickParameters(parameters, this._qualityFields, 'GraspQualityParameters', ignored)),
     };
     const { value, uploaded, meshId } = await this._withUpload(mesh, options, (id) =>
       this._unary(this._planner, 'EvaluateGrasp', { ...request, faces: { mesh_id: id, faces } }, options.timeoutMs),

@@ -102,6 +102,9 @@ def _enum_type(field_descriptor):
 # only the server sends (in RunResult.start and BestUpdate.start).
 _INIT_ALIASES = {"coarse": "COARSE_BEST"}
 _INIT_UNLISTED = ("POLISH",)
+# Short names of parameter enum values beyond their own, by enum type: contact_model "soft" is
+# CONTACT_MODEL_SOFT_FINGER ("soft_finger" works too).
+_PARAMETER_ENUM_ALIASES = {"ContactModel": {"soft": "SOFT_FINGER"}}
 
 
 def init_name(value: int) -> str:
@@ -147,7 +150,8 @@ def _parameters(message_type, parameters: Mapping[str, Any] | None):
     def field(name, value):
         descriptor = fields_by_name.get(name)
         if descriptor is not None and descriptor.enum_type is not None:
-            return _enum(*_enum_type(descriptor), value, name)
+            return _enum(*_enum_type(descriptor), value, name,
+                         aliases=_PARAMETER_ENUM_ALIASES.get(descriptor.enum_type.name))
         if value is None:  # unset, as protobuf takes it
             return None
         if descriptor is not None and descriptor.message_type is not None:
@@ -278,7 +282,11 @@ class GraspdClient:
         defaults. ``reach_mode`` is "strict" (the default: the best grasp with
         R <= r; ``result.warning`` says when there was none) or "paper" (the
         climb's end as it is), a ReachMode name or number; an unknown name
-        raises ValueError. ``init``: "random", "kmeans", "given" or "coarse"
+        raises ValueError. ``contact_model`` is "point" (the default, the
+        paper's) or "soft" (soft fingers: each contact also resists torsion
+        about its normal up to ``torsional_friction``, gamma, 0..1 normalised
+        units, default 0.05, times the normal force; what a two-finger gripper,
+        {"contacts": 2}, needs). ``init``: "random", "kmeans", "given" or "coarse"
         (INIT_METHOD_COARSE_BEST: one run from each of a coarse level's best
         grasps; ``restarts`` is ignored), or an InitMethod name or number (None:
         "given" iff ``initial_faces``, level-0 face indices, are given).
@@ -322,7 +330,8 @@ class GraspdClient:
         """Scores the grasp whose contacts are the midpoints of level-0 ``faces`` (face
         indices of ``mesh``: a path, bytes, a mesh id or arrays, see the class docstring).
 
-        ``parameters``: GraspQualityParameters field names to values. Returns a
+        ``parameters``: GraspQualityParameters field names to values, e.g.
+        {"contact_model": "soft", "torsional_friction": 0.05} for soft fingers. Returns a
         graspd_pb2.Grasp (q, reachability, theta, contacts in both frames);
         grasp_arrays(grasp) gives its contacts and normals as numpy arrays.
         """

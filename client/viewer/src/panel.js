@@ -52,7 +52,9 @@ export class Panel {
     container.append(el('p', {text: `${plan.mesh ? plan.mesh.faces : '?'} faces, ` +
                                     `${levels.length} level${levels.length === 1 ? '' : 's'}; m = ${p.contacts}, μ = ${p.mu}, ` +
                                     `r = ${p.r}, α = ${p.alpha}, u = ${p.levels}, ` +
-                                    `o = ${p.top_faces}, η = ${p.eta}`}));
+                                    `o = ${p.top_faces}, η = ${p.eta}, ` +
+                                    (p.contact_model === 'soft_finger' ?
+                                         `soft fingers (γ = ${p.gamma})` : 'point contacts')}));
 
     const f = plan.final || {};
     const runs = plan.runs ? plan.runs.length : 1;
@@ -126,6 +128,12 @@ export class Panel {
                   'where each other level ended'],
       ['#9aa7b4', 'grey: the selected level\'s mesh (unit-ball frame)'],
     ];
+    if (p.contact_model === 'soft_finger') {
+      // Torsion about the normal has no cone to draw: say it in words.
+      legend.splice(3, 0, ['rgba(255,168,38,0.5)',
+                           `soft fingers: each contact also resists a torsional moment about its ` +
+                           `normal of up to γ = ${p.gamma} × the normal force (not drawn)`]);
+    }
     for (const [css, text] of legend) container.append(el('div', {}, swatch(css), text));
     container.append(el('p', {text: 'Drag to rotate, scroll to zoom, right-drag to pan. ' +
                                     'Open the page with #level=N to start on level N.'}));
