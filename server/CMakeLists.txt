@@ -19,7 +19,7 @@ add_library(graspd::server_core ALIAS graspd_server_core)
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
 find_package(gRPC CONFIG REQUIRED)
 add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
-  server_stats.cc security.cc)
+  server_stats.cc security.cc listen_address.cc)
 target_link_libraries(graspd_service
   PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format PRIVATE OpenSSL::Crypto)
 graspd_set_warnings(graspd_service)
@@ -38,5 +38,5 @@ graspd_set_warnings(graspd_redis_store)
 # graspd: the server binary.
 add_executable(graspd main.cc)
 target_link_libraries(graspd PRIVATE graspd_service graspd_redis_store gRPC::grpc++_reflection
-  absl::flags absl::flags_parse)
+  absl::flags absl::flags_parse absl::flags_usage)
 graspd_set_warnings(graspd)

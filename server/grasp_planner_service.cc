@@ -209,6 +209,11 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
         }
         has_metadata_ = true;
         metadata_ = request_.metadata();
+        if (absl::Status format =
+                MeshFormatFromProto(metadata_.format(), metadata_.file_name()).status();
+            !format.ok()) {
+          return ToGrpcStatus(format);
+        }
         if (metadata_.has_total_bytes()) {
           if (metadata_.total_bytes() < 0) {
             return {grpc::StatusCode::INVALID_ARGUMENT,
@@ -261,8 +266,10 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
   // On a pool worker. The reactor lives until Finish (its last action) has been called.
   void Work() {
     const grpc::Status status = Guarded([&]() -> grpc::Status {
-      const MeshFormat format = MeshFormatFromProto(metadata_.format(), metadata_.file_name());
-      absl::StatusOr<MeshPutResult> put = service_->meshes().Put(bytes_, format, &stop_);
+      absl::StatusOr<MeshFormat> format =
+          MeshFormatFromProto(metadata_.format(), metadata_.file_name());
+      if (!format.ok()) return ToGrpcStatus(format.status());
+      absl::StatusOr<MeshPutResult> put = service_->meshes().Put(bytes_, *format, &stop_);
       if (!put.ok()) return ToGrpcStatus(put.status());
       const MeshRecord& record = *put->record;
       log_.mesh_id = record.id;
@@ -280,6 +287,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
     log_.fields = {{"bytes", absl::StrCat(bytes_.size())},
                    {"already_present", already_present_ ? "1" : "0"},
                    {"load", load_}};
+    if (!metadata_.file_name().empty()) log_.fields.emplace_back("file", metadata_.file_name());
     LogRequest(*service_, std::move(log_), status, start_);
     Finish(status);
   }
@@ -513,10 +521,17 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
                                service.options().max_inline_bytes,
                                " bytes: upload it with UploadMesh and plan by mesh_id")};
         }
-        job.inline_data = request.inline_mesh().data();
-        job.inline_format =
-            MeshFormatFromProto(request.inline_mesh().format(), request.inline_mesh().file_name());
-        break;
+        {
+          absl::StatusOr<MeshFormat> format = MeshFormatFromProto(
+              request.inline_mesh().format(), request.inline_mesh().file_name());
+          if (!format.ok()) return ToGrpcStatus(format.status());
+          job.inline_data = request.inline_mesh().data();
+          job.inline_format = *format;
+          if (!request.inline_mesh().file_name().empty()) {
+            stream_->AddLogField("file", request.inline_mesh().file_name());
+          }
+          break;
+        }
       default:
         return {grpc::StatusCode::INVALID_ARGUMENT,
                 "PlanRequest names no mesh: set mesh_id or inline_mesh"};

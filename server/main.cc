@@ -54,6 +54,9 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/synchronization/notification.h"
@@ -66,6 +69,7 @@
 #include "proto/linked_descriptors.h"
 #include "server/grasp_planner_service.h"
 #include "server/hierarchy_cache.h"
+#include "server/listen_address.h"
 #include "server/mesh_store.h"
 #include "server/redis_blob_store.h"
 #include "server/security.h"
@@ -177,6 +181,15 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
             7 * 24 * 3600);
   if (absl::GetFlag(FLAGS_address).empty()) {
     errors.push_back("--address is empty: give host:port, e.g. 127.0.0.1:50051");
+  } else if (absl::Status s =
+                 graspd::server::ValidateListenAddress("address", absl::GetFlag(FLAGS_address));
+             !s.ok()) {
+    errors.push_back(std::string(s.message()));
+  }
+  if (const std::string health = absl::GetFlag(FLAGS_health_address); !health.empty()) {
+    if (absl::Status s = graspd::server::ValidateListenAddress("health_address", health); !s.ok()) {
+      errors.push_back(std::string(s.message()));
+    }
   }
   return errors;
 }
@@ -300,6 +313,16 @@ void AddRedisTiers(const graspd::server::RedisStoreStats& stats,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --help lists graspd's own flags (those of this file), not gRPC's or abseil's.
+  absl::FlagsUsageConfig usage;
+  usage.contains_help_flags = [](absl::string_view file) {
+    return absl::EndsWith(file, "server/main.cc");
+  };
+  absl::SetFlagsUsageConfig(usage);
+  absl::SetProgramUsageMessage(
+      "the grasp-planning gRPC server (README.md, \"The service\").\n"
+      "  graspd --address 127.0.0.1:50051 --workers 4 --queue 16\n"
+      "SIGINT / SIGTERM drain it. Flags out of range are reported and graspd exits 2.");
   const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (const std::vector<std::string> errors = FlagErrors(positional); !errors.empty()) {
     for (const std::string& error : errors) std::cerr << "graspd: " << error << "\n";

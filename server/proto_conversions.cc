@@ -144,8 +144,11 @@ absl::StatusOr<PlanBudget> PlanBudgetFromProto(const v1::PlanBudget& proto) {
   return budget;
 }
 
-MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name) {
+absl::StatusOr<MeshFormat> MeshFormatFromProto(v1::MeshFormat format,
+                                               const std::string& file_name) {
   switch (format) {
+    case v1::MESH_FORMAT_UNSPECIFIED:
+      return MeshFormatFromFileName(file_name);
     case v1::MESH_FORMAT_OBJ:
       return MeshFormat::kObj;
     case v1::MESH_FORMAT_PLY:
@@ -159,7 +162,10 @@ MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_na
     case v1::MESH_FORMAT_GLB:
       return MeshFormat::kGlb;
     default:
-      return MeshFormatFromFileName(file_name);
+      return absl::InvalidArgumentError(absl::StrCat(
+          "format = ", static_cast<int>(format),
+          " is not a MeshFormat: give MESH_FORMAT_OBJ (1), PLY (2), STL (3), OFF (4), GLTF (5), "
+          "GLB (6) or leave it unset (guessed from file_name, else detected from the bytes)"));
   }
 }
 

@@ -45,7 +45,8 @@ v1::InitMethod InitMethodToProto(InitMethod method);
 absl::StatusOr<PlanBudget> PlanBudgetFromProto(const v1::PlanBudget& proto);
 
 // The format hint: `format` if given, else guessed from `file_name` (kAuto if unknown).
-MeshFormat MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name);
+// InvalidArgument for a value the enum does not have.
+absl::StatusOr<MeshFormat> MeshFormatFromProto(v1::MeshFormat format, const std::string& file_name);
 
 void Vec3ToProto(const Vec3& v, v1::Vec3* out);
 Vec3 Vec3FromProto(const v1::Vec3& v);

@@ -55,6 +55,13 @@ int main(int argc, char** argv) {
   }
   const std::string command = args[0];
   args.erase(args.begin());
+  // `graspctl CMD --help`: the usage (every subcommand and parameter is on one page).
+  for (const std::string& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+  }
   if (command == "plan") return graspd::cli::RunPlanCommand(args);
   if (command == "sample") return graspd::cli::RunSampleCommand(args);
   if (command == "quality") return graspd::cli::RunQualityCommand(args);

@@ -154,6 +154,16 @@ TEST(GraspctlPlan, TwoSoftFingersPlanAPinchAndTheJsonSaysSo) {
   EXPECT_THAT(bad.text, HasSubstr("from 0 to 1"));
 }
 
+TEST(GraspctlHelp, EverySubcommandPrintsTheUsage) {
+  for (const char* command :
+       {"plan", "sample", "quality", "view", "upload", "evaluate", "info", "health", "stats"}) {
+    const Output out = RunGraspctl(std::string(command) + " --help");
+    EXPECT_EQ(out.exit_code, 0) << command << ": " << out.text;
+    EXPECT_THAT(out.text, HasSubstr("usage (in-process):")) << command;
+    EXPECT_THAT(out.text, HasSubstr("--contact-model")) << command;
+  }
+}
+
 TEST(GraspctlPlan, SaysWhenTheMeshWasRepaired) {
   // The bundled cube with every face's winding reversed: inside out.
   std::ifstream in(TestDataPath("meshes/cube.obj"));

@@ -9,6 +9,7 @@ graspd_add_test(server_mesh_store_test SOURCES mesh_store_test.cc
 graspd_add_test(server_worker_pool_test SOURCES worker_pool_test.cc LIBS graspd_server_core
   TIMEOUT 120)
 graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_service)
+graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)

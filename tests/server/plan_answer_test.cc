@@ -210,6 +210,28 @@ TEST_F(PlanAnswerTest, BadContactModelsAndGammasAreInvalidArgumentsOnPlanAndEval
   }
 }
 
+// A format outside the enum used to be taken as "detect it"; now it is the caller's error.
+TEST_F(PlanAnswerTest, AMeshFormatOutsideTheEnumIsAnInvalidArgumentOnUploadAndInlinePlans) {
+  const std::string bytes =
+      graspd::testing::ReadFileOrDie(graspd::testing::TestDataPath("meshes/cube.obj"));
+  v1::UploadMeshResponse ignored;
+  const grpc::Status upload = server::testing::UploadThroughStub(
+      *stub_, bytes, "cube.obj", &ignored, std::nullopt, static_cast<v1::MeshFormat>(99));
+  EXPECT_EQ(upload.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(upload.error_message().find("format = 99 is not a MeshFormat"), std::string::npos)
+      << upload.error_message();
+
+  v1::PlanRequest inline_plan;
+  inline_plan.mutable_inline_mesh()->set_data(bytes);
+  inline_plan.mutable_inline_mesh()->set_format(static_cast<v1::MeshFormat>(99));
+  const Streamed plan = Plan(inline_plan);
+  EXPECT_EQ(plan.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(plan.status.error_message().find("format = 99"), std::string::npos)
+      << plan.status.error_message();
+  inline_plan.mutable_inline_mesh()->set_format(v1::MESH_FORMAT_OBJ);
+  EXPECT_TRUE(Plan(inline_plan).status.ok());
+}
+
 TEST_F(PlanAnswerTest, ABudgetStreamsEachNewBestAndAnEvaluationBudgetIsReproducible) {
   v1::PlanRequest request = Request();
   request.mutable_parameters()->set_reach_bound(0.133);

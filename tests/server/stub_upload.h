@@ -15,11 +15,12 @@
 namespace graspd::server::testing {
 
 // Uploads `bytes` in 64 KiB chunks within 60 s, declaring `total_bytes` (default: the real
-// size).
+// size) and `format`.
 inline grpc::Status UploadThroughStub(v1::GraspPlanner::Stub& stub, const std::string& bytes,
                                       const std::string& file_name,
                                       v1::UploadMeshResponse* response,
-                                      std::optional<int64_t> total_bytes = std::nullopt) {
+                                      std::optional<int64_t> total_bytes = std::nullopt,
+                                      v1::MeshFormat format = v1::MESH_FORMAT_UNSPECIFIED) {
   constexpr size_t kChunkBytes = 64 << 10;
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
@@ -27,6 +28,7 @@ inline grpc::Status UploadThroughStub(v1::GraspPlanner::Stub& stub, const std::s
       stub.UploadMesh(&context, response);
   v1::UploadMeshRequest request;
   request.mutable_metadata()->set_file_name(file_name);
+  request.mutable_metadata()->set_format(format);
   request.mutable_metadata()->set_total_bytes(
       total_bytes.value_or(static_cast<int64_t>(bytes.size())));
   bool ok = writer->Write(request);

@@ -312,6 +312,9 @@ TEST_F(TlsAuthTest, BadSecurityFlagsExit2WithAMessage) {
       {{"--keepalive_seconds", "0"}, "--keepalive_seconds = 0 is out of range"},
       {{"--keepalive_timeout_seconds", "0"}, "--keepalive_timeout_seconds = 0 is out of range"},
       {{"--max_connection_idle_seconds", "-1"}, "--max_connection_idle_seconds = -1"},
+      // gRPC itself would listen on 99999 mod 65536 = 34463.
+      {{"--address", "127.0.0.1:99999"}, "--address = \"127.0.0.1:99999\" has a port that is"},
+      {{"--health_address", "localhost"}, "--health_address = \"localhost\" has no port"},
   };
   std::ofstream(File("empty-tokens")) << "# nothing here\n\n";
   for (const Case& c : cases) {
