@@ -87,11 +87,26 @@ void CheckAccepted(const graspd::SolverParameters& p) {
   if (p.coarsening_steps < 0 || p.coarsening_steps > 20) Fail("accepted bad coarsening_steps");
   if (p.top_faces < 4) Fail("accepted top_faces < 4");
   if (p.eta < 1 || p.eta > 4) Fail("accepted eta out of range");
+  if (!graspd::ValidateFrictionModel(p.friction).ok()) Fail("accepted a bad friction model");
+  if (p.friction.contact_model == graspd::ContactModel::kSoftFinger &&
+      !(p.friction.torsional_friction >= 0 && p.friction.torsional_friction <= 1)) {
+    Fail("accepted gamma out of range");
+  }
+}
+
+// A format hint is one of the enum's (unset: guessed) or a clear InvalidArgument.
+void CheckFormat(graspd::v1::MeshFormat format, const std::string& file_name) {
+  absl::StatusOr<graspd::MeshFormat> parsed =
+      graspd::server::MeshFormatFromProto(format, file_name);
+  if (!parsed.ok() && (parsed.status().code() != absl::StatusCode::kInvalidArgument ||
+                       parsed.status().message().empty())) {
+    Fail("format rejected without InvalidArgument and a message", parsed.status());
+  }
+  if (parsed.ok() != graspd::v1::MeshFormat_IsValid(format)) Fail("format check disagrees");
 }
 
 void FuzzPlan(const graspd::v1::PlanRequest& request) {
-  graspd::server::MeshFormatFromProto(request.inline_mesh().format(),
-                                      request.inline_mesh().file_name());
+  CheckFormat(request.inline_mesh().format(), request.inline_mesh().file_name());
   absl::StatusOr<graspd::SolverParameters> params =
       graspd::server::SolverParametersFromProto(request.parameters());
   if (!params.ok()) {
@@ -184,7 +199,7 @@ void FuzzEvaluate(const graspd::v1::EvaluateGraspRequest& request) {
 
 void FuzzUpload(const graspd::v1::UploadMeshRequest& request) {
   const std::string& file_name = request.metadata().file_name();
-  graspd::server::MeshFormatFromProto(request.metadata().format(), file_name);
+  CheckFormat(request.metadata().format(), file_name);
   graspd::MeshFormatFromFileName(file_name);
   absl::StatusOr<graspd::MeshFormat> parsed = graspd::ParseMeshFormat(file_name);
   if (parsed.ok()) {
