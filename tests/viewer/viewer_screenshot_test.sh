@@ -3,6 +3,8 @@
 # Chromium (software WebGL: SwiftShader) screenshots it, and tests/viewer/check_screenshot.py
 # checks the 3-D view shows the mesh and the contacts. Negative control: the same page with the
 # contacts taken out of its scene must show no contact-red pixels (so the check can fail).
+# Then the rendered DOM of that page and of a two-soft-finger plan's page must name their
+# contact model in the summary and the legend.
 #
 #   viewer_screenshot_test.sh GRASPCTL MESH [OUT_DIR]   (OUT_DIR keeps the screenshots)
 #
@@ -58,5 +60,32 @@ fi
 status=0
 "$python" "$here/check_screenshot.py" check "$work/plan.png" --contacts yes || status=1
 "$python" "$here/check_screenshot.py" check "$work/no-contacts.png" --contacts no || status=1
-[[ $status == 0 ]] && echo "PASS: the page shows the mesh and the contacts; the control shows no contacts"
+
+dom() { # PAGE DOM
+  local profile
+  profile=$(mktemp -d -p "$work")
+  timeout 90 "$chromium" --headless --no-sandbox --disable-gpu --user-data-dir="$profile" \
+    --use-angle=swiftshader --enable-unsafe-swiftshader --window-size=1000,800 \
+    --virtual-time-budget=5000 --dump-dom "file://$1" >"$2" 2>"$2.log" || true
+}
+expect_text() { # DOM TEXT
+  if ! grep -qF -- "$2" "$1"; then
+    echo "FAIL: the rendered page $1 does not say: $2"
+    status=1
+  fi
+}
+"$graspctl" plan "$mesh" --seed 1 --contacts 2 --contact-model soft --gamma 0.05 \
+  --html "$work/soft.html" >"$work/soft.log" 2>&1 || { cat "$work/soft.log"; exit 1; }
+dom "$work/plan.html" "$work/plan.dom"
+dom "$work/soft.html" "$work/soft.dom"
+# The page's script holds these words as templates ("γ = ${p.gamma}"): only rendered text has
+# the numbers in them.
+expect_text "$work/plan.dom" "η = 1, point contacts"
+expect_text "$work/soft.dom" "η = 1, soft fingers (γ = 0.05)"
+expect_text "$work/soft.dom" "normal of up to γ = 0.05 × the normal force (not drawn)"
+if grep -qE "soft fingers \(γ = [0-9]|up to γ = [0-9]" "$work/plan.dom"; then
+  echo "FAIL: the point-contact page says soft fingers"
+  status=1
+fi
+[[ $status == 0 ]] && echo "PASS: the page shows the mesh and the contacts; the control shows no contacts; both pages name their contact model"
 exit $status
