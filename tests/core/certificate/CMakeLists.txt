@@ -1,0 +1,4 @@
+graspd_add_test(cluster_bounds_test SOURCES cluster_bounds_test.cc
+  LIBS graspd_search_test_support graspd_certificate)
+graspd_add_test(optimality_bound_test SOURCES optimality_bound_test.cc
+  LIBS graspd_search_test_support graspd_certificate)
