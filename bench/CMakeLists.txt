@@ -31,6 +31,11 @@ target_link_libraries(quality_time_benchmark PRIVATE graspd_core graspd_bench_su
   nlohmann_json::nlohmann_json)
 graspd_set_warnings(quality_time_benchmark)
 
+# The certified upper bound on the best reachable Q against time (core/certificate).
+add_executable(optimality_bound_benchmark optimality_bound_benchmark.cc)
+target_link_libraries(optimality_bound_benchmark PRIVATE graspd_core graspd_bench_support)
+graspd_set_warnings(optimality_bound_benchmark)
+
 # Best-known answers per bundled mesh and bound (tests/data/best_known.json is its output).
 add_executable(best_known best_known.cc)
 target_link_libraries(best_known PRIVATE graspd_core graspd_bench_support

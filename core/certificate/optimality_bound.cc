@@ -57,7 +57,8 @@ class BranchAndBound {
       }
       Consider(root, axes, std::numeric_limits<double>::infinity());
     }
-    double reported = std::numeric_limits<double>::infinity();
+    double reported = CurrentBound();
+    if (options_.on_progress) Report(reported);  // the root's bound
     while (!heap_.empty() && heap_.front().bound > incumbent_) {
       if (OutOfBudget()) break;
       std::pop_heap(heap_.begin(), heap_.end(), LowerPriority());
@@ -97,6 +98,7 @@ class BranchAndBound {
     options_.on_progress(BoundProgress{.upper_bound = bound,
                                        .incumbent = incumbent_,
                                        .nodes = result_.nodes,
+                                       .evaluations = result_.evaluations,
                                        .seconds = Seconds()});
   }
 

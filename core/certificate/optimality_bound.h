@@ -24,6 +24,7 @@ struct BoundProgress {
   double upper_bound = 0.0;  // certified: no reachable grasp has a larger Q
   double incumbent = 0.0;    // the best reachable Q known (found or given)
   int64_t nodes = 0;         // search nodes split so far
+  int64_t evaluations = 0;   // exact Q evaluations so far
   double seconds = 0.0;
 };
 
