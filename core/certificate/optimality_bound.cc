@@ -18,6 +18,9 @@ namespace {
 // normals taken from each representative evaluation.
 constexpr int kInheritedDirections = 3;
 constexpr int kExtraDirections = 8;
+// A node with at most this many grasps has them evaluated (or bounded one by one) instead of
+// being split further: splitting costs about one evaluation per node.
+constexpr int64_t kEnumerateGraspsUpTo = 16;
 
 struct SearchNode {
   double bound = 0.0;
@@ -25,6 +28,8 @@ struct SearchNode {
   std::array<int32_t, kMaxContacts> members{};  // tree nodes, ascending (a multiset)
   std::array<Vec6, kInheritedDirections> directions;
   int num_directions = 0;
+  // Bounded with its representative's own directions too (else with its parent's only).
+  bool refined = false;
 };
 
 // Best-first: the largest bound on top, the older node first among equals.
@@ -62,8 +67,12 @@ class BranchAndBound {
     while (!heap_.empty() && heap_.front().bound > incumbent_) {
       if (OutOfBudget()) break;
       std::pop_heap(heap_.begin(), heap_.end(), LowerPriority());
-      const SearchNode node = heap_.back();
+      SearchNode node = heap_.back();
       heap_.pop_back();
+      if (!node.refined) {
+        Refine(node);
+        continue;
+      }
       ++result_.nodes;
       Split(node);
       const double bound = CurrentBound();
@@ -161,24 +170,36 @@ class BranchAndBound {
     if (!IsReachable(ReachabilityLowerBound({clusters.data(), static_cast<size_t>(m_)}), params_)) {
       return;
     }
-    if (all_leaves) {
+    if (all_leaves || CountGrasps(members) <= kEnumerateGraspsUpTo) {
       std::vector<int32_t> faces;
-      for (int32_t member : members) faces.push_back(tree_.LeafFace(member));
-      EvaluateGrasp(std::move(faces), nullptr);
+      EnumerateGrasps(members, 0, 0, inherited, &faces);
       return;
     }
     std::vector<Vec6> kept;
     node.bound = std::min(parent_bound, BoundWith(members, inherited, &kept));
     if (node.bound <= incumbent_) return;
-    // The exact evaluation of a representative grasp gives the directions whose support values
-    // come closest to Q for grasps near it (and may improve the incumbent).
+    Queue(node, kept);
+  }
+
+  // Lazily, once a node reaches the top of the queue (most never do: the incumbent or the
+  // budget ends them first), the exact evaluation of a representative grasp gives the
+  // directions whose support values come closest to Q for grasps near it (and may improve the
+  // incumbent). The node goes back into the queue with the tighter bound.
+  void Refine(SearchNode& node) {
+    const absl::Span<const int32_t> members(node.members.data(), m_);
     std::vector<Vec6> directions;
-    EvaluateGrasp(RepresentativeFaces(members), &directions);
-    directions.insert(directions.end(), kept.begin(), kept.end());
+    EvaluateGrasp(RepresentativeFaces(members), &directions, {});
+    directions.insert(directions.end(), node.directions.begin(),
+                      node.directions.begin() + node.num_directions);
+    std::vector<Vec6> kept;
     node.bound = std::min(node.bound, BoundWith(members, directions, &kept));
-    if (node.bound <= incumbent_) return;
-    node.num_directions = static_cast<int>(kept.size());
-    std::copy(kept.begin(), kept.end(), node.directions.begin());
+    node.refined = true;
+    if (node.bound > incumbent_) Queue(node, kept);
+  }
+
+  void Queue(SearchNode& node, const std::vector<Vec6>& directions) {
+    node.num_directions = static_cast<int>(directions.size());
+    std::copy(directions.begin(), directions.end(), node.directions.begin());
     node.order = next_order_++;
     heap_.push_back(node);
     std::push_heap(heap_.begin(), heap_.end(), LowerPriority());
@@ -207,6 +228,40 @@ class BranchAndBound {
     return std::max(0.0, values.front().first);
   }
 
+  // The number of grasps of a node, capped above kEnumerateGraspsUpTo: the product over its
+  // distinct members of C(size, uses).
+  int64_t CountGrasps(absl::Span<const int32_t> members) const {
+    int64_t count = 1;
+    for (int i = 0; i < m_;) {
+      int k = i;
+      while (k < m_ && members[k] == members[i]) ++k;
+      const int64_t size = tree_.node(members[i]).size();
+      for (int j = 0; j < k - i; ++j) {
+        count = count * (size - j) / (j + 1);  // C(size, j + 1), exact at every step
+        if (count > kEnumerateGraspsUpTo) return count;
+      }
+      i = k;
+    }
+    return count;
+  }
+
+  // Every grasp of a node: members[i] gives contact i; the uses of one cluster take its faces
+  // in ascending positions, so each set is produced once.
+  void EnumerateGrasps(absl::Span<const int32_t> members, int i, int32_t first,
+                       const std::vector<Vec6>& directions, std::vector<int32_t>* faces) {
+    if (i == m_) {
+      EvaluateGrasp(*faces, nullptr, directions);
+      return;
+    }
+    const ClusterNode& c = tree_.node(members[i]);
+    const int32_t begin = i > 0 && members[i] == members[i - 1] ? first : c.begin;
+    for (int32_t pos = begin; pos < c.end; ++pos) {
+      faces->push_back(tree_.faces()[pos]);
+      EnumerateGrasps(members, i + 1, pos + 1, directions, faces);
+      faces->pop_back();
+    }
+  }
+
   // One face per use of a cluster: its representative, or for c uses c members spread over it.
   std::vector<int32_t> RepresentativeFaces(absl::Span<const int32_t> members) const {
     std::vector<int32_t> faces;
@@ -228,8 +283,10 @@ class BranchAndBound {
 
   // Exact Q and R of a grasp of distinct faces, scored in ascending face order as the planner
   // does; a reachable one may become the incumbent. *directions (if not null) gets the unit
-  // witness and facet normals of the evaluation.
-  void EvaluateGrasp(std::vector<int32_t> faces, std::vector<Vec6>* directions) {
+  // witness and facet normals of the evaluation. Without it, a grasp that `prune_directions`
+  // prove no better than the incumbent (Q <= min_u h(u), QualityUpperBound) is not evaluated.
+  void EvaluateGrasp(std::vector<int32_t> faces, std::vector<Vec6>* directions,
+                     const std::vector<Vec6>& prune_directions) {
     std::sort(faces.begin(), faces.end());
     contacts_.clear();
     normals_.clear();
@@ -242,6 +299,10 @@ class BranchAndBound {
     // directions are wanted.
     if (!reachable && directions == nullptr) return;
     wrenches_ = GraspWrenches(contacts_, normals_, params_.friction);
+    if (directions == nullptr && !prune_directions.empty() &&
+        QualityUpperBound(wrenches_, prune_directions) <= incumbent_) {
+      return;
+    }
     ++result_.evaluations;
     std::vector<Vec6> extra;
     const QualityResult q = evaluator_.Evaluate(wrenches_, &extra, kExtraDirections);
