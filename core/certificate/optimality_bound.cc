@@ -21,6 +21,13 @@ constexpr int kExtraDirections = 8;
 // A node with at most this many grasps has them evaluated (or bounded one by one) instead of
 // being split further: splitting costs about one evaluation per node.
 constexpr int64_t kEnumerateGraspsUpTo = 16;
+// Clusters compact in space more than in normals: the reachability bound then prunes far more
+// and the delta term shrinks faster. On spot's level 0 (2 s; bench/optimality_bound_benchmark)
+// a normal weight of 0.1 with splits by radius + 0.5 half-angle gave bounds of 0.35 (m = 3,
+// r = 0.133) and 0.83 (r = 0.5), against 0.64 and 0.88 at 0.5 and radius + half-angle, 0.98
+// and 1.03 at 1; two soft fingers at r = 0.133 closed on the optimum (0.0376) instead of 0.139.
+constexpr double kTreeNormalWeight = 0.1;
+constexpr double kSplitHalfAngleWeight = 0.5;
 
 struct SearchNode {
   double bound = 0.0;
@@ -47,7 +54,7 @@ class BranchAndBound {
         params_(params),
         options_(options),
         m_(params.contacts),
-        tree_(surface),
+        tree_(surface, kTreeNormalWeight),
         bounder_(tree_, surface, params.friction),
         incumbent_(std::max(0.0, options.known_q)),
         start_(std::chrono::steady_clock::now()) {}
@@ -119,7 +126,7 @@ class BranchAndBound {
     double largest = -1.0;
     for (int i = 0; i < m_; ++i) {
       const ClusterNode& c = tree_.node(node.members[i]);
-      const double size = c.radius + c.half_angle;
+      const double size = c.radius + kSplitHalfAngleWeight * c.half_angle;
       if (!c.is_leaf() && size > largest) {
         largest = size;
         chosen = node.members[i];
