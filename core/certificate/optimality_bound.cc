@@ -118,17 +118,24 @@ class BranchAndBound {
                                        .seconds = Seconds()});
   }
 
-  // Splits the largest member (all its copies at once, so that distinct members stay disjoint
-  // and every grasp of the node lies in exactly one child): c copies of X become, for
-  // j = 0..c, j copies of X's left child and c - j of its right.
+  // Splits the member that sets the node's bound: the non-leaf one with the largest
+  // SupportBound along the node's best direction (splitting any other leaves that bound where it
+  // is; on spot's level 0 this gave 5-17 % lower bounds at 20,000 nodes than splitting the
+  // largest cluster), ties to the largest by radius + half angle. All its copies at once, so
+  // that distinct members stay disjoint and every grasp of the node lies in exactly one child:
+  // c copies of X become, for j = 0..c, j copies of X's left child and c - j of its right.
   void Split(const SearchNode& node) {
     int32_t chosen = -1;
-    double largest = -1.0;
+    std::pair<double, double> largest = {-std::numeric_limits<double>::infinity(), -1.0};
     for (int i = 0; i < m_; ++i) {
       const ClusterNode& c = tree_.node(node.members[i]);
-      const double size = c.radius + kSplitHalfAngleWeight * c.half_angle;
-      if (!c.is_leaf() && size > largest) {
-        largest = size;
+      if (c.is_leaf()) continue;
+      const std::pair<double, double> score = {
+          node.num_directions > 0 ? bounder_.SupportBound(node.members[i], node.directions[0])
+                                  : 0.0,
+          c.radius + kSplitHalfAngleWeight * c.half_angle};
+      if (score > largest) {
+        largest = score;
         chosen = node.members[i];
       }
     }
