@@ -30,7 +30,9 @@ class ClusterTree {
  public:
   // Median splits along the widest axis of the 6-D points (midpoint, normal_weight * normal),
   // down to leaves of one face. Node 0 is the root (absent if the surface has no usable face).
-  explicit ClusterTree(const ContactSurface& surface, double normal_weight = 0.5);
+  // A small normal weight keeps clusters compact in space, which the bounds prefer
+  // (optimality_bound.cc).
+  explicit ClusterTree(const ContactSurface& surface, double normal_weight = 0.1);
 
   int num_nodes() const { return static_cast<int>(nodes_.size()); }
   const ClusterNode& node(int32_t index) const { return nodes_[index]; }

@@ -313,9 +313,14 @@ class BranchAndBound {
     // directions are wanted.
     if (!reachable && directions == nullptr) return;
     wrenches_ = GraspWrenches(contacts_, normals_, params_.friction);
-    if (directions == nullptr && !prune_directions.empty() &&
-        QualityUpperBound(wrenches_, prune_directions) <= incumbent_) {
-      return;
+    if (directions == nullptr && !prune_directions.empty()) {
+      // The margin keeps a grasp whose reported Q ties the bound up to rounding.
+      double scale = 1.0;
+      for (const Vec6& w : wrenches_) scale = std::max(scale, w.norm());
+      if (QualityUpperBound(wrenches_, prune_directions) + kBoundRoundingMargin * scale <=
+          incumbent_) {
+        return;
+      }
     }
     ++result_.evaluations;
     std::vector<Vec6> extra;
