@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,12 @@ struct SmallCase {
   bool soft;
   double r;
 };
+
+// Readable test names in ctest (instead of the parameter's bytes).
+void PrintTo(const SmallCase& c, std::ostream* os) {
+  *os << c.mesh << " level " << c.level << " m " << c.contacts << (c.soft ? " soft" : " point")
+      << " r " << c.r;
+}
 
 SolverParameters CaseParameters(const SmallCase& c) {
   SolverParameters params;
