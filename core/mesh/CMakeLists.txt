@@ -1,3 +1,5 @@
+add_subdirectory(io)
+
 add_library(graspd_mesh STATIC
   mesh_format.cc mesh_loader.cc gltf_checks.cc normalizing_frame.cc face_adjacency.cc contact_surface.cc
   midpoint_subdivision.cc)

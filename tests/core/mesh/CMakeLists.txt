@@ -16,3 +16,4 @@ graspd_add_test(mesh_loader_errors_test SOURCES mesh_loader_errors_test.cc
 graspd_add_test(mesh_orientation_test SOURCES mesh_orientation_test.cc
   LIBS graspd_mesh_test_util graspd_cgal)
 graspd_add_test(gltf_checks_test SOURCES gltf_checks_test.cc LIBS graspd_mesh)
+add_subdirectory(io)
