@@ -7,3 +7,4 @@ graspd_add_test(decimal_numbers_test SOURCES decimal_numbers_test.cc LIBS graspd
 graspd_add_test(text_lines_test SOURCES text_lines_test.cc LIBS graspd_mesh_io)
 graspd_add_test(soup_to_mesh_test SOURCES soup_to_mesh_test.cc LIBS graspd_mesh_io)
 graspd_add_test(obj_reader_test SOURCES obj_reader_test.cc LIBS graspd_mesh_io_test_util)
+graspd_add_test(ply_reader_test SOURCES ply_reader_test.cc LIBS graspd_mesh_io_test_util)
