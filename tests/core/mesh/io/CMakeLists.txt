@@ -9,3 +9,4 @@ graspd_add_test(soup_to_mesh_test SOURCES soup_to_mesh_test.cc LIBS graspd_mesh_
 graspd_add_test(obj_reader_test SOURCES obj_reader_test.cc LIBS graspd_mesh_io_test_util)
 graspd_add_test(ply_reader_test SOURCES ply_reader_test.cc LIBS graspd_mesh_io_test_util)
 graspd_add_test(stl_reader_test SOURCES stl_reader_test.cc LIBS graspd_mesh_io_test_util)
+graspd_add_test(off_reader_test SOURCES off_reader_test.cc LIBS graspd_mesh_io_test_util)
