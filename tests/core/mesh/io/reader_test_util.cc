@@ -1,6 +1,7 @@
 #include "tests/core/mesh/io/reader_test_util.h"
 
 #include <cstring>
+#include <iomanip>
 
 namespace graspd::testing {
 
@@ -20,8 +21,10 @@ std::vector<std::vector<int32_t>> Polygons(const PolygonSoup& soup) {
   }
   for (size_t v = 0; v < a.vertices.size(); ++v) {
     if (std::memcmp(a.vertices[v].data(), b.vertices[v].data(), 3 * sizeof(double)) != 0) {
-      return ::testing::AssertionFailure() << "vertex " << v << ": " << a.vertices[v].transpose()
-                                           << " vs " << b.vertices[v].transpose();
+      return ::testing::AssertionFailure()
+             << std::setprecision(17) << "vertex " << v << ": " << a.vertices[v].x() << " "
+             << a.vertices[v].y() << " " << a.vertices[v].z() << " vs " << b.vertices[v].x() << " "
+             << b.vertices[v].y() << " " << b.vertices[v].z();
     }
   }
   if (Polygons(a) != Polygons(b)) return ::testing::AssertionFailure() << "polygons differ";

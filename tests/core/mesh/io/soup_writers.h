@@ -32,6 +32,14 @@ void AppendBinary(std::string& out, T value, bool big_endian) {
   out.append(raw, sizeof(T));
 }
 
+// x rounded to the nearest float, through a volatile: g++ 12.2's SLP vectoriser (-O2, -O3)
+// miscompiles `for (Vec3& p : v) for (k..3) p[k] = static_cast<float>(p[k]);`, leaving some
+// coordinates unrounded (fine with -fno-tree-slp-vectorize, and with clang).
+inline double RoundedToFloat(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+
 // A small closed soup (an octahedron of 8 triangles) with coordinates of 17 significant digits.
 PolygonSoup OctahedronSoup();
 

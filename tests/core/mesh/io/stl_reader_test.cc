@@ -38,7 +38,9 @@ std::string Error(absl::string_view bytes) {
 // The octahedron with float coordinates, so binary STL holds it exactly.
 PolygonSoup FloatOctahedron() {
   PolygonSoup soup = testing::OctahedronSoup();
-  for (Vec3& p : soup.vertices) p = p.cast<float>().cast<double>();
+  for (Vec3& p : soup.vertices) {
+    for (int k = 0; k < 3; ++k) p[k] = testing::RoundedToFloat(p[k]);
+  }
   return soup;
 }
 
