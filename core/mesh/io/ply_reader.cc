@@ -213,6 +213,27 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
   return absl::OkStatus();
 }
 
+// Why no header line was `end_header`. The keyword glued to the data or to a property line
+// (both crashed assimp) gets a message of its own.
+absl::Status IncompleteHeaderError(absl::string_view bytes, int64_t lines) {
+  if (lines == 0 || bytes.substr(0, 3) != "ply") {
+    return absl::InvalidArgumentError("PLY byte offset 0: a PLY file starts with a line `ply`");
+  }
+  const size_t at = bytes.find("end_header");
+  if (at == absl::string_view::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("PLY header is incomplete: no `end_header` line after line ", lines));
+  }
+  if (bytes[at - 1] != '\n') {
+    return absl::InvalidArgumentError(
+        absl::StrCat("PLY byte offset ", at,
+                     ": end_header does not start a line of its own; the header is incomplete"));
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("PLY byte offset ", at,
+                   ": end_header is not followed by a line break; the header is incomplete"));
+}
+
 absl::StatusOr<Header> ReadHeader(absl::string_view bytes) {
   Header header;
   // Header lines end at LF (a CR before it is dropped): binary data follows the last one, so
@@ -254,13 +275,7 @@ absl::StatusOr<Header> ReadHeader(absl::string_view bytes) {
                                       "property, comment, obj_info or end_header)"));
     }
   }
-  if (!ended) {
-    return absl::InvalidArgumentError(
-        line_number == 0 || bytes.substr(0, 3) != "ply"
-            ? "PLY byte offset 0: a PLY file starts with a line `ply`"
-            : absl::StrCat("PLY header is incomplete: no `end_header` line after line ",
-                           line_number));
-  }
+  if (!ended) return IncompleteHeaderError(bytes, line_number);
   if (header.vertex_element < 0) {
     return absl::InvalidArgumentError("PLY header: there is no `vertex` element");
   }

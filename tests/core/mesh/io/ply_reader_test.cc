@@ -225,10 +225,10 @@ TEST(PlyReaderTest, HeaderErrorsNameTheLine) {
   // end_header glued to the data or to a property (both crashed assimp).
   EXPECT_THAT(Error("ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
                     "property float y\nproperty float z\nend_header\x01\x02"),
-              HasSubstr("PLY header is incomplete"));
+              HasSubstr("PLY byte offset 104: end_header is not followed by a line break"));
   EXPECT_THAT(Error("ply\nformat ascii 1.0\nelement vertex 0\nproperty list uchar int "
                     "vertex_indices*end_header\n"),
-              HasSubstr("PLY header is incomplete"));
+              HasSubstr("PLY byte offset 77: end_header does not start a line of its own"));
 }
 
 TEST(PlyReaderTest, HostileCountsAreRefusedBeforeAllocating) {
