@@ -203,8 +203,9 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
     }
   }
   property.name = std::string(name);
-  for (const Property& other : element.properties) {
-    if (property.role != Role::kIgnored && other.role == property.role) {
+  // Only the few properties we use are looked up (a header may list thousands of others).
+  for (size_t i = 0; property.role != Role::kIgnored && i < element.properties.size(); ++i) {
+    if (element.properties[i].role == property.role) {
       return HeaderError(line, absl::StrCat("element `", element.name, "` has a second `",
                                             property.name, "` property"));
     }

@@ -231,6 +231,21 @@ TEST(PlyReaderTest, HeaderErrorsNameTheLine) {
               HasSubstr("PLY byte offset 77: end_header does not start a line of its own"));
 }
 
+TEST(PlyReaderTest, ASecondCoordinateOrFaceListIsAnError) {
+  EXPECT_THAT(Error("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float "
+                    "x\nend_header\n"),
+              HasSubstr("PLY header line 5: element `vertex` has a second `x` property"));
+}
+
+TEST(PlyReaderTest, AHeaderOfManyIgnoredPropertiesIsReadInLinearTime) {
+  std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex 1\n";
+  for (int i = 0; i < 200000; ++i) header += "property uchar p\n";
+  header += "property float x\nproperty float y\nproperty float z\nend_header\n";
+  std::string file = header + std::string(200000, '\0');
+  for (int k = 0; k < 3; ++k) AppendBinary<float>(file, 1.0f, false);
+  EXPECT_THAT(ReadOrFail(file).vertices, ElementsAre(Vec3(1, 1, 1)));
+}
+
 TEST(PlyReaderTest, HostileCountsAreRefusedBeforeAllocating) {
   const std::string header =
       "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty double x\n"
