@@ -10,7 +10,8 @@
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_OUT_DIR (default $FUZZ_BUILD_DIR/runs:
 # logs, grown corpora and artifacts of this run), FUZZERS (default "mesh_upload_fuzzer
-# request_fuzzer"), FUZZ_SEED (libFuzzer's -seed; default: a random one).
+# request_fuzzer obj_reader_fuzzer ply_reader_fuzzer stl_reader_fuzzer off_reader_fuzzer"),
+# FUZZ_SEED (libFuzzer's -seed; default: a random one).
 #
 # CI runs `FUZZ_SEED=1 scripts/fuzz.sh 60`: with a fixed seed the same binary explores the same
 # inputs in the same order, so a CI failure reproduces exactly and the gate does not fail at
@@ -23,7 +24,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
 out="${FUZZ_OUT_DIR:-$build/runs}"
 jobs="${FUZZ_JOBS:-2}"
-fuzzers=(${FUZZERS:-mesh_upload_fuzzer request_fuzzer})
+fuzzers=(${FUZZERS:-mesh_upload_fuzzer request_fuzzer obj_reader_fuzzer ply_reader_fuzzer
+  stl_reader_fuzzer off_reader_fuzzer})
 
 command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/bootstrap.sh installs it)" >&2; exit 2; }
 
@@ -35,7 +37,8 @@ ninja -C "$build" -j "$jobs" "${fuzzers[@]}"
 
 # Per fuzzer: the largest input worth mutating, and how long / how much memory one input may
 # take before it counts as a hang / a blow-up.
-declare -A max_len=([mesh_upload_fuzzer]=16384 [request_fuzzer]=4096)
+declare -A max_len=([mesh_upload_fuzzer]=16384 [request_fuzzer]=4096 [obj_reader_fuzzer]=16384
+  [ply_reader_fuzzer]=16384 [stl_reader_fuzzer]=16384 [off_reader_fuzzer]=16384)
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 

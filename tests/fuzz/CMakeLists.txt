@@ -8,6 +8,7 @@
 #                       -> a short MeshHierarchy for small valid meshes
 #   request_fuzzer:     bytes -> PlanRequest / EvaluateGraspRequest / UploadMeshRequest
 #                       -> the server's request conversions and checks -> solver / quality
+#   {obj,ply,stl,off}_reader_fuzzer: bytes -> core/mesh/io's reader -> soup -> TriangleMesh
 
 function(graspd_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -21,3 +22,8 @@ endfunction()
 
 graspd_add_fuzzer(mesh_upload_fuzzer SOURCES mesh_upload_fuzzer.cc LIBS graspd_server_core)
 graspd_add_fuzzer(request_fuzzer SOURCES request_fuzzer.cc LIBS graspd_service)
+
+# One per reader of core/mesh/io (no assimp, no CGAL: thousands of executions a second).
+foreach(format obj ply stl off)
+  graspd_add_fuzzer(${format}_reader_fuzzer SOURCES ${format}_reader_fuzzer.cc LIBS graspd_mesh_io)
+endforeach()

@@ -3,6 +3,9 @@
 
 mesh_upload_fuzzer: a format byte (index into auto, obj, ply, stl, off, gltf, glb) + a small
 valid mesh in every format, and a few hostile files of tests/data/bad_inputs/.
+{obj,ply,stl,off}_reader_fuzzer: the small valid meshes of that format, every file of that
+format in tests/data/bad_inputs/ (up to 16 KiB), and the mesh_upload_fuzzer regressions hinted
+with that format, without the format byte.
 request_fuzzer: a selector byte (0 PlanRequest, 1 EvaluateGraspRequest, 2 UploadMeshRequest) +
 the request's protobuf wire form, hand-encoded here (no generated Python code needed).
 """
@@ -88,6 +91,26 @@ def main():
                       ("gltf_accessor_out_of_bounds.gltf", "gltf"), ("obj_one_face.obj", "obj")]:
         with open(os.path.join(BAD, name), "rb") as src:
             write("mesh_upload_fuzzer", "bad_" + name, bytes([FORMAT[fmt]]) + src.read())
+
+    # The reader fuzzers: the files of their format among the meshes above, the hostile corpus
+    # and the mesh_upload regressions hinted with that format (all without the format byte).
+    extension = {"obj": ".obj", "ply": ".ply", "stl": ".stl", "off": ".off"}
+    for fmt, ext in extension.items():
+        fuzzer = fmt + "_reader_fuzzer"
+        for name, (hint, data) in meshes.items():
+            if name.endswith(ext):
+                write(fuzzer, name, data.encode() if isinstance(data, str) else data)
+        for name in sorted(os.listdir(BAD)):
+            path = os.path.join(BAD, name)
+            if name.endswith(ext) and os.path.getsize(path) <= 16384:
+                with open(path, "rb") as src:
+                    write(fuzzer, "bad_" + name, src.read())
+        upload = os.path.join(HERE, "corpus", "mesh_upload_fuzzer")
+        for name in sorted(os.listdir(upload)):
+            with open(os.path.join(upload, name), "rb") as src:
+                data = src.read()
+            if name.startswith("regression_") and data and data[0] % 7 == FORMAT[fmt]:
+                write(fuzzer, name, data[1:])
 
     mesh_id = "ab" * 32
     params = (f_varint(1, 3) + f_double(2, 0.5) + f_varint(3, 8) + f_bytes(4, vec3(0.1, 0, 0)) +

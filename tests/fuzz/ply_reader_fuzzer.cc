@@ -1,0 +1,14 @@
+// libFuzzer target over the PLY reader (core/mesh/io/ply_reader.h) and the soup -> mesh step:
+// the input is the file. Checked beyond "no crash, no sanitizer report": soup_invariants.h.
+#include <cstddef>
+#include <cstdint>
+
+#include "absl/strings/string_view.h"
+#include "core/mesh/io/ply_reader.h"
+#include "tests/fuzz/soup_invariants.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const absl::string_view bytes(reinterpret_cast<const char*>(data), size);
+  graspd::fuzz::CheckSoup("ply_reader_fuzzer", graspd::ReadPly(bytes));
+  return 0;
+}
