@@ -31,11 +31,11 @@ absl::Status ReadVertex(LineTokens& tokens, int64_t line, PolygonSoup& soup) {
     }
     const std::optional<double> x = ParseDecimal(token);
     if (!x) {
-      return LineError(line, absl::StrCat("vertex coordinate `", token,
+      return LineError(line, absl::StrCat("vertex coordinate `", Printable(token),
                                           "` is not a decimal number within the doubles"));
     }
     if (!std::isfinite(*x)) {
-      return LineError(line, absl::StrCat("vertex coordinate `", token,
+      return LineError(line, absl::StrCat("vertex coordinate `", Printable(token),
                                           "` is non-finite; every coordinate must be finite"));
     }
     p[k] = *x;
@@ -43,7 +43,7 @@ absl::Status ReadVertex(LineTokens& tokens, int64_t line, PolygonSoup& soup) {
   // Optional w or vertex colours: numbers, not used.
   for (absl::string_view token; tokens.Next(&token);) {
     if (!ParseDecimal(token)) {
-      return LineError(line, absl::StrCat("`", token,
+      return LineError(line, absl::StrCat("`", Printable(token),
                                           "` after the coordinates of a `v` "
                                           "statement is not a number"));
     }
@@ -66,13 +66,13 @@ absl::StatusOr<int32_t> CornerIndex(absl::string_view corner, int64_t line, int6
                        (second == absl::string_view::npos || ParseInteger(n)) &&
                        !(t.empty() && second == absl::string_view::npos);
     if (!valid) {
-      return LineError(line, absl::StrCat("face corner `", corner,
+      return LineError(line, absl::StrCat("face corner `", Printable(corner),
                                           "` is not i, i/t, i//n or i/t/n with integers"));
     }
   }
   const std::optional<int64_t> i = ParseInteger(index_text);
   if (!i) {
-    return LineError(line, absl::StrCat("face corner `", corner,
+    return LineError(line, absl::StrCat("face corner `", Printable(corner),
                                         "` does not start with an integer vertex index"));
   }
   const int64_t index = *i > 0 ? *i - 1 : vertices + *i;

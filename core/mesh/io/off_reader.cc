@@ -39,7 +39,7 @@ class OffReader {
     for (int64_t v = 0; v < vertices_; ++v) RETURN_IF_ERROR(ReadVertex(v));
     for (int64_t f = 0; f < faces_; ++f) RETURN_IF_ERROR(ReadFace(f));
     if (NextContentLine(&tokens)) {
-      return Error(absl::StrCat("`", tokens.Rest().substr(0, 20), "` after the ", faces_,
+      return Error(absl::StrCat("`", Printable(tokens.Rest()), "` after the ", faces_,
                                 " faces the counts declare; the counts are wrong"));
     }
     return std::move(soup_);
@@ -70,14 +70,14 @@ class OffReader {
       return Error(
           absl::StrCat("expected the header `OFF` (or COFF, NOFF, STOFF, ...) or the "
                        "counts, found `",
-                       keyword.substr(0, 20), "`"));
+                       Printable(keyword), "`"));
     }
     absl::string_view prefix = keyword.substr(0, keyword.size() - 3);
     absl::ConsumePrefix(&prefix, "ST");
     absl::ConsumePrefix(&prefix, "C");
     absl::ConsumePrefix(&prefix, "N");
     if (!prefix.empty()) {
-      return Error(absl::StrCat("the OFF variant `", keyword.substr(0, 20),
+      return Error(absl::StrCat("the OFF variant `", Printable(keyword),
                                 "` is not supported (only 3-D: OFF, COFF, NOFF, CNOFF, STOFF, "
                                 "...)"));
     }
@@ -93,7 +93,7 @@ class OffReader {
     for (absl::string_view token; found < 3 && tokens.Next(&token); ++found) {
       const std::optional<int64_t> count = ParseInteger(token);
       if (!count || *count < 0) {
-        return Error(absl::StrCat("the count `", token.substr(0, 20),
+        return Error(absl::StrCat("the count `", Printable(token),
                                   "` is not a non-negative integer (expected `vertices faces "
                                   "edges`)"));
       }
@@ -132,11 +132,12 @@ class OffReader {
       const bool read = tokens.Next(&token);
       const std::optional<double> x = read ? ParseDecimal(token) : std::nullopt;
       if (!x) {
-        return Error(absl::StrCat("vertex ", v, ": `", token.substr(0, 20),
+        return Error(absl::StrCat("vertex ", v, ": `", Printable(token),
                                   "` is not a number (expected x y z)"));
       }
       if (!std::isfinite(*x)) {
-        return Error(absl::StrCat("vertex ", v, ": a non-finite coordinate (`", token, "`)"));
+        return Error(
+            absl::StrCat("vertex ", v, ": a non-finite coordinate (`", Printable(token), "`)"));
       }
       p[k] = *x;
     }
@@ -155,7 +156,7 @@ class OffReader {
     tokens.Next(&token);
     const std::optional<int64_t> n = ParseInteger(token);
     if (!n) {
-      return Error(absl::StrCat("face ", f, ": `", token.substr(0, 20),
+      return Error(absl::StrCat("face ", f, ": `", Printable(token),
                                 "` is not a number (expected `n i1 .. in`)"));
     }
     if (*n < 3) {
@@ -169,7 +170,7 @@ class OffReader {
       }
       const std::optional<int64_t> index = ParseInteger(token);
       if (!index) {
-        return Error(absl::StrCat("face ", f, ": the vertex index `", token.substr(0, 20),
+        return Error(absl::StrCat("face ", f, ": the vertex index `", Printable(token),
                                   "` is not a number"));
       }
       if (*index < 0 || *index >= vertices_) {
@@ -188,7 +189,7 @@ class OffReader {
     for (absl::string_view token; tokens.Next(&token);) {
       if (!ParseDecimal(token)) {
         return Error(
-            absl::StrCat(what, ": `", token.substr(0, 20), "` after its values is not a number"));
+            absl::StrCat(what, ": `", Printable(token), "` after its values is not a number"));
       }
     }
     return absl::OkStatus();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/io/compressed_input.h"
@@ -116,7 +117,7 @@ absl::Status ReadFormatLine(LineTokens& tokens, int64_t line, Header& header) {
   } else if (encoding == "binary_big_endian") {
     header.encoding = Encoding::kBinaryBigEndian;
   } else {
-    return HeaderError(line, absl::StrCat("the format `", encoding,
+    return HeaderError(line, absl::StrCat("the format `", Printable(encoding),
                                           "` is not ascii, binary_little_endian or "
                                           "binary_big_endian"));
   }
@@ -134,8 +135,9 @@ absl::Status ReadElementLine(LineTokens& tokens, int64_t line, Header& header) {
   const bool digits_only = count_text.find_first_not_of("0123456789") == absl::string_view::npos;
   const std::optional<int64_t> count = ParseInteger(count_text);
   if (!digits_only || !count) {
-    return HeaderError(line, absl::StrCat("the count `", count_text, "` of element `", name,
-                                          "` is not a non-negative decimal integer"));
+    return HeaderError(
+        line, absl::StrCat("the count `", Printable(count_text), "` of element `", Printable(name),
+                           "` is not a non-negative decimal integer"));
   }
   Element element;
   element.name = std::string(name);
@@ -144,7 +146,8 @@ absl::Status ReadElementLine(LineTokens& tokens, int64_t line, Header& header) {
   const int index = static_cast<int>(header.elements.size());
   if (name == "vertex" || name == "face") {
     int& slot = name == "vertex" ? header.vertex_element : header.face_element;
-    if (slot >= 0) return HeaderError(line, absl::StrCat("a second `", name, "` element"));
+    if (slot >= 0)
+      return HeaderError(line, absl::StrCat("a second `", Printable(name), "` element"));
     slot = index;
   }
   header.elements.push_back(std::move(element));
@@ -170,20 +173,22 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
     const std::optional<Type> count_type = ParseType(count_name);
     const std::optional<Type> value_type = ParseType(value_name);
     if (!count_type || !value_type) {
-      return HeaderError(
-          line, absl::StrCat("unknown property type `", count_type ? value_name : count_name, "`"));
+      return HeaderError(line, absl::StrCat("unknown property type `",
+                                            Printable(count_type ? value_name : count_name), "`"));
     }
     if (!IsInteger(*count_type)) {
-      return HeaderError(line, absl::StrCat("the list length type of `", name, "` is `", count_name,
-                                            "`; a list length must be an integer"));
+      return HeaderError(
+          line, absl::StrCat("the list length type of `", Printable(name), "` is `",
+                             Printable(count_name), "`; a list length must be an integer"));
     }
     property.is_list = true;
     property.count_type = *count_type;
     property.value_type = *value_type;
     if (is_face && (name == "vertex_indices" || name == "vertex_index")) {
       if (!IsInteger(*value_type)) {
-        return HeaderError(line, absl::StrCat("the face indices `", name, "` are of type `",
-                                              value_name, "`; vertex indices must be integers"));
+        return HeaderError(
+            line, absl::StrCat("the face indices `", Printable(name), "` are of type `",
+                               Printable(value_name), "`; vertex indices must be integers"));
       }
       property.role = Role::kFaceIndices;
     }
@@ -193,7 +198,7 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
       return HeaderError(line, absl::StrCat("expected `property <type> <name>` with a type of "
                                             "char uchar short ushort int uint float double "
                                             "(or int8 .. float64), found `",
-                                            first, "`"));
+                                            Printable(first), "`"));
     }
     property.value_type = *type;
     if (is_vertex) {
@@ -206,8 +211,9 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
   // Only the few properties we use are looked up (a header may list thousands of others).
   for (size_t i = 0; property.role != Role::kIgnored && i < element.properties.size(); ++i) {
     if (element.properties[i].role == property.role) {
-      return HeaderError(line, absl::StrCat("element `", element.name, "` has a second `",
-                                            property.name, "` property"));
+      return HeaderError(line,
+                         absl::StrCat("element `", Printable(element.name), "` has a second `",
+                                      Printable(property.name), "` property"));
     }
   }
   element.properties.push_back(std::move(property));
@@ -217,7 +223,7 @@ absl::Status ReadPropertyLine(LineTokens& tokens, int64_t line, Header& header) 
 // Why no header line was `end_header`. The keyword glued to the data or to a property line
 // (both crashed assimp) gets a message of its own.
 absl::Status IncompleteHeaderError(absl::string_view bytes, int64_t lines) {
-  if (lines == 0 || bytes.substr(0, 3) != "ply") {
+  if (lines == 0 || !absl::StartsWithIgnoreCase(bytes, "ply")) {
     return absl::InvalidArgumentError("PLY byte offset 0: a PLY file starts with a line `ply`");
   }
   const size_t at = bytes.find("end_header");
@@ -250,7 +256,8 @@ absl::StatusOr<Header> ReadHeader(absl::string_view bytes) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line_number == 1) {
-      if (line != "ply") {
+      // In any case: the loader has always taken "PLY" and "plY" (as assimp does).
+      if (!absl::EqualsIgnoreCase(line, "ply")) {
         return HeaderError(1, "a PLY file starts with a line `ply`");
       }
       continue;
@@ -271,7 +278,7 @@ absl::StatusOr<Header> ReadHeader(absl::string_view bytes) {
       RETURN_IF_ERROR(ReadPropertyLine(tokens, line_number, header));
     } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
       return HeaderError(line_number,
-                         absl::StrCat("`", keyword.substr(0, 40),
+                         absl::StrCat("`", Printable(keyword),
                                       "` is not a PLY header line (expected format, element, "
                                       "property, comment, obj_info or end_header)"));
     }
@@ -349,8 +356,8 @@ class BinarySource {
   absl::StatusOr<double> Number(Type type, const Property& p) {
     value_offset_ = pos_;
     if (bytes_.size() - pos_ < static_cast<size_t>(SizeOf(type))) {
-      return Error(absl::StrCat("the file ends inside property `", p.name, "` (", SizeOf(type),
-                                " bytes expected, ", bytes_.size() - pos_, " left)"));
+      return Error(absl::StrCat("the file ends inside property `", Printable(p.name), "` (",
+                                SizeOf(type), " bytes expected, ", bytes_.size() - pos_, " left)"));
     }
     switch (type) {
       case Type::kInt8:
@@ -387,7 +394,8 @@ class BinarySource {
   // An error at the value read last.
   absl::Status Error(absl::string_view what) const {
     return absl::InvalidArgumentError(absl::StrCat("PLY byte offset ", value_offset_, " (",
-                                                   element_->name, " ", record_, "): ", what));
+                                                   Printable(element_->name), " ", record_,
+                                                   "): ", what));
   }
 
  private:
@@ -424,9 +432,10 @@ class AsciiSource {
     absl::string_view line;
     do {
       if (!lines_.Next(&line)) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "PLY line ", line_number(), ": the file ends before ", element.name, " ", record,
-            " (the header declares ", element.count, "); it is truncated or the count is wrong"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("PLY line ", line_number(), ": the file ends before ",
+                         Printable(element.name), " ", record, " (the header declares ",
+                         element.count, "); it is truncated or the count is wrong"));
       }
     } while (LineTokens(line).AtEnd());
     tokens_ = LineTokens(line);
@@ -436,8 +445,8 @@ class AsciiSource {
   absl::Status EndRecord() {
     if (!tokens_.AtEnd()) {
       return Error(absl::StrCat("more values than the ", element_->properties.size(),
-                                " properties of `", element_->name, "` (next: `",
-                                tokens_.Rest().substr(0, 20), "`)"));
+                                " properties of `", Printable(element_->name), "` (next: `",
+                                Printable(tokens_.Rest()), "`)"));
     }
     return absl::OkStatus();
   }
@@ -445,20 +454,20 @@ class AsciiSource {
   absl::StatusOr<double> Number(Type type, const Property& p) {
     absl::string_view token;
     if (!tokens_.Next(&token)) {
-      return Error(absl::StrCat("the record ends before property `", p.name, "`"));
+      return Error(absl::StrCat("the record ends before property `", Printable(p.name), "`"));
     }
     if (IsInteger(type)) {
       const std::optional<int64_t> value = ParseInteger(token);
       if (!value || !FitsType(*value, type)) {
-        return Error(absl::StrCat("`", token.substr(0, 40), "` (property `", p.name,
+        return Error(absl::StrCat("`", Printable(token), "` (property `", Printable(p.name),
                                   "`) is not a number of its integer type"));
       }
       return static_cast<double>(*value);
     }
     const std::optional<double> value = ParseDecimal(token);
     if (!value) {
-      return Error(
-          absl::StrCat("`", token.substr(0, 40), "` (property `", p.name, "`) is not a number"));
+      return Error(absl::StrCat("`", Printable(token), "` (property `", Printable(p.name),
+                                "`) is not a number"));
     }
     return *value;
   }
@@ -479,7 +488,7 @@ class AsciiSource {
       LineTokens tokens(line);
       if (!tokens.AtEnd()) {
         return absl::InvalidArgumentError(
-            absl::StrCat("PLY line ", line_number(), ": `", tokens.Rest().substr(0, 20),
+            absl::StrCat("PLY line ", line_number(), ": `", Printable(tokens.Rest()),
                          "` after the last record the header declares; the counts are wrong"));
       }
     }
@@ -487,8 +496,8 @@ class AsciiSource {
   }
 
   absl::Status Error(absl::string_view what) const {
-    return absl::InvalidArgumentError(
-        absl::StrCat("PLY line ", line_number(), " (", element_->name, " ", record_, "): ", what));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "PLY line ", line_number(), " (", Printable(element_->name), " ", record_, "): ", what));
   }
 
  private:
@@ -520,8 +529,8 @@ absl::Status ReadElement(Source& source, const Element& element, bool is_vertex_
       }
       ASSIGN_OR_RETURN(const double length_value, source.Number(p.count_type, p));
       if (length_value < 0) {
-        return source.Error(
-            absl::StrCat("the list `", p.name, "` has the negative length ", length_value));
+        return source.Error(absl::StrCat("the list `", Printable(p.name),
+                                         "` has the negative length ", length_value));
       }
       const int64_t length = static_cast<int64_t>(length_value);
       if (!source.Holds(length, p.value_type)) {

@@ -119,7 +119,7 @@ class AsciiStl {
         return Error(
             absl::StrCat("expected `solid` or the end of the file after `endsolid`, "
                          "found `",
-                         word.substr(0, 20), "`"));
+                         Printable(word), "`"));
       }
     }
   }
@@ -137,7 +137,7 @@ class AsciiStl {
     }
     if (!absl::EqualsIgnoreCase(word, keyword)) {
       return Error(
-          absl::StrCat("expected `", keyword, "` ", context, ", found `", word.substr(0, 20), "`"));
+          absl::StrCat("expected `", keyword, "` ", context, ", found `", Printable(word), "`"));
     }
     return absl::OkStatus();
   }
@@ -149,11 +149,11 @@ class AsciiStl {
       const bool read = words_.Next(&word);
       const std::optional<double> x = read ? ParseDecimal(word) : std::nullopt;
       if (!x) {
-        return Error(absl::StrCat("a ", what, " that is not three numbers (`", word.substr(0, 20),
+        return Error(absl::StrCat("a ", what, " that is not three numbers (`", Printable(word),
                                   read ? "`)" : "`: the file ends; incomplete)"));
       }
       if (finite && !std::isfinite(*x)) {
-        return Error(absl::StrCat("a non-finite coordinate (`", word.substr(0, 20), "`)"));
+        return Error(absl::StrCat("a non-finite coordinate (`", Printable(word), "`)"));
       }
       p[k] = *x;
     }
@@ -171,8 +171,7 @@ class AsciiStl {
         return absl::OkStatus();
       }
       if (!absl::EqualsIgnoreCase(word, "facet")) {
-        return Error(
-            absl::StrCat("expected `facet` or `endsolid`, found `", word.substr(0, 20), "`"));
+        return Error(absl::StrCat("expected `facet` or `endsolid`, found `", Printable(word), "`"));
       }
       if (!words_.Next(&word) || !absl::EqualsIgnoreCase(word, "normal")) {
         return Error("a facet without `normal` (expected `facet normal nx ny nz`)");
@@ -188,7 +187,7 @@ class AsciiStl {
         if (absl::EqualsIgnoreCase(word, "endloop")) break;
         if (!absl::EqualsIgnoreCase(word, "vertex")) {
           return Error(
-              absl::StrCat("expected `vertex` or `endloop`, found `", word.substr(0, 20), "`"));
+              absl::StrCat("expected `vertex` or `endloop`, found `", Printable(word), "`"));
         }
         ASSIGN_OR_RETURN(const Vec3 p, Numbers("vertex", /*finite=*/true));
         if (soup_.vertices.size() >= static_cast<size_t>(std::numeric_limits<int32_t>::max())) {

@@ -1,5 +1,8 @@
 #include "core/mesh/io/text_lines.h"
 
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+
 namespace graspd {
 
 TextLines::TextLines(absl::string_view text) : text_(text) {
@@ -42,5 +45,11 @@ absl::string_view LineTokens::Rest() {
 }
 
 absl::string_view WithoutComment(absl::string_view line) { return line.substr(0, line.find('#')); }
+
+std::string Printable(absl::string_view bytes) {
+  constexpr size_t kShown = 40;
+  if (bytes.size() <= kShown) return absl::CHexEscape(bytes);
+  return absl::StrCat(absl::CHexEscape(bytes.substr(0, kShown)), "...");
+}
 
 }  // namespace graspd

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "absl/strings/string_view.h"
 
@@ -51,5 +52,9 @@ class LineTokens {
 
 // `line` up to its first '#' (a comment in OBJ and OFF).
 absl::string_view WithoutComment(absl::string_view line);
+
+// A file's bytes as an error message quotes them: the first 40, with control bytes, quotes and
+// non-ASCII bytes escaped (\x01), so a message about a hostile file stays one line of text.
+std::string Printable(absl::string_view bytes);
 
 }  // namespace graspd

@@ -131,6 +131,13 @@ TEST(ObjReaderTest, VertexRecordsNeedThreeFiniteNumbers) {
   EXPECT_THAT(soup.vertices, ElementsAre(Vec3(1, 2, 3), Vec3(4, 5, 6)));
 }
 
+TEST(ObjReaderTest, BytesQuotedInMessagesAreEscaped) {
+  EXPECT_EQ(Error(std::string("v 0 0 0\nv\nf 1\0o 4", 16)),
+            "OBJ line 2: a `v` statement needs 3 coordinates, found 0");
+  EXPECT_EQ(Error(std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1\0o 2 3", 33)),
+            "OBJ line 4: face corner `1\\x00o` does not start with an integer vertex index");
+}
+
 TEST(ObjReaderTest, CoordinatesAreTheFileDecimalsExactly) {
   const PolygonSoup soup = ReadOrFail("v 16.104799 0.1 -1.0000000000000002\n");
   EXPECT_EQ(soup.vertices[0], Vec3(16.104799, 0.1, -1.0000000000000002));

@@ -78,8 +78,7 @@ TEST(OffReaderTest, ErrorsNameTheLineAndWhatWasExpected) {
               HasSubstr("face 1 has 2 vertices; a face needs at least 3"));
   EXPECT_THAT(Error("OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3M\xcc"
                     "0 2 4\n"),
-              HasSubstr("OFF line 8: face 1: `3M\xcc"
-                        "0` is not a number"));
+              HasSubstr("OFF line 8: face 1: `3M\\xcc\\x30` is not a number"));
   EXPECT_THAT(Error("OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3 red\n"),
               HasSubstr("OFF line 8: face 1: `red` after its values is not a number"));
   EXPECT_THAT(Error(std::string(kSquare) + "3 0 1 3\n"),

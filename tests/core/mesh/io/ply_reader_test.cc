@@ -45,6 +45,12 @@ TEST(PlyReaderTest, ReadsAsciiVerticesAndFaces) {
   EXPECT_THAT(Polygons(soup), ElementsAre(Polygon{0, 1, 2}));
 }
 
+TEST(PlyReaderTest, TheMagicIsTakenInAnyCase) {
+  std::string text = kAsciiTriangle;
+  text.replace(0, 3, "plY");
+  EXPECT_THAT(Polygons(ReadOrFail(text)), ElementsAre(Polygon{0, 1, 2}));
+}
+
 TEST(PlyReaderTest, AsciiDecimalsAreReadExactlyWhateverTheDeclaredType) {
   // Declared float, written with 17 digits: the double the digits name, not a float.
   const PolygonSoup soup = ReadOrFail(
@@ -205,7 +211,7 @@ TEST(PlyReaderTest, HeaderErrorsNameTheLine) {
   EXPECT_THAT(Error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float16 x\nend_header\n"),
               HasSubstr("PLY header line 4: expected `property <type> <name>`"));
   EXPECT_THAT(Error("ply\nformat ascii 1.0\nelement vertex 1\nproperty\x02ply\nend_header\n"),
-              HasSubstr("PLY header line 4: `property\x02ply` is not a PLY header line"));
+              HasSubstr("PLY header line 4: `property\\x02ply` is not a PLY header line"));
   EXPECT_THAT(Error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty "
                     "float y\nend_header\n0 0\n"),
               HasSubstr("PLY header line 3: the `vertex` element needs scalar properties x, y"));

@@ -65,5 +65,11 @@ TEST(WithoutCommentTest, CutsAtTheFirstHash) {
   EXPECT_EQ(WithoutComment("f 1 2 3"), "f 1 2 3");
 }
 
+TEST(PrintableTest, EscapesControlBytesAndShortensLongTokens) {
+  EXPECT_EQ(Printable("1.5"), "1.5");
+  EXPECT_EQ(Printable(absl::string_view("1\0o\x02\xff", 5)), "1\\x00o\\x02\\xff");
+  EXPECT_EQ(Printable(std::string(50, 'n')), std::string(40, 'n') + "...");
+}
+
 }  // namespace
 }  // namespace graspd
