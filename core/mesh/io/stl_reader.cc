@@ -226,8 +226,9 @@ bool StartsWithSolid(absl::string_view bytes) {
 }  // namespace
 
 absl::StatusOr<PolygonSoup> ReadStl(absl::string_view bytes) {
-  RETURN_IF_ERROR(RejectCompressed(bytes, "STL"));
+  // A binary header is 80 arbitrary bytes, so the size decides first (even over gzip's magic).
   if (SizeMatchesCount(bytes)) return ReadBinary(bytes);
+  RETURN_IF_ERROR(RejectCompressed(bytes, "STL"));
   if (StartsWithSolid(bytes)) {
     const absl::string_view text =
         absl::StartsWith(bytes, "\xEF\xBB\xBF") ? bytes.substr(3) : bytes;

@@ -165,6 +165,11 @@ TEST(StlReaderTest, RoundTripsAreBitExact) {
 
 TEST(StlReaderTest, GzipDataIsRecognised) {
   EXPECT_THAT(Error("\x1f\x8b\x08\x08"), HasSubstr("compressed data: decompress it first"));
+  // A binary header may start with those bytes too: the size matching the count decides.
+  std::string file = testing::WriteBinaryStl(FloatOctahedron());
+  file[0] = '\x1f';
+  file[1] = '\x8b';
+  EXPECT_EQ(ReadOrFail(file).num_polygons(), 8);
 }
 
 TEST(StlReaderTest, EveryTruncationOfABinaryFileIsAnError) {
