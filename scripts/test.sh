@@ -23,7 +23,7 @@ ctest --preset asan
 scripts/build.sh tsan
 ctest --preset tsan
 # libFuzzer (clang, ASan + UBSan) on the upload -> load -> validate -> hierarchy path and on
-# request decoding, 60 s each (tests/fuzz/README.md).
+# request decoding, and on the OBJ, PLY, STL and OFF readers, 60 s each (tests/fuzz/README.md).
 FUZZ_SEED=1 scripts/fuzz.sh 60
 # The container image (docker/): build, health, a plan through the Python client, SIGTERM drain.
 # Needs root for podman; GRASPD_CONTAINER_TEST=0 skips it.
