@@ -16,12 +16,20 @@ target_link_libraries(graspd_server_core
 graspd_set_warnings(graspd_server_core)
 add_library(graspd::server_core ALIAS graspd_server_core)
 
+# Certifying a planned answer (PlanRequest.certify, graspctl plan --certify): core types only,
+# so the service and graspctl's in-process plan share it.
+add_library(graspd_plan_certification STATIC plan_certification.cc)
+target_link_libraries(graspd_plan_certification PUBLIC graspd_core absl::status absl::statusor
+  absl::strings)
+graspd_set_warnings(graspd_plan_certification)
+
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
 find_package(gRPC CONFIG REQUIRED)
 add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
   server_stats.cc security.cc listen_address.cc)
 target_link_libraries(graspd_service
-  PUBLIC graspd_server_core graspd_proto gRPC::grpc++ absl::str_format PRIVATE OpenSSL::Crypto)
+  PUBLIC graspd_server_core graspd_plan_certification graspd_proto gRPC::grpc++ absl::str_format
+    PRIVATE OpenSSL::Crypto)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
 

@@ -436,6 +436,7 @@ struct PlanJob {
   SolverParameters params;
   RestartOptions restart_options;
   PlanBudget budget;  // active: plan within it instead of restart_options.restarts runs
+  std::optional<CertifyBudget> certify;  // set: certify the answer after the solve
   Clock::time_point submitted;
 };
 
@@ -489,6 +490,11 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
       const absl::Status starts = CheckBudgetStarts(*init, restarts);
       if (!starts.ok()) return ToGrpcStatus(starts);
     }
+    if (request.has_certify()) {
+      absl::StatusOr<CertifyBudget> certify = CertifyBudgetFromProto(request.certify());
+      if (!certify.ok()) return ToGrpcStatus(certify.status());
+      job.certify = *certify;
+    }
     if (request.initial_faces_size() > 0 && job.restart_options.init != InitMethod::kGiven) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "initial_faces is only used with INIT_METHOD_GIVEN: leave init_method unset (or "
@@ -537,11 +543,16 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
                 "PlanRequest names no mesh: set mesh_id or inline_mesh"};
     }
     job.restart_options.stop = &stream_->stop();
-    stream_->SetParamsDigest(PlanParamsDigest(job.params, job.restart_options, job.budget));
+    stream_->SetParamsDigest(
+        PlanParamsDigest(job.params, job.restart_options, job.budget, job.certify));
     stream_->AddLogField("restarts", absl::StrCat(restarts));
     if (job.budget.active()) {
       stream_->AddLogField("budget",
                            absl::StrCat(job.budget.seconds, "s/", job.budget.evaluations, "evals"));
+    }
+    if (job.certify.has_value()) {
+      stream_->AddLogField("certify",
+                           absl::StrCat(job.certify->seconds, "s/", job.certify->nodes, "nodes"));
     }
     CopyDeadline(context, &stream_->stop());
     job.submitted = Clock::now();
@@ -693,12 +704,43 @@ void RunPlan(PlanJob& job) {
     if (stop.StopRequested()) return StoppedStatus(stop, service.drain());
     if (!result.ok()) return ToGrpcStatus(result.status());
 
+    // On this worker, with its own budget; the call's stop token ends it too, and then the
+    // call ends stopped (its bound is only reported to a call still alive).
+    std::optional<PlanCertification> certification;
+    if (job.certify.has_value()) {
+      auto on_bound = [&](const CertifyProgress& progress) {
+        try {
+          v1::PlanResponse message;
+          CertifyProgressToProto(progress, message.mutable_bound_update());
+          stream.PushUpdate(std::move(message));
+        } catch (...) {
+          callback_failed = true;
+          stop.RequestStop();
+        }
+      };
+      absl::StatusOr<PlanCertification> certified = CertifyPlannedAnswer(
+          **hierarchy, job.params, result->best().final_grasp, *job.certify, &stop, on_bound);
+      if (callback_failed) {
+        return {grpc::StatusCode::INTERNAL, "internal error while streaming a bound update"};
+      }
+      if (stop.StopRequested()) return StoppedStatus(stop, service.drain());
+      if (!certified.ok()) return ToGrpcStatus(certified.status());
+      stream.AddLogField("certify_ms", Millis(certified->seconds));
+      stream.AddLogField("gap", absl::StrFormat("%.4f", certified->gap));
+      certification = std::move(*certified);
+    }
+
     v1::PlanResponse message;
     v1::PlanResult& out = *message.mutable_result();
     out.set_mesh_id(record.id);
-    GraspToProto(result->best().final_grasp, out.mutable_best());
+    GraspToProto(certification.has_value() ? certification->best : result->best().final_grasp,
+                 out.mutable_best());
+    if (certification.has_value()) OptimalityToProto(*certification, out.mutable_optimality());
     out.set_best_run(result->best_run);
-    out.set_warning(AnswerWarning(*result, job.params));
+    // A certificate's reachable grasp answers the warning about an unreachable one.
+    if (!certification.has_value() || !certification->from_certificate) {
+      out.set_warning(AnswerWarning(*result, job.params));
+    }
     if (budget_report.has_value()) *out.mutable_budget() = *budget_report;
     for (const RunResult& run : result->runs) RunResultToProto(run, out.add_runs());
     out.set_hierarchy_from_cache(from_cache);

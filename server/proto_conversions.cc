@@ -169,6 +169,29 @@ absl::StatusOr<MeshFormat> MeshFormatFromProto(v1::MeshFormat format,
   }
 }
 
+absl::StatusOr<CertifyBudget> CertifyBudgetFromProto(const v1::CertifyOptions& proto) {
+  return MakeCertifyBudget(proto.seconds(), proto.nodes());
+}
+
+void CertifyProgressToProto(const CertifyProgress& progress, v1::BoundUpdate* out) {
+  out->set_upper_bound(progress.upper_bound);
+  out->set_incumbent_q(progress.incumbent_q);
+  out->set_gap(progress.gap);
+  out->set_nodes(progress.nodes);
+  out->set_evaluations(progress.evaluations);
+  out->set_elapsed_seconds(progress.seconds);
+}
+
+void OptimalityToProto(const PlanCertification& certification, v1::Optimality* out) {
+  out->set_upper_bound(certification.upper_bound);
+  out->set_gap(certification.gap);
+  out->set_exact(certification.exact);
+  out->set_nodes(certification.nodes);
+  out->set_evaluations(certification.evaluations);
+  out->set_seconds(certification.seconds);
+  out->set_from_certificate(certification.from_certificate);
+}
+
 void Vec3ToProto(const Vec3& v, v1::Vec3* out) {
   out->set_x(v.x());
   out->set_y(v.y());

@@ -18,6 +18,7 @@
 #include "graspd/v1/graspd.pb.h"
 #include "grpcpp/support/status.h"
 #include "server/mesh_store.h"
+#include "server/plan_certification.h"
 
 namespace graspd::server {
 
@@ -43,6 +44,13 @@ v1::InitMethod InitMethodToProto(InitMethod method);
 // Unset fields are 0 (no limit); InvalidArgument for a budget message with neither field above
 // 0 or a value out of range (ValidatePlanBudget).
 absl::StatusOr<PlanBudget> PlanBudgetFromProto(const v1::PlanBudget& proto);
+
+// PlanRequest.certify: unset or 0 fields as CertifyOptions documents; InvalidArgument naming
+// the field and its range for a value out of range (MakeCertifyBudget).
+absl::StatusOr<CertifyBudget> CertifyBudgetFromProto(const v1::CertifyOptions& proto);
+void CertifyProgressToProto(const CertifyProgress& progress, v1::BoundUpdate* out);
+// PlanResult.optimality (the certified best grasp itself goes to PlanResult.best).
+void OptimalityToProto(const PlanCertification& certification, v1::Optimality* out);
 
 // The format hint: `format` if given, else guessed from `file_name` (kAuto if unknown).
 // InvalidArgument for a value the enum does not have.

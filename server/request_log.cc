@@ -63,7 +63,8 @@ std::string ChooseRequestId(std::optional<absl::string_view> client_id) {
 }
 
 std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options,
-                                const PlanBudget& budget) {
+                                const PlanBudget& budget,
+                                const std::optional<CertifyBudget>& certify) {
   std::string text = absl::StrCat(
       "plan/1 m=", params.contacts, " ", Friction(params.friction), " alpha=", Number(params.alpha),
       " r=", Number(params.reach_bound), " u=", params.coarsening_steps, " o=", params.top_faces,
@@ -81,6 +82,10 @@ std::string CanonicalPlanParams(const SolverParameters& params, const RestartOpt
   if (options.init == InitMethod::kGiven) {
     absl::StrAppend(&text, " faces=", absl::StrJoin(options.initial_faces, ","));
   }
+  if (certify.has_value()) {
+    absl::StrAppend(&text, " certify_s=", Number(certify->seconds),
+                    " certify_nodes=", certify->nodes);
+  }
   return text;
 }
 
@@ -91,8 +96,9 @@ std::string CanonicalQualityParams(const FrictionModel& friction, double alpha,
 }
 
 std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options,
-                             const PlanBudget& budget) {
-  return Digest(CanonicalPlanParams(params, options, budget));
+                             const PlanBudget& budget,
+                             const std::optional<CertifyBudget>& certify) {
+  return Digest(CanonicalPlanParams(params, options, budget, certify));
 }
 
 std::string QualityParamsDigest(const FrictionModel& friction, double alpha, double reach_bound) {

@@ -22,6 +22,7 @@
 #include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
+#include "server/plan_certification.h"
 
 namespace graspd::server {
 
@@ -46,14 +47,17 @@ inline constexpr size_t kParamsDigestLength = 12;
 // Digests of the *effective* parameters (after defaults), so requests that mean the same share
 // one: the first kParamsDigestLength hex digits of SHA-256 of a canonical text. For Plan, the
 // restart options are normalised as the solver uses them (`restarts` only counts for random
-// initialisation, `initial_faces` only for given faces; the stop token is ignored).
+// initialisation, `initial_faces` only for given faces; the stop token is ignored). A certified
+// plan (`certify`, its budget after defaults) digests differently from the same plan without.
 std::string PlanParamsDigest(const SolverParameters& params, const RestartOptions& options,
-                             const PlanBudget& budget = {});
+                             const PlanBudget& budget = {},
+                             const std::optional<CertifyBudget>& certify = std::nullopt);
 std::string QualityParamsDigest(const FrictionModel& friction, double alpha, double reach_bound);
 
 // The canonical texts behind the digests (for tests and debugging).
 std::string CanonicalPlanParams(const SolverParameters& params, const RestartOptions& options,
-                                const PlanBudget& budget = {});
+                                const PlanBudget& budget = {},
+                                const std::optional<CertifyBudget>& certify = std::nullopt);
 std::string CanonicalQualityParams(const FrictionModel& friction, double alpha, double reach_bound);
 
 // One finished request.

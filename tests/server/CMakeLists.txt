@@ -8,6 +8,9 @@ graspd_add_test(server_mesh_store_test SOURCES mesh_store_test.cc
   LIBS graspd_server_core graspd_test_support TIMEOUT 120)
 graspd_add_test(server_worker_pool_test SOURCES worker_pool_test.cc LIBS graspd_server_core
   TIMEOUT 120)
+# Certifying a planned answer (PlanRequest.certify) on core types, without a server.
+graspd_add_test(server_plan_certification_test SOURCES plan_certification_test.cc
+  LIBS graspd_plan_certification graspd_search_test_support TIMEOUT 300)
 graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_service)
 graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
