@@ -18,7 +18,8 @@ add_library(graspctl_lib STATIC
   graspctl/command_line.cc graspctl/output.cc graspctl/result_json.cc graspctl/solver_flags.cc
   graspctl/quality_command.cc graspctl/plan_command.cc graspctl/remote_commands.cc
   graspctl/html_page.cc graspctl/view_command.cc)
-target_link_libraries(graspctl_lib PUBLIC graspd_core graspd_client nlohmann_json::nlohmann_json
+target_link_libraries(graspctl_lib PUBLIC graspd_core graspd_client graspd_plan_certification
+  nlohmann_json::nlohmann_json
   absl::str_format graspd_viewer_bundle)
 graspd_set_warnings(graspctl_lib)
 

@@ -1,6 +1,7 @@
 // graspctl's subcommands. Each returns the process exit code and prints its own errors.
 #pragma once
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
+#include "server/plan_certification.h"
 
 namespace graspd::cli {
 
@@ -27,9 +29,11 @@ int RunViewCommand(const std::vector<std::string>& args);
 // The value flags every remote subcommand takes: --server, --timeout, --tls-ca FILE|system,
 // --tls-cert FILE, --tls-key FILE, --token-file FILE.
 std::set<std::string> RemoteValueFlags();
-// graspctl plan MESH --server HOST:PORT ...: what `plan` does, solved by the server.
+// graspctl plan MESH --server HOST:PORT ...: what `plan` does, solved (and with `certify`
+// certified) by the server.
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
-                  const RestartOptions& options, const PlanBudget& budget);
+                  const RestartOptions& options, const PlanBudget& budget,
+                  const std::optional<server::CertifyBudget>& certify);
 // graspctl upload MESH [--format F] [--json OUT]: stores the mesh, prints its id and stats.
 int RunUploadCommand(const std::vector<std::string>& args);
 // graspctl evaluate MESH --faces F1,F2,... [quality parameters] [--json OUT]: Q, R, theta.

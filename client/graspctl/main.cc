@@ -15,6 +15,10 @@ usage (in-process):
                 [--json OUT]
   graspctl plan MESH [parameters] --budget SECONDS [--budget-evals N] [--seed S]
       (anytime: runs from diverse starts until the budget is spent; prints each new best)
+  graspctl plan MESH ... --certify [--certify-seconds S] [--certify-nodes N]
+      (then bounds the best reachable Q of level 0: prints the bound as it tightens and
+       "optimality: gap <= X %" or "certified optimal"; default 1 s, S 0..600, N 0..10^9;
+       a better grasp the search finds becomes the answer; also with --server)
   graspctl sample MESH --samples N [parameters] [--seed S] [--json OUT]
   graspctl quality FILE.json
   graspctl plan MESH ... --html OUT.html   (also: a self-contained 3-D viewer page)

@@ -23,7 +23,10 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   value_flags.merge(RestartValueFlags());
   value_flags.merge(RemoteValueFlags());  // --server, --timeout, --tls-*, --token-file
   value_flags.insert("html");             // the viewer page (html_page.h)
-  auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
+  value_flags.merge(CertifyValueFlags());
+  std::set<std::string> switches = SolverSwitches();
+  switches.insert(kCertifySwitch);
+  auto cl = CommandLine::Parse(args, value_flags, switches);
   if (!cl.ok()) return Fail("plan", cl.status());
   if (cl->positional().size() != 1) {
     std::cerr << "usage: graspctl plan MESH [parameters] [--server HOST:PORT] [--json OUT] "
@@ -37,13 +40,15 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   if (!options.ok()) return Fail("plan", options.status());
   auto budget = ParsePlanBudget(*cl, *options);
   if (!budget.ok()) return Fail("plan", budget.status());
+  auto certify = ParseCertifyBudget(*cl);
+  if (!certify.ok()) return Fail("plan", certify.status());
   if (cl->Has("html") && !ViewerAvailable()) return Fail("plan", ViewerUnavailableError());
   if (cl->Has("html") && cl->Has("server")) {
     std::cerr << "graspctl plan: --html needs the hierarchy, which stays on the server: write "
                  "--json PLAN.json and run graspctl view PLAN.json MESH --html OUT.html\n";
     return 2;
   }
-  if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options, *budget);
+  if (cl->Has("server")) return RunRemotePlan(*cl, *params, *options, *budget, *certify);
   auto threads = cl->GetInt("threads", std::max(1u, std::thread::hardware_concurrency()));
   if (!threads.ok()) return Fail("plan", threads.status());
 
@@ -90,9 +95,22 @@ int RunPlanCommand(const std::vector<std::string>& args) {
   if (const std::string warning = AnswerWarning(*result, *params); !warning.empty()) {
     std::cerr << "graspctl plan: warning: " << warning << "\n";
   }
+  // The same certification a server runs (server/plan_certification.h), on this thread.
+  std::optional<server::PlanCertification> certification;
+  if (certify->has_value()) {
+    auto on_bound = [&](const server::CertifyProgress& progress) {
+      std::cout << BoundUpdateLine(progress) << std::endl;
+    };
+    auto certified = server::CertifyPlannedAnswer(hierarchy, *params, result->best().final_grasp,
+                                                  **certify, nullptr, on_bound);
+    if (!certified.ok()) return Fail("plan", certified.status());
+    certification = std::move(*certified);
+    std::cout << OptimalityLine(*certification) << "\n";
+  }
   nlohmann::json plan = PlanJson(SummarizeHierarchy(mesh_file, hierarchy, loaded->build_seconds),
                                  *params, *result, seconds);
   if (budget_result.has_value()) plan["budget"] = BudgetJson(*budget, *budget_result);
+  if (certification.has_value()) plan["optimality"] = OptimalityJson(**certify, *certification);
   if (cl->Has("json")) {
     const std::string out = cl->GetString("json", "");
     if (!WriteJsonFile(out, plan)) {

@@ -170,7 +170,8 @@ std::set<std::string> RemoteValueFlags() {
 }
 
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
-                  const RestartOptions& options, const PlanBudget& budget) {
+                  const RestartOptions& options, const PlanBudget& budget,
+                  const std::optional<server::CertifyBudget>& certify) {
   auto client_options = ClientOptionsFrom(cl);
   if (!client_options.ok()) return Fail("plan", client_options.status());
   absl::StatusOr<GraspdClient> connected = Connect(cl, *client_options);
@@ -190,6 +191,10 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
     request.mutable_budget()->set_seconds(budget.seconds);
     request.mutable_budget()->set_evaluations(budget.evaluations);
   }
+  if (certify.has_value()) {
+    request.mutable_certify()->set_seconds(certify->seconds);
+    request.mutable_certify()->set_nodes(certify->nodes);
+  }
 
   std::cout << "mesh " << mesh_file << " (id " << mesh->id().substr(0, 12) << "): planning on "
             << client.address() << std::endl;
@@ -206,7 +211,16 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
     best.evaluations = update.evaluations();
     std::cout << BestUpdateLine(best) << std::endl;
   };
-  auto plan = client.Plan(*mesh, request, on_level, on_best);
+  auto on_bound = [](const v1::BoundUpdate& update) {
+    std::cout << BoundUpdateLine({.upper_bound = update.upper_bound(),
+                                  .incumbent_q = update.incumbent_q(),
+                                  .gap = update.gap(),
+                                  .nodes = update.nodes(),
+                                  .evaluations = update.evaluations(),
+                                  .seconds = update.elapsed_seconds()})
+              << std::endl;
+  };
+  auto plan = client.Plan(*mesh, request, on_level, on_best, on_bound);
   if (!plan.ok()) return Fail("plan", plan.status());
   const v1::PlanResult& result = plan->result;
   std::cout << absl::StrFormat(
@@ -219,6 +233,20 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
   std::cout << BestLine(result.best_run(), restarts.best().final_grasp, plan->seconds) << "\n";
   if (!result.warning().empty()) {
     std::cerr << "graspctl plan: warning: " << result.warning() << "\n";
+  }
+  // The server's certification in the form the in-process plan prints and writes.
+  std::optional<server::PlanCertification> certification;
+  if (result.has_optimality()) {
+    const v1::Optimality& o = result.optimality();
+    certification = server::PlanCertification{.best = client::GraspReportFromProto(result.best()),
+                                              .from_certificate = o.from_certificate(),
+                                              .upper_bound = o.upper_bound(),
+                                              .gap = o.gap(),
+                                              .exact = o.exact(),
+                                              .nodes = o.nodes(),
+                                              .evaluations = o.evaluations(),
+                                              .seconds = o.seconds()};
+    std::cout << OptimalityLine(*certification) << "\n";
   }
   if (result.has_budget()) {
     std::cout << absl::StrFormat(
@@ -252,6 +280,9 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                    {"evaluations", b.evaluations()},
                    {"coarse_evaluations", b.coarse_evaluations()},
                    {"seconds", b.seconds()}};
+  }
+  if (certification.has_value() && certify.has_value()) {
+    j["optimality"] = OptimalityJson(*certify, *certification);
   }
   return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
 }

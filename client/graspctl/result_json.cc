@@ -1,5 +1,6 @@
 #include "client/graspctl/result_json.h"
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 
@@ -180,6 +181,58 @@ nlohmann::json BudgetJson(const PlanBudget& budget, const BudgetResult& r) {
           {"evaluations", r.evaluations},
           {"coarse_evaluations", r.coarse_evaluations},
           {"seconds", r.seconds}};
+}
+
+namespace {
+
+// 4812 as "4,812": node counts run to millions.
+std::string WithThousands(int64_t n) {
+  std::string digits = absl::StrCat(n < 0 ? -n : n);
+  std::string out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return n < 0 ? "-" + out : out;
+}
+
+}  // namespace
+
+std::string BoundUpdateLine(const server::CertifyProgress& p) {
+  return absl::StrFormat("bound: Q <= %.6f  best Q %.6f  gap %.1f %%  nodes %s  evals %lld  %.3fs",
+                         p.upper_bound, p.incumbent_q, 100 * p.gap, WithThousands(p.nodes),
+                         static_cast<long long>(p.evaluations), p.seconds);
+}
+
+std::string OptimalityLine(const server::PlanCertification& c) {
+  const std::string after = absl::StrFormat("bound %.4g after %.2f s, %s nodes", c.upper_bound,
+                                            c.seconds, WithThousands(c.nodes));
+  std::string line = c.exact && c.best.reachable
+                         ? absl::StrFormat("optimality: certified optimal (%s)", after)
+                         : absl::StrFormat("optimality: gap <= %.1f %% (%s)", 100 * c.gap, after);
+  if (c.from_certificate) {
+    absl::StrAppend(&line,
+                    absl::StrFormat("\nthe certificate found a better grasp: faces %s  Q %g  "
+                                    "R %g  theta %g  (the answer)",
+                                    absl::StrJoin(c.best.faces, " "), c.best.q, c.best.reachability,
+                                    c.best.theta));
+  }
+  return line;
+}
+
+nlohmann::json OptimalityJson(const server::CertifyBudget& budget,
+                              const server::PlanCertification& c) {
+  nlohmann::json j = {{"seconds_asked", budget.seconds},
+                      {"nodes_asked", budget.nodes},
+                      {"upper_bound", c.upper_bound},
+                      {"gap", c.gap},
+                      {"exact", c.exact},
+                      {"nodes", c.nodes},
+                      {"evaluations", c.evaluations},
+                      {"seconds", c.seconds},
+                      {"from_certificate", c.from_certificate}};
+  if (c.from_certificate) j["grasp"] = GraspJson(c.best);
+  return j;
 }
 
 }  // namespace graspd::cli

@@ -9,6 +9,7 @@
 #include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "nlohmann/json.hpp"
+#include "server/plan_certification.h"
 
 namespace graspd::cli {
 
@@ -54,5 +55,15 @@ std::string StartName(InitMethod start);
 std::string BestUpdateLine(const BestUpdate& best);
 std::string BudgetLine(const BudgetResult& result);
 nlohmann::json BudgetJson(const PlanBudget& budget, const BudgetResult& result);
+
+// Certification (plan --certify): one line per streamed bound update, the closing line
+// ("optimality: gap <= 12.3 % (bound 0.0512 after 1.00 s, 4,812 nodes)" or "certified
+// optimal"), and the `optimality` object (seconds_asked, nodes_asked; upper_bound, gap, exact,
+// nodes, evaluations, seconds, from_certificate; grasp: the certificate's grasp, which is the
+// answer, iff from_certificate).
+std::string BoundUpdateLine(const server::CertifyProgress& progress);
+std::string OptimalityLine(const server::PlanCertification& certification);
+nlohmann::json OptimalityJson(const server::CertifyBudget& budget,
+                              const server::PlanCertification& certification);
 
 }  // namespace graspd::cli

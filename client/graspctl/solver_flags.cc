@@ -117,6 +117,17 @@ absl::StatusOr<PlanBudget> ParsePlanBudget(const CommandLine& cl, const RestartO
   return budget;
 }
 
+std::set<std::string> CertifyValueFlags() { return {"certify-seconds", "certify-nodes"}; }
+
+absl::StatusOr<std::optional<server::CertifyBudget>> ParseCertifyBudget(const CommandLine& cl) {
+  if (!cl.Has(kCertifySwitch) && !cl.Has("certify-seconds") && !cl.Has("certify-nodes")) {
+    return std::nullopt;
+  }
+  ASSIGN_OR_RETURN(double seconds, cl.GetDouble("certify-seconds", 0.0));
+  ASSIGN_OR_RETURN(int64_t nodes, cl.GetInt("certify-nodes", 0));
+  return server::MakeCertifyBudget(seconds, nodes, "--certify-");
+}
+
 absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl) {
   RestartOptions options;
   const std::string init = cl.GetString("init", cl.Has("faces") ? "given" : "random");

@@ -1,6 +1,7 @@
 // The solver flags `plan` and `sample` share, and loading a mesh file into a hierarchy.
 #pragma once
 
+#include <optional>
 #include <set>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
+#include "server/plan_certification.h"
 
 namespace graspd::cli {
 
@@ -35,6 +37,13 @@ absl::StatusOr<RestartOptions> ParseRestartOptions(const CommandLine& cl);
 // --budget SECONDS and --budget-evals N; inactive if neither is given. InvalidArgument for a
 // value out of range or a budget with --restarts / --init kmeans|coarse.
 absl::StatusOr<PlanBudget> ParsePlanBudget(const CommandLine& cl, const RestartOptions& options);
+
+// --certify (a switch), --certify-seconds S and --certify-nodes N (either implies --certify):
+// nullopt without any of them; both 0 or unset mean 1 s. InvalidArgument naming the flag for a
+// value out of range.
+std::set<std::string> CertifyValueFlags();
+inline constexpr char kCertifySwitch[] = "certify";
+absl::StatusOr<std::optional<server::CertifyBudget>> ParseCertifyBudget(const CommandLine& cl);
 
 struct LoadedHierarchy {
   MeshHierarchy hierarchy;

@@ -155,7 +155,8 @@ absl::StatusOr<v1::UploadMeshResponse> GraspdClient::Upload(const MeshSource& me
 
 absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& request,
                                                    const LevelUpdateCallback& on_level,
-                                                   const BestUpdateCallback& on_best) const {
+                                                   const BestUpdateCallback& on_best,
+                                                   const BoundUpdateCallback& on_bound) const {
   const Clock::time_point start = Clock::now();
   grpc::ClientContext context;
   Prepare(&context);
@@ -170,6 +171,9 @@ absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& reques
     } else if (message.has_best_update()) {
       if (on_best) on_best(message.best_update());
       outcome.best_updates.push_back(std::move(*message.mutable_best_update()));
+    } else if (message.has_bound_update()) {
+      if (on_bound) on_bound(message.bound_update());
+      outcome.bound_updates.push_back(std::move(*message.mutable_bound_update()));
     } else if (message.has_result()) {
       outcome.result = std::move(*message.mutable_result());
       has_result = true;
@@ -188,15 +192,16 @@ absl::StatusOr<PlanOutcome> GraspdClient::PlanAsIs(const v1::PlanRequest& reques
 
 absl::StatusOr<PlanOutcome> GraspdClient::Plan(const MeshSource& mesh, v1::PlanRequest request,
                                                const LevelUpdateCallback& on_level,
-                                               const BestUpdateCallback& on_best) const {
+                                               const BestUpdateCallback& on_best,
+                                               const BoundUpdateCallback& on_bound) const {
   const Clock::time_point start = Clock::now();
   request.set_mesh_id(mesh.id());
-  absl::StatusOr<PlanOutcome> outcome = PlanAsIs(request, on_level, on_best);
+  absl::StatusOr<PlanOutcome> outcome = PlanAsIs(request, on_level, on_best, on_bound);
   // NOT_FOUND comes before any update: the server does not hold the mesh (any more).
   if (outcome.status().code() == absl::StatusCode::kNotFound) {
     absl::StatusOr<v1::UploadMeshResponse> uploaded = Upload(mesh);
     if (!uploaded.ok()) return uploaded.status();
-    outcome = PlanAsIs(request, on_level, on_best);
+    outcome = PlanAsIs(request, on_level, on_best, on_bound);
     if (outcome.ok()) outcome->uploaded = true;
   }
   if (outcome.ok()) outcome->seconds = SecondsSince(start);

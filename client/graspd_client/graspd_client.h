@@ -67,14 +67,16 @@ absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
 
 using LevelUpdateCallback = std::function<void(const v1::LevelUpdate&)>;
 using BestUpdateCallback = std::function<void(const v1::BestUpdate&)>;
+using BoundUpdateCallback = std::function<void(const v1::BoundUpdate&)>;
 
 struct PlanOutcome {
   v1::PlanResult result;
-  std::vector<v1::LevelUpdate> updates;      // every update, in arrival order
-  std::vector<v1::BestUpdate> best_updates;  // budget planning: every new best, in order
-  bool uploaded = false;                     // the server lacked the mesh: it was uploaded
-  double seconds = 0.0;                      // client wall time of the whole call(s)
-  std::string request_id;                    // the server's x-request-id, if it sent one
+  std::vector<v1::LevelUpdate> updates;        // every update, in arrival order
+  std::vector<v1::BestUpdate> best_updates;    // budget planning: every new best, in order
+  std::vector<v1::BoundUpdate> bound_updates;  // request.certify: the bound as it tightened
+  bool uploaded = false;                       // the server lacked the mesh: it was uploaded
+  double seconds = 0.0;                        // client wall time of the whole call(s)
+  std::string request_id;                      // the server's x-request-id, if it sent one
 };
 
 class GraspdClient {
@@ -89,15 +91,18 @@ class GraspdClient {
 
   // Plans on `mesh` with `request`'s parameters (its mesh field is replaced by mesh.id()),
   // uploading the mesh and retrying once if the server does not have it. `on_level` (may be
-  // null) sees every LevelUpdate as it arrives, on the calling thread, and `on_best` every
-  // BestUpdate (budget planning).
+  // null) sees every LevelUpdate as it arrives, on the calling thread, `on_best` every
+  // BestUpdate (budget planning) and `on_bound` every BoundUpdate (request.certify set: the
+  // certified bound as it tightens; result.optimality then holds the last one).
   absl::StatusOr<PlanOutcome> Plan(const MeshSource& mesh, v1::PlanRequest request,
                                    const LevelUpdateCallback& on_level = nullptr,
-                                   const BestUpdateCallback& on_best = nullptr) const;
+                                   const BestUpdateCallback& on_best = nullptr,
+                                   const BoundUpdateCallback& on_bound = nullptr) const;
   // Sends `request` as it is (a mesh id or an inline mesh): no upload, no retry.
   absl::StatusOr<PlanOutcome> PlanAsIs(const v1::PlanRequest& request,
                                        const LevelUpdateCallback& on_level = nullptr,
-                                       const BestUpdateCallback& on_best = nullptr) const;
+                                       const BestUpdateCallback& on_best = nullptr,
+                                       const BoundUpdateCallback& on_bound = nullptr) const;
 
   // Q, R and theta of the grasp on level-0 `faces` of `mesh` (uploaded if the server lacks it).
   absl::StatusOr<v1::Grasp> Evaluate(const MeshSource& mesh, absl::Span<const int32_t> faces,
