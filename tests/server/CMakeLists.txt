@@ -16,6 +16,9 @@ graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS g
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)
+# PlanRequest.certify against the real graspd binary.
+graspd_add_test(server_plan_certify_test SOURCES plan_certify_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
 # TLS, mutual TLS and bearer tokens against the real graspd binary (certificates made at test
 # time by tests/make_test_certs.sh with the openssl CLI).
 graspd_add_test(server_tls_auth_test SOURCES tls_auth_test.cc
