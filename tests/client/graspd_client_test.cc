@@ -104,6 +104,28 @@ TEST_F(GraspdClientTest, TheFinalGraspIsTheCoreLibrarysForTheSameSeed) {
   }
 }
 
+TEST_F(GraspdClientTest, ACertifiedPlanStreamsItsBoundsAndReturnsTheOptimality) {
+  GraspdClient client(server_.address());
+  v1::PlanRequest request = SeededRequest(1, 1);
+  request.mutable_certify()->set_nodes(2000);
+  std::vector<v1::BoundUpdate> seen;
+  absl::StatusOr<PlanOutcome> plan = client.Plan(
+      Spot(), request, nullptr, nullptr, [&](const v1::BoundUpdate& b) { seen.push_back(b); });
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_TRUE(plan->result.has_optimality());
+  const v1::Optimality& o = plan->result.optimality();
+  EXPECT_GE(o.upper_bound(), plan->result.best().q());
+  EXPECT_GE(o.gap(), 0.0);
+  EXPECT_LE(o.gap(), 1.0);
+  EXPECT_EQ(o.nodes(), 2000);
+  ASSERT_FALSE(plan->bound_updates.empty());
+  EXPECT_EQ(seen.size(), plan->bound_updates.size());
+  for (size_t i = 1; i < seen.size(); ++i) {
+    EXPECT_LE(seen[i].upper_bound(), seen[i - 1].upper_bound()) << i;
+  }
+  EXPECT_EQ(seen.back().upper_bound(), o.upper_bound());
+}
+
 TEST(GraspdClientRestartTest, ARestartedServerGetsTheMeshAgainWithoutTheCallerNoticing) {
   const MeshSource mesh = Spot();
   std::vector<int32_t> faces;

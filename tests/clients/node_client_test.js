@@ -367,6 +367,35 @@ test('a deadline that has passed rejects with DEADLINE_EXCEEDED', async () => {
   await rejectsWith(client.plan(SPOT, { restarts: 50, timeoutMs: 1 }), 'DEADLINE_EXCEEDED');
 });
 
+test('certify streams tightening bounds and reports the optimality', async () => {
+  const seen = [];
+  const { result, boundUpdates } = await client.plan(SPOT, {
+    seed: 1,
+    parameters: { reach_bound: 0.133 },
+    certify: { nodes: 2000 },
+    onBound: (b) => seen.push(b),
+  });
+  const optimality = result.optimality;
+  assert.ok(optimality, 'result.optimality must be set with certify');
+  assert.ok(result.best.reachable);
+  assert.ok(optimality.upper_bound >= result.best.q);
+  assert.ok(optimality.gap >= 0 && optimality.gap <= 1, `gap ${optimality.gap}`);
+  assert.equal(Number(optimality.nodes), 2000);
+  assert.equal(seen.length, boundUpdates.length);
+  assert.ok(boundUpdates.length >= 1);
+  for (let i = 1; i < boundUpdates.length; i += 1) {
+    assert.ok(boundUpdates[i].upper_bound <= boundUpdates[i - 1].upper_bound);
+  }
+  assert.equal(boundUpdates[boundUpdates.length - 1].upper_bound, optimality.upper_bound);
+  // Seconds as a number; without certify no optimality; out of range is INVALID_ARGUMENT.
+  assert.ok((await client.plan(SPOT, { certify: 0.2 })).result.optimality);
+  const plain = await client.plan(SPOT, {});
+  assert.equal(plain.result.optimality, null);
+  assert.deepEqual(plain.boundUpdates, []);
+  await rejectsWith(client.plan(SPOT, { certify: { nodes: -1 } }), 'INVALID_ARGUMENT');
+  await rejectsWith(client.plan(SPOT, { certify: { second: 1 } }), 'INVALID_ARGUMENT');
+});
+
 test('an evaluation budget streams strictly better answers, the last one the best', async () => {
   // Seed 7 with 20,000 evaluations on spot: a coarse start's answer, then a better random one.
   const seen = [];

@@ -268,6 +268,32 @@ class PythonClientTest(unittest.TestCase):
                 self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
                 self.assertIn(field, error.exception.message)
 
+    def test_certify_streams_tightening_bounds_and_reports_the_optimality(self):
+        streamed = []
+        outcome = self.client.plan(str(SPOT), seed=1, parameters={"reach_bound": 0.133},
+                                   certify={"nodes": 2000}, on_bound=streamed.append)
+        optimality = outcome.optimality
+        self.assertIsNotNone(optimality)
+        self.assertTrue(outcome.result.best.reachable)
+        self.assertGreaterEqual(optimality.upper_bound, outcome.result.best.q)
+        self.assertGreaterEqual(optimality.gap, 0.0)
+        self.assertLessEqual(optimality.gap, 1.0)
+        self.assertEqual(optimality.nodes, 2000)
+        self.assertEqual(streamed, outcome.bound_updates)
+        self.assertGreater(len(streamed), 0)
+        bounds = [update.upper_bound for update in streamed]
+        self.assertEqual(bounds, sorted(bounds, reverse=True))
+        self.assertEqual(bounds[-1], optimality.upper_bound)
+        # Seconds as a number; no certify, no optimality.
+        self.assertIsNotNone(self.client.plan(str(SPOT), certify=0.2).optimality)
+        self.assertIsNone(self.client.plan(str(SPOT)).optimality)
+        with self.assertRaises(GraspdError) as error:
+            self.client.plan(str(SPOT), certify=601)
+        self.assertEqual(error.exception.code, "INVALID_ARGUMENT")
+        self.assertIn("certify.seconds", error.exception.message)
+        with self.assertRaisesRegex(ValueError, "certify has unknown keys"):
+            self.client.plan(str(SPOT), certify={"second": 1})
+
     def test_evaluation_budget_streams_strictly_better_answers_ending_in_the_best(self):
         # Seed 7 with 20,000 evaluations on spot: a coarse start's answer, then a better random one.
         streamed = []

@@ -200,6 +200,7 @@ class GraspdClient {
     this._solverFields = fieldNames(packageDefinition, 'graspd.v1.SolverParameters');
     this._qualityFields = fieldNames(packageDefinition, 'graspd.v1.GraspQualityParameters');
     this._budgetFields = fieldNames(packageDefinition, 'graspd.v1.PlanBudget');
+    this._certifyFields = fieldNames(packageDefinition, 'graspd.v1.CertifyOptions');
     this._planner = new loaded.graspd.v1.GraspPlanner(address, credentials, channelOptions);
     this._health = new loaded.grpc.health.v1.Health(address, credentials, {
       channelOverride: this._planner.getChannel(),
@@ -439,17 +440,31 @@ class GraspdClient {
    * @param {(update: object) => void} [options.onBest] budget planning: called with each
    *   BestUpdate ({run, start, grasp, elapsed_seconds, evaluations}), a strictly better answer,
    *   as it arrives; if it throws, the call is cancelled and plan rejects with that error.
+   * @param {number|boolean|{seconds?: number, nodes?: number|string|bigint}} [options.certify]
+   *   certify the answer (CertifyOptions): after the solve, the server bounds the best Q of any
+   *   reachable level-0 grasp within seconds (0..600) and/or search nodes (int64, 0..1e9; a node
+   *   budget alone is reproducible); a number is seconds, true (or {}) the default 1 s.
+   *   result.optimality then has {upper_bound, gap, exact, nodes, evaluations, seconds,
+   *   from_certificate} (gap = (upper_bound - best.q) / upper_bound; exact: certified optimal),
+   *   and a better reachable grasp the search evaluated is result.best (from_certificate).
+   *   The deadline (timeoutMs) must cover the plan and this budget.
+   * @param {(update: object) => void} [options.onBound] certification: called with each
+   *   BoundUpdate ({upper_bound, incumbent_q, gap, nodes, evaluations, elapsed_seconds}) as the
+   *   bound tightens (upper bounds never increase; the last one is result.optimality's); if it
+   *   throws, the call is cancelled and plan rejects with that error.
    * @param {number} [options.timeoutMs] deadline of each Plan call, ms.
    * @param {AbortSignal} [options.signal] cancels the plan (rejects with CANCELLED).
    * @param {string} [options.format] mesh format for an upload ('obj', ...).
    * @param {string} [options.fileName] file name sent with an upload of a Buffer.
-   * @returns {Promise<{result: object, updates: object[], bestUpdates: object[], uploaded: boolean,
-   *   meshId: string}>} result is the PlanResult (result.best: the best grasp on level 0, faces
-   *   of the input mesh, with reachable = R <= r; result.warning: '' unless the answer needs
-   *   attention, e.g. no reachable grasp in strict mode; result.budget: the BudgetReport with a
-   *   budget, else null); updates every LevelUpdate in arrival order; bestUpdates every
-   *   BestUpdate in arrival order (empty without a budget; the last one is result.best);
-   *   uploaded whether the mesh had to be uploaded.
+   * @returns {Promise<{result: object, updates: object[], bestUpdates: object[],
+   *   boundUpdates: object[], uploaded: boolean, meshId: string}>} result is the PlanResult
+   *   (result.best: the best grasp on level 0, faces of the input mesh, with reachable = R <= r;
+   *   result.warning: '' unless the answer needs attention, e.g. no reachable grasp in strict
+   *   mode; result.budget: the BudgetReport with a budget, else null; result.optimality: the
+   *   Optimality with certify, else null); updates every LevelUpdate in arrival order;
+   *   bestUpdates every BestUpdate in arrival order (empty without a budget; the last one is
+   *   result.best); boundUpdates every BoundUpdate (empty without certify); uploaded whether the
+   *   mesh had to be uploaded.
    */
   async plan(mesh, options = {}) {
     const {
@@ -461,6 +476,8 @@ class GraspdClient {
       onLevel,
       budget,
       onBest,
+      certify,
+      onBound,
       timeoutMs,
       signal,
       format,
@@ -481,15 +498,31 @@ class GraspdClient {
     if (budget !== undefined && budget !== null) {
       request.budget = this._pickParameters(budget, this._budgetFields, 'PlanBudget', new Set(), 'budget');
     }
+    if (certify !== undefined && certify !== null && certify !== false) {
+      if (typeof certify === 'number') {
+        request.certify = { seconds: certify };
+      } else if (certify === true) {
+        request.certify = {};
+      } else {
+        request.certify = this._pickParameters(certify, this._certifyFields, 'CertifyOptions', new Set(), 'certify');
+      }
+    }
     const { value, uploaded, meshId } = await this._withUpload(
       mesh,
       { format, fileName, timeoutMs },
-      (id) => this._planOnce({ ...request, mesh_id: id }, { onLevel, onBest }, timeoutMs, signal),
+      (id) => this._planOnce({ ...request, mesh_id: id }, { onLevel, onBest, onBound }, timeoutMs, signal),
     );
-    return { result: value.result, updates: value.updates, bestUpdates: value.bestUpdates, uploaded, meshId };
+    return {
+      result: value.result,
+      updates: value.updates,
+      bestUpdates: value.bestUpdates,
+      boundUpdates: value.boundUpdates,
+      uploaded,
+      meshId,
+    };
   }
 
-  _planOnce(request, { onLevel, onBest }, timeoutMs, signal) {
+  _planOnce(request, { onLevel, onBest, onBound }, timeoutMs, signal) {
     return new Promise((resolve, reject) => {
       if (signal && signal.aborted) {
         reject(new GraspdError('CANCELLED', 'plan aborted before it started'));
@@ -497,6 +530,7 @@ class GraspdClient {
       }
       const updates = [];
       const bestUpdates = [];
+      const boundUpdates = [];
       let result = null;
       let received = 0;
       let failed = null;
@@ -532,6 +566,9 @@ class GraspdClient {
         } else if (response.update === 'best_update') {
           bestUpdates.push(response.best_update);
           notify(onBest, response.best_update);
+        } else if (response.update === 'bound_update') {
+          boundUpdates.push(response.bound_update);
+          notify(onBound, response.bound_update);
         } else if (response.update === 'result') {
           result = response.result;
         }
@@ -545,7 +582,7 @@ class GraspdClient {
       call.on('end', () => {
         if (failed) return finish(failed);
         if (!result) return finish(new GraspdError('INTERNAL', 'Plan stream ended without a PlanResult'));
-        finish(null, { result, updates, bestUpdates });
+        finish(null, { result, updates, bestUpdates, boundUpdates });
       });
     });
   }

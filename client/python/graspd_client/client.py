@@ -53,6 +53,15 @@ class PlanOutcome:
     # Budget planning: every graspd_pb2.BestUpdate, in arrival order (each strictly better
     # than the one before; the last is result.best). Empty without a budget.
     best_updates: list[graspd_pb2.BestUpdate] = dataclasses.field(default_factory=list)
+    # Certification (plan's ``certify``): every graspd_pb2.BoundUpdate, in arrival order
+    # (upper bounds never increase; the last is result.optimality's). Empty without it.
+    bound_updates: list[graspd_pb2.BoundUpdate] = dataclasses.field(default_factory=list)
+
+    @property
+    def optimality(self) -> graspd_pb2.Optimality | None:
+        """``result.optimality`` (upper_bound, gap, exact, nodes, evaluations, seconds,
+        from_certificate) when the plan was certified, else None."""
+        return self.result.optimality if self.result.HasField("optimality") else None
 
     @property
     def best(self) -> GraspArrays:
@@ -128,6 +137,27 @@ def _budget(seconds: float | None,
     if evaluations is not None:
         budget.evaluations = evaluations
     return budget
+
+
+def _certify(certify: float | Mapping[str, Any] | None) -> graspd_pb2.CertifyOptions | None:
+    """The CertifyOptions of plan's ``certify``: None (no certificate), seconds as a number,
+    or a dict with "seconds" and/or "nodes". An unknown key raises ValueError."""
+    if certify is None:
+        return None
+    if isinstance(certify, Mapping):
+        unknown = set(certify) - {"seconds", "nodes"}
+        if unknown:
+            raise ValueError(f"certify has unknown keys {sorted(unknown)}: "
+                             "give 'seconds' and/or 'nodes'")
+        options = graspd_pb2.CertifyOptions()
+        if certify.get("seconds") is not None:
+            options.seconds = float(certify["seconds"])
+        if certify.get("nodes") is not None:
+            options.nodes = int(certify["nodes"])
+        return options
+    if isinstance(certify, bool):
+        return graspd_pb2.CertifyOptions() if certify else None
+    return graspd_pb2.CertifyOptions(seconds=float(certify))
 
 
 def _vec3(values: Sequence[float]) -> graspd_pb2.Vec3:
@@ -269,7 +299,9 @@ class GraspdClient:
              on_level: Callable[[graspd_pb2.LevelUpdate], Any] | None = None,
              timeout: float | None = None, format: str | int | None = None,
              budget_seconds: float | None = None, budget_evaluations: int | None = None,
-             on_best: Callable[[graspd_pb2.BestUpdate], Any] | None = None) -> PlanOutcome:
+             on_best: Callable[[graspd_pb2.BestUpdate], Any] | None = None,
+             certify: float | bool | Mapping[str, Any] | None = None,
+             on_bound: Callable[[graspd_pb2.BoundUpdate], Any] | None = None) -> PlanOutcome:
         """Plans a grasp on ``mesh`` and returns a PlanOutcome (``outcome.best``: the best
         grasp with numpy arrays; ``outcome.result``: the PlanResult message).
 
@@ -303,6 +335,15 @@ class GraspdClient:
         ``result.budget`` reports what the budget bought. The deadline
         (``timeout``) must be longer than ``budget_seconds``, or the call fails
         with DEADLINE_EXCEEDED instead of answering.
+
+        Certification: ``certify`` (seconds, e.g. 2.0; True for the default 1 s; or a dict
+        {"seconds": S, "nodes": N}, seconds 0..600, nodes 0..1e9, a node budget alone being
+        reproducible) makes the server bound, after the solve, the best Q of any reachable
+        level-0 grasp. ``on_bound`` is called with each BoundUpdate as the bound tightens;
+        ``outcome.optimality`` has the upper bound and the answer's gap
+        ((bound - Q) / bound; ``exact``: certified optimal). A better reachable grasp the
+        search evaluated becomes ``result.best`` (``optimality.from_certificate``). The
+        deadline must cover the plan and this budget.
         """
         request = graspd_pb2.PlanRequest(
             parameters=_parameters(graspd_pb2.SolverParameters, parameters),
@@ -312,17 +353,19 @@ class GraspdClient:
                                        "initial_faces"),
             restarts=restarts,
             seed=seed,
-            budget=_budget(budget_seconds, budget_evaluations))
+            budget=_budget(budget_seconds, budget_evaluations),
+            certify=_certify(certify))
         updates = []
         best_updates = []
+        bound_updates = []
 
         def plan_by_id(mesh_id):
             request.mesh_id = mesh_id
             return self._stream_plan(request, updates, on_level, best_updates, on_best,
-                                     timeout)
+                                     timeout, bound_updates, on_bound)
 
         result, uploaded = self._with_upload(mesh, format, plan_by_id)
-        return PlanOutcome(result, updates, uploaded, best_updates)
+        return PlanOutcome(result, updates, uploaded, best_updates, bound_updates)
 
     def evaluate(self, mesh: Mesh, faces: Sequence[int] | np.ndarray,
                  parameters: Mapping[str, Any] | None = None,
@@ -429,7 +472,8 @@ class GraspdClient:
                 raise
         return call(upload().mesh_id), True
 
-    def _stream_plan(self, request, updates, on_level, best_updates, on_best, timeout):
+    def _stream_plan(self, request, updates, on_level, best_updates, on_best, timeout,
+                     bound_updates=None, on_bound=None):
         stream = self._stub.Plan(request, timeout=self._timeout if timeout is None else timeout,
                                  metadata=self._metadata)
         result = None
@@ -446,6 +490,11 @@ class GraspdClient:
                     best_updates.append(response.best_update)
                     if on_best is not None:
                         on_best(response.best_update)
+                elif kind == "bound_update":
+                    if bound_updates is not None:
+                        bound_updates.append(response.bound_update)
+                    if on_bound is not None:
+                        on_bound(response.bound_update)
                 elif kind == "result":
                     result = response.result
         except grpc.RpcError as error:
