@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_split.h"
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -115,6 +116,35 @@ TEST_F(PlanCertifyTest, ACertifiedPlanStreamsTighteningBoundsAndReportsTheLastOn
   ASSERT_TRUE(uncertified.status.ok());
   EXPECT_FALSE(uncertified.result.has_optimality());
   EXPECT_TRUE(uncertified.bounds.empty());
+}
+
+TEST(PlanCertifyLogTest, ThePlanLogLineSaysWhatWasCertifiedAndTheGap) {
+  graspd::testing::GraspdProcess server;
+  ASSERT_TRUE(server.Start({"--workers", "1"}, /*capture_log=*/true));
+  auto stub = v1::GraspPlanner::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  v1::UploadMeshResponse uploaded;
+  ASSERT_TRUE(testing::UploadThroughStub(*stub,
+                                         graspd::testing::ReadFileOrDie(
+                                             graspd::testing::TestDataPath("meshes/fandisk.obj")),
+                                         "fandisk.obj", &uploaded, std::nullopt)
+                  .ok());
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto reader = stub->Plan(&context, CertifiedPlan(uploaded.mesh_id(), 300));
+  v1::PlanResponse message;
+  while (reader->Read(&message)) {
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  bool logged = false;
+  for (absl::string_view line : absl::StrSplit(server.Log(), '\n')) {
+    if (!absl::StartsWith(line, "graspd rpc=Plan ")) continue;
+    logged = true;
+    EXPECT_TRUE(absl::StrContains(line, " certify=0s/300nodes ")) << line;
+    EXPECT_TRUE(absl::StrContains(line, " certify_ms=")) << line;
+    EXPECT_TRUE(absl::StrContains(line, " gap=0.")) << line;
+  }
+  EXPECT_TRUE(logged);
 }
 
 TEST_F(PlanCertifyTest, ABiggerNodeBudgetNeverGivesALooserBound) {

@@ -102,6 +102,25 @@ TEST(RequestLogTest, EffectivelyIdenticalPlansShareADigestAndOthersDoNot) {
   EXPECT_NE(PlanParamsDigest(*unset, given123), PlanParamsDigest(*unset, given124));
 }
 
+TEST(RequestLogTest, ACertifiedPlanDigestsItsEffectiveCertifyBudget) {
+  const SolverParameters params;
+  const RestartOptions options{.seed = 7, .restarts = 1};
+  const std::string plain = PlanParamsDigest(params, options);
+  // An empty CertifyOptions means 1 s: the same digest as 1 s spelt out, not the plain plan's.
+  absl::StatusOr<CertifyBudget> defaults = CertifyBudgetFromProto({});
+  v1::CertifyOptions one_second;
+  one_second.set_seconds(1);
+  absl::StatusOr<CertifyBudget> explicit_second = CertifyBudgetFromProto(one_second);
+  ASSERT_TRUE(defaults.ok() && explicit_second.ok());
+  const std::string certified = PlanParamsDigest(params, options, {}, *defaults);
+  EXPECT_NE(certified, plain);
+  EXPECT_EQ(PlanParamsDigest(params, options, {}, *explicit_second), certified);
+  EXPECT_NE(PlanParamsDigest(params, options, {}, CertifyBudget{.nodes = 2000}), certified);
+  EXPECT_TRUE(absl::StrContains(CanonicalPlanParams(params, options, {}, *defaults),
+                                "certify_s=1 certify_nodes=0"))
+      << CanonicalPlanParams(params, options, {}, *defaults);
+}
+
 TEST(RequestLogTest, QualityDigestsFollowTheEffectiveParameters) {
   absl::StatusOr<QualityParameters> unset = QualityParametersFromProto({});
   v1::GraspQualityParameters spelt_out;
