@@ -29,6 +29,7 @@ fuzzers=(${FUZZERS:-mesh_upload_fuzzer request_fuzzer obj_reader_fuzzer ply_read
 
 command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/bootstrap.sh installs it)" >&2; exit 2; }
 
+source "$root/scripts/compiler-cache.sh"
 if [[ ! -f "$build/build.ninja" ]]; then
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DGRASPD_FUZZ=ON -DGRASPD_BUILD_TESTS=OFF -DGRASPD_BUILD_BENCHMARKS=OFF >/dev/null
@@ -42,23 +43,42 @@ declare -A max_len=([mesh_upload_fuzzer]=16384 [request_fuzzer]=4096 [obj_reader
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
-failed=0
-for fuzzer in "${fuzzers[@]}"; do
-  corpus="$out/$fuzzer/corpus"
-  artifacts="$out/$fuzzer/artifacts/"
-  rm -rf "$out/$fuzzer"
+# Runs one fuzzer on a scratch copy of its seeds; its exit status goes to $out/<fuzzer>/rc.
+run_fuzzer() {
+  local fuzzer="$1" corpus="$out/$1/corpus" artifacts="$out/$1/artifacts/"
+  rm -rf "${out:?}/$fuzzer"
   mkdir -p "$corpus" "$artifacts"
   cp "$root/tests/fuzz/corpus/$fuzzer/"* "$corpus/"
-  log="$out/$fuzzer/fuzz.log"
-  echo "fuzz: $fuzzer for ${seconds}s (log $log)"
-  set +e
+  echo "fuzz: $fuzzer for ${seconds}s (log $out/$fuzzer/fuzz.log)"
+  local rc=0
   "$build/tests/fuzz/$fuzzer" "$corpus" -max_total_time="$seconds" \
     -max_len="${max_len[$fuzzer]:-4096}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-    -print_final_stats=1 -seed="${FUZZ_SEED:-0}" -artifact_prefix="$artifacts" >"$log" 2>&1
-  rc=$?
-  set -e
-  grep -E "^#[0-9]+.*(DONE|pulse|INITED)" "$log" | tail -n 1 || true
-  if ((rc != 0)) || compgen -G "$artifacts*" >/dev/null; then
+    -print_final_stats=1 -seed="${FUZZ_SEED:-0}" -artifact_prefix="$artifacts" \
+    >"$out/$fuzzer/fuzz.log" 2>&1 || rc=$?
+  echo "$rc" >"$out/$fuzzer/rc"
+}
+
+# As many fuzzers at once as FUZZ_PARALLEL (default: the cores); each is single-threaded, and
+# with a fixed FUZZ_SEED each explores what it would alone, only the wall time shrinks.
+parallel="${FUZZ_PARALLEL:-$(nproc)}"
+running=0
+for fuzzer in "${fuzzers[@]}"; do
+  if ((running >= parallel)); then
+    wait -n
+    running=$((running - 1))
+  fi
+  run_fuzzer "$fuzzer" &
+  running=$((running + 1))
+done
+wait
+
+failed=0
+for fuzzer in "${fuzzers[@]}"; do
+  artifacts="$out/$fuzzer/artifacts/"
+  log="$out/$fuzzer/fuzz.log"
+  rc="$(cat "$out/$fuzzer/rc" 2>/dev/null || echo "no exit status")"
+  echo "fuzz: $fuzzer: $(grep -E "^#[0-9]+.*(DONE|pulse|INITED)" "$log" | tail -n 1 || true)"
+  if [[ "$rc" != 0 ]] || compgen -G "$artifacts*" >/dev/null; then
     failed=1
     echo "fuzz: $fuzzer FAILED (exit $rc); reproducers:" >&2
     ls -1 "$artifacts" | sed "s|^|  $artifacts|" >&2

@@ -13,5 +13,5 @@ if(GRASPD_BUILD_TESTS)
     COMMAND ${PROJECT_SOURCE_DIR}/tests/clients/with_server.sh $<TARGET_FILE:graspd> --workers 2
       --queue 4 -- ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh $<TARGET_FILE:graspd-load>
       ${PROJECT_SOURCE_DIR}/tests/data/meshes/spot.obj ${CMAKE_CURRENT_BINARY_DIR}/smoke)
-  set_tests_properties(graspd_load_smoke PROPERTIES TIMEOUT 120)
+  set_tests_properties(graspd_load_smoke PROPERTIES LABELS integration TIMEOUT 120)
 endif()

@@ -14,6 +14,6 @@ if(GRASPD_BUILD_TESTS)
   # with check_outputs.py: the outputs' shape and the invariants that hold at any size.
   add_test(NAME paper_experiments_quick
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run.sh --quick --out ${CMAKE_CURRENT_BINARY_DIR}/quick)
-  set_tests_properties(paper_experiments_quick PROPERTIES TIMEOUT 600
+  set_tests_properties(paper_experiments_quick PROPERTIES LABELS "integration;slow" TIMEOUT 600
     ENVIRONMENT "PAPER_EXPERIMENTS=$<TARGET_FILE:paper_experiments>")
 endif()

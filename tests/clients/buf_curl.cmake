@@ -4,4 +4,4 @@
 add_test(NAME buf_curl_reflection_test
   COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> -- bash tests/clients/buf_curl_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(buf_curl_reflection_test PROPERTIES TIMEOUT 300)
+set_tests_properties(buf_curl_reflection_test PROPERTIES LABELS integration TIMEOUT 300)

@@ -28,18 +28,18 @@ else()
   set_tests_properties(node_client_deps PROPERTIES WILL_FAIL TRUE)
   set(GRASPD_NODE node)
 endif()
-set_tests_properties(node_client_deps PROPERTIES FIXTURES_SETUP node_client TIMEOUT 30)
+set_tests_properties(node_client_deps PROPERTIES LABELS integration FIXTURES_SETUP node_client TIMEOUT 30)
 
 add_test(NAME node_client_test
   COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
     ${GRASPD_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/node_client_test.js)
-set_tests_properties(node_client_test PROPERTIES FIXTURES_REQUIRED node_client TIMEOUT 180)
+set_tests_properties(node_client_test PROPERTIES LABELS integration FIXTURES_REQUIRED node_client TIMEOUT 180)
 
 # The client over TLS with a bearer token (certificates made at test time).
 add_test(NAME node_tls_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_tls_server.sh $<TARGET_FILE:graspd> --
     ${GRASPD_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/node_tls_test.js)
-set_tests_properties(node_tls_test PROPERTIES FIXTURES_REQUIRED node_client TIMEOUT 120)
+set_tests_properties(node_tls_test PROPERTIES LABELS integration FIXTURES_REQUIRED node_client TIMEOUT 120)
 
 # The expected output: the upload line, one line per level of each of the 2 runs (runs may
 # interleave), then the best grasp. PASS_REGULAR_EXPRESSION ignores the exit status, so
@@ -53,7 +53,7 @@ add_test(NAME node_example_test
   COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
     ${GRASPD_NODE} ${graspd_node_client_dir}/examples/plan_grasp.js
     ${PROJECT_SOURCE_DIR}/tests/data/meshes/spot.obj --restarts 2 --seed 3 --r 0.3)
-set_tests_properties(node_example_test PROPERTIES
+set_tests_properties(node_example_test PROPERTIES LABELS integration
   FIXTURES_REQUIRED node_client TIMEOUT 120
   PASS_REGULAR_EXPRESSION
     "^mesh [^\n]*: id [0-9a-f]+, 5856 faces[^\n]*\n${graspd_node_level_lines}best run [01]: faces [0-9]+ [0-9]+ [0-9]+  Q 0\\.[0-9]+ [^\n]* force-closed  \\(build "

@@ -28,20 +28,20 @@ if(TARGET graspd_python_stubs)
   add_test(NAME python_package_install
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_python_package.sh ${graspd_python_venv}
       ${GRASPD_PYTHON})
-  set_tests_properties(python_package_install PROPERTIES
+  set_tests_properties(python_package_install PROPERTIES LABELS integration
     FIXTURES_SETUP python_package TIMEOUT 300 RESOURCE_LOCK python_package_build)
 
   add_test(NAME python_client_test
     COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
       ${graspd_venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py)
-  set_tests_properties(python_client_test PROPERTIES
+  set_tests_properties(python_client_test PROPERTIES LABELS integration
     FIXTURES_REQUIRED python_package TIMEOUT 120)
 
   # The client over TLS with a bearer token (certificates made at test time).
   add_test(NAME python_tls_test
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_tls_server.sh $<TARGET_FILE:graspd> --
       ${graspd_venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py)
-  set_tests_properties(python_tls_test PROPERTIES
+  set_tests_properties(python_tls_test PROPERTIES LABELS integration
     FIXTURES_REQUIRED python_package TIMEOUT 120)
 
   # numpy in and out, validation, what the package installed (builds an sdist too, in-tree
@@ -49,13 +49,13 @@ if(TARGET graspd_python_stubs)
   add_test(NAME python_package_test
     COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
       ${graspd_venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/python_package_test.py)
-  set_tests_properties(python_package_test PROPERTIES
+  set_tests_properties(python_package_test PROPERTIES LABELS integration
     ENVIRONMENT "${graspd_package_env}" FIXTURES_REQUIRED python_package TIMEOUT 300
     RESOURCE_LOCK python_package_build)
 
   add_test(NAME python_client_stubs
     COMMAND ${GRASPD_PYTHON} -c "import grpc, graspd_client, graspd.v1.graspd_pb2_grpc, health_pb2_grpc")
-  set_tests_properties(python_client_stubs PROPERTIES
+  set_tests_properties(python_client_stubs PROPERTIES LABELS integration
     ENVIRONMENT "${graspd_python_env}" FIXTURES_SETUP python_client TIMEOUT 30)
 
   # The expected output: the upload line, one line per level of each of the 2 runs (runs may
@@ -70,7 +70,7 @@ if(TARGET graspd_python_stubs)
     COMMAND ${GRASPD_WITH_SERVER} $<TARGET_FILE:graspd> --
       ${GRASPD_PYTHON} ${graspd_python_client_dir}/examples/plan_grasp.py
       ${PROJECT_SOURCE_DIR}/tests/data/meshes/spot.obj --restarts 2 --seed 3 --r 0.3)
-  set_tests_properties(python_example_test PROPERTIES
+  set_tests_properties(python_example_test PROPERTIES LABELS integration
     ENVIRONMENT "${graspd_python_env}" FIXTURES_REQUIRED python_client TIMEOUT 120
     PASS_REGULAR_EXPRESSION
       "^mesh [^\n]*: id [0-9a-f]+, 5856 faces[^\n]*\n${graspd_level_lines}best run [01]: faces "
@@ -85,7 +85,7 @@ if(TARGET graspd_python_stubs)
       ${graspd_venv_python} ${graspd_python_client_dir}/examples/plan_arrays.py --seed 1)
   string(CONCAT graspd_row_line "\n ?\\[?\\[ *-?[0-9.]+ +-?[0-9.]+ +-?[0-9.]+ *\\]\\]?")
   string(REPEAT "${graspd_row_line}" 3 graspd_rows)
-  set_tests_properties(python_arrays_example_test PROPERTIES
+  set_tests_properties(python_arrays_example_test PROPERTIES LABELS integration
     FIXTURES_REQUIRED python_package TIMEOUT 120
     PASS_REGULAR_EXPRESSION
       "^mesh: vertices \\(762, 3\\) float64, faces \\(1520, 3\\) int64\nmesh id [0-9a-f]+ \\(uploaded\\)\nbest grasp: faces \\[[0-9]+, [0-9]+, [0-9]+\\]  Q [0-9.]+  R [0-9.]+  reachable  force-closed\ncontacts \\(mesh frame and unit\\):${graspd_rows}\ncontacts \\(normalised frame\\):${graspd_rows}\ninward normals:${graspd_rows}\nlargest distance of a contact from its face's midpoint: [0-9.e+-]+\n$"

@@ -15,7 +15,8 @@ graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_
 graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
-  LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180)
+  LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180
+  SLOW_MATCHING "^GrpcServiceBackpressureTest.ASlowReaderGetsEveryUpdate")
 # PlanRequest.certify against the real graspd binary.
 graspd_add_test(server_plan_certify_test SOURCES plan_certify_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)

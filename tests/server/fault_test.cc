@@ -188,6 +188,10 @@ TEST(FaultTest, KeepaliveReapsAHungClientAndSparesHealthyLongCalls) {
   const Clock::time_point healthy_start = Clock::now();
   EXPECT_TRUE(server.Plan(PlanOn(mesh_id, 60), std::chrono::minutes(5)).ok());
   const double healthy_s = std::chrono::duration<double>(Clock::now() - healthy_start).count();
+  // The healthy plan's worker may still count as busy for a moment after its answer arrived: on
+  // a loaded machine that was once taken for the client's plan below, which it then "reaped"
+  // before it had even been sent.
+  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));
 
   const pid_t client =
       SpawnGraspctl({"plan", SpotPath(), "--server", server.process.address(), "--restarts",

@@ -11,5 +11,5 @@ if(GRASPD_BUILD_VIEWER)
   add_test(NAME viewer_screenshot_test
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_screenshot_test.sh $<TARGET_FILE:graspctl>
       ${GRASPD_TEST_DATA_DIR}/meshes/spot.obj ${CMAKE_CURRENT_BINARY_DIR}/screenshots)
-  set_tests_properties(viewer_screenshot_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
+  set_tests_properties(viewer_screenshot_test PROPERTIES LABELS "integration;slow" SKIP_RETURN_CODE 77 TIMEOUT 240)
 endif()

@@ -5,9 +5,10 @@ graspd_add_test(solver_parameters_test SOURCES solver_parameters_test.cc LIBS gr
 graspd_add_test(hill_climbing_test SOURCES hill_climbing_test.cc LIBS graspd_search_test_support)
 graspd_add_test(multilevel_solver_test SOURCES multilevel_solver_test.cc
   LIBS graspd_search_test_support LABELS tsan)
-graspd_add_test(reach_mode_test SOURCES reach_mode_test.cc LIBS graspd_search_test_support)
+graspd_add_test(reach_mode_test SOURCES reach_mode_test.cc LIBS graspd_search_test_support
+  SLOW_MATCHING "^ReachMode.StrictNeverReturnsAnUnreachableGrasp")
 graspd_add_test(moved_contacts_test SOURCES moved_contacts_test.cc
-  LIBS graspd_search_test_support)
+  LIBS graspd_search_test_support SLOW_MATCHING "^MovedContacts.TwoToEightContactsPlanOnEvery")
 graspd_add_test(coarse_search_test SOURCES coarse_search_test.cc
   LIBS graspd_search_test_support)
 graspd_add_test(budget_planner_test SOURCES budget_planner_test.cc
