@@ -41,7 +41,8 @@ step "buf lint"
 GRASPD_REQUIRE_CHROMIUM=1 ctest --preset default
 step "ctest (release)"
 # Every unit and integration test again under AddressSanitizer + UndefinedBehaviorSanitizer
-# (graspd processes stopped with SIGTERM there, so LeakSanitizer checks them at exit).
+# (graspd processes stopped with SIGTERM there, so LeakSanitizer checks them at exit), but the
+# tests labelled slow: the release run above ran them.
 scripts/build.sh asan
 step "ASan build"
 ctest --preset asan
