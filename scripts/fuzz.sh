@@ -64,7 +64,7 @@ parallel="${FUZZ_PARALLEL:-$(nproc)}"
 running=0
 for fuzzer in "${fuzzers[@]}"; do
   if ((running >= parallel)); then
-    wait -n
+    wait -n || true  # a failed run is reported below, from its rc file
     running=$((running - 1))
   fi
   run_fuzzer "$fuzzer" &
