@@ -17,7 +17,9 @@ add_subdirectory(viewer)
 add_library(graspctl_lib STATIC
   graspctl/command_line.cc graspctl/output.cc graspctl/result_json.cc graspctl/solver_flags.cc
   graspctl/quality_command.cc graspctl/plan_command.cc graspctl/remote_commands.cc
-  graspctl/html_page.cc graspctl/view_command.cc)
+  graspctl/html_page.cc graspctl/view_command.cc
+  graspctl/batch_manifest.cc graspctl/batch_results.cc graspctl/batch_progress.cc
+  graspctl/batch_planners.cc graspctl/batch_command.cc)
 target_link_libraries(graspctl_lib PUBLIC graspd_core graspd_client graspd_plan_certification
   nlohmann_json::nlohmann_json
   absl::str_format graspd_viewer_bundle)

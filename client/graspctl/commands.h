@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "client/graspctl/command_line.h"
+#include "client/graspctl/result_json.h"
+#include "client/graspd_client/graspd_client.h"
 #include "core/search/budget_planner.h"
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
@@ -34,6 +36,19 @@ std::set<std::string> RemoteValueFlags();
 int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                   const RestartOptions& options, const PlanBudget& budget,
                   const std::optional<server::CertifyBudget>& certify);
+// graspctl batch (DIR | --manifest FILE) --out RESULTS.jsonl: plans every mesh, in-process or on
+// servers, appending one JSON row per mesh (batch_command.cc).
+int RunBatchCommand(const std::vector<std::string>& args);
+// What batch shares with the remote subcommands: a client of `address` with the TLS, token and
+// --timeout flags of `cl`; the addresses of --server A,B,C (else $GRASPD_SERVER, else the
+// default); the request's init method; a streamed plan as the core library's types.
+absl::StatusOr<client::GraspdClient> ConnectToServer(const CommandLine& cl,
+                                                     const std::string& address);
+std::vector<std::string> ServerAddresses(const CommandLine& cl);
+v1::InitMethod InitMethodForRequest(InitMethod init);
+RestartsResult RestartsFromOutcome(const client::PlanOutcome& plan);
+MeshSummary MeshSummaryFromServer(const std::string& file, const v1::MeshStats& stats,
+                                  const v1::PlanResult& result, const SolverParameters& params);
 // graspctl upload MESH [--format F] [--json OUT]: stores the mesh, prints its id and stats.
 int RunUploadCommand(const std::vector<std::string>& args);
 // graspctl evaluate MESH --faces F1,F2,... [quality parameters] [--json OUT]: Q, R, theta.

@@ -23,6 +23,8 @@ usage (in-process):
   graspctl quality FILE.json
   graspctl plan MESH ... --html OUT.html   (also: a self-contained 3-D viewer page)
   graspctl view PLAN.json MESH --html OUT.html   (the viewer page of a plan --json)
+  graspctl batch (DIR | --manifest FILE) --out RESULTS.jsonl [--server A,B,C] [--concurrency N]
+                [parameters]   (a whole folder; resumable; graspctl batch --help)
 
 usage (on a graspd server: --server HOST:PORT, else $GRASPD_SERVER, else 127.0.0.1:50051):
   graspctl plan MESH --server HOST:PORT [parameters] [--restarts N] [--seed S] [--json OUT]
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
   }
   const std::string command = args[0];
   args.erase(args.begin());
+  if (command == "batch") return graspd::cli::RunBatchCommand(args);  // its own --help
   // `graspctl CMD --help`: the usage (every subcommand and parameter is on one page).
   for (const std::string& a : args) {
     if (a == "--help" || a == "-h") {

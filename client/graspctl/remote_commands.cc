@@ -3,7 +3,9 @@
 #include <iostream>
 #include <map>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "client/graspctl/commands.h"
 #include "client/graspctl/output.h"
 #include "client/graspctl/result_json.h"
@@ -49,7 +51,8 @@ std::string EnvOr(const char* name, const std::string& fallback) {
 // ("system": the system's roots), with a client certificate for mutual TLS (--tls-cert and
 // --tls-key), sending the bearer token of --token-file (or $GRASPD_TOKEN_FILE, or the token
 // itself in $GRASPD_TOKEN) on every call.
-absl::StatusOr<GraspdClient> Connect(const CommandLine& cl, client::ClientOptions options) {
+absl::StatusOr<GraspdClient> Connect(const CommandLine& cl, client::ClientOptions options,
+                                     const std::string& address_override = "") {
   client::ChannelSecurity security;
   const std::string ca = cl.GetString("tls-ca", EnvOr("GRASPD_TLS_CA", ""));
   security.tls = !ca.empty();
@@ -71,7 +74,7 @@ absl::StatusOr<GraspdClient> Connect(const CommandLine& cl, client::ClientOption
   } else {
     options.auth_token = EnvOr("GRASPD_TOKEN", "");
   }
-  const std::string address = ServerAddress(cl);
+  const std::string address = address_override.empty() ? ServerAddress(cl) : address_override;
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = client::CreateChannel(address, security);
   if (!channel.ok()) return channel.status();
   return GraspdClient(std::move(*channel), address, std::move(options));
@@ -437,6 +440,28 @@ int RunStatsCommand(const std::vector<std::string>& args) {
   print_histogram("plan build", stats->plan_build_ms());
   print_histogram("plan solve", stats->plan_solve_ms());
   return WriteJsonOrSay("stats", *cl, ProtoJson(*stats)) ? 0 : 1;
+}
+
+// Shared with graspctl batch (commands.h).
+absl::StatusOr<GraspdClient> ConnectToServer(const CommandLine& cl, const std::string& address) {
+  auto client_options = ClientOptionsFrom(cl);
+  if (!client_options.ok()) return client_options.status();
+  return Connect(cl, *client_options, address);
+}
+std::vector<std::string> ServerAddresses(const CommandLine& cl) {
+  std::vector<std::string> addresses;
+  for (absl::string_view a : absl::StrSplit(ServerAddress(cl), ',', absl::SkipWhitespace())) {
+    addresses.emplace_back(absl::StripAsciiWhitespace(a));
+  }
+  return addresses;
+}
+v1::InitMethod InitMethodForRequest(InitMethod init) { return InitMethodToProto(init); }
+RestartsResult RestartsFromOutcome(const client::PlanOutcome& plan) {
+  return RestartsFromProto(plan);
+}
+MeshSummary MeshSummaryFromServer(const std::string& file, const v1::MeshStats& stats,
+                                  const v1::PlanResult& result, const SolverParameters& params) {
+  return SummaryFromProto(file, stats, result, params);
 }
 
 }  // namespace graspd::cli
