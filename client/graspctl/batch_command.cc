@@ -226,7 +226,8 @@ int RunBatchCommand(const std::vector<std::string>& args) {
       job.spec = ResolvePlanSpec(base, job.input.overrides);
       if (!job.spec.ok() && job.input.line > 0) {
         job.spec = absl::InvalidArgumentError(
-            absl::StrCat("manifest line ", job.input.line, ": ", job.spec.status().message()));
+            absl::StrCat("manifest ", cl->GetString("manifest", ""), " line ", job.input.line,
+                         ": ", job.spec.status().message()));
       }
     }
     if (job.spec.ok()) {
@@ -276,7 +277,7 @@ int RunBatchCommand(const std::vector<std::string>& args) {
         if (outcome.abandoned) break;
       } else {
         outcome.result = job.spec.status();
-        outcome.server = remote ? "" : "in-process";
+        outcome.server = remote ? "none" : "in-process";  // never sent
       }
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - mesh_start).count();
