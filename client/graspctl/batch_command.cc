@@ -42,8 +42,9 @@ rows in flight).
                      (SHA-256 of the file), "parameters" (every parameter that decides the
                      answer), "result" (what graspctl plan --json writes; on a server with its
                      "service" object), "server" (HOST:PORT or "in-process"), "seconds" (wall,
-                     retries included), "attempts"; a manifest row also "manifest_line". A mesh
-                     that fails (unreadable, not a mesh, a server error) gets "error": {"code":
+                     retries included), "attempts"; a manifest row also "manifest_line"; a plan
+                     that found no reachable grasp also "warning". A mesh that fails
+                     (unreadable, not a mesh, a server error) gets "error": {"code":
                      "INVALID_ARGUMENT", "message": ...} instead of "result".
   --server A,B,C     plan on these graspd servers, in turn (round robin); without it, in this
                      process. Also --timeout S (per plan), --tls-ca, --tls-cert, --tls-key and
@@ -133,6 +134,7 @@ nlohmann::json RowOf(const Job& job, const BatchOutcome& outcome, double seconds
   if (job.input.line > 0) row["manifest_line"] = job.input.line;
   if (outcome.result.ok()) {
     row["result"] = *outcome.result;
+    if (!outcome.warning.empty()) row["warning"] = outcome.warning;
   } else {
     row["error"] = ErrorJson(outcome.result.status());
   }
@@ -226,8 +228,8 @@ int RunBatchCommand(const std::vector<std::string>& args) {
       job.spec = ResolvePlanSpec(base, job.input.overrides);
       if (!job.spec.ok() && job.input.line > 0) {
         job.spec = absl::InvalidArgumentError(
-            absl::StrCat("manifest ", cl->GetString("manifest", ""), " line ", job.input.line,
-                         ": ", job.spec.status().message()));
+            absl::StrCat("manifest ", cl->GetString("manifest", ""), " line ", job.input.line, ": ",
+                         job.spec.status().message()));
       }
     }
     if (job.spec.ok()) {

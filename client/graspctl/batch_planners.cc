@@ -141,7 +141,7 @@ BatchOutcome InProcessPlanner::Plan(const std::string& mesh, const PlanSpec& spe
                spec.params, *runs, SecondsSince(solve_start));
   if (budget.has_value()) plan["budget"] = BudgetJson(spec.budget, *budget);
   if (const std::string warning = AnswerWarning(*runs, spec.params); !warning.empty()) {
-    plan["warning"] = warning;
+    outcome.warning = warning;
   }
   outcome.result = std::move(plan);
   return outcome;
@@ -230,7 +230,7 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
                        {"coarse_evaluations", b.coarse_evaluations()},
                        {"seconds", b.seconds()}};
       }
-      if (!result.warning().empty()) j["warning"] = result.warning();
+      outcome.warning = result.warning();
       outcome.result = std::move(j);
       return outcome;
     }

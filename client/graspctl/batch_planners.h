@@ -26,6 +26,7 @@ struct BatchOutcome {
   std::string mesh_id;  // SHA-256 of the file's bytes; empty if it could not be read
   std::string server;   // "HOST:PORT" of the last attempt, or "in-process"
   int attempts = 0;
+  std::string warning;     // what plan prints as "warning: " (no reachable grasp), or empty
   bool abandoned = false;  // stopped (Ctrl-C) while waiting to retry: no row, planned next run
 };
 
