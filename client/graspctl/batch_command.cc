@@ -68,7 +68,7 @@ Ctrl-C (or SIGTERM) stops starting plans, waits for those in flight and writes t
 prints the summary; a second Ctrl-C exits at once (the rows in flight are lost, nothing else).
 
 Exit code: 0 if every mesh has a result (planned now or before), 1 if some failed or could not
-be written, 2 for a usage error (bad flags, no DIR / manifest, --out not writable), 130 if
+be written (or no --server answered its health check at the start), 2 for a usage error (bad flags, no DIR / manifest, --out not writable), 130 if
 interrupted before the end (rerun to resume).
 
 parameters (as for graspctl plan; the defaults of every mesh): --contacts --mu --r --alpha
@@ -194,12 +194,27 @@ int RunBatchCommand(const std::vector<std::string>& args) {
   std::unique_ptr<BatchPlanner> planner;
   if (remote) {
     std::vector<client::GraspdClient> clients;
+    int serving = 0;
     for (const std::string& address : servers) {
       absl::StatusOr<client::GraspdClient> client = ConnectToServer(*cl, address);
       if (!client.ok()) return Fail("batch", client.status());
+      // A wrong address or TLS setting would otherwise cost every mesh its retries.
+      absl::StatusOr<std::string> health = client->Health();
+      if (health.ok() && *health == "SERVING") {
+        ++serving;
+      } else {
+        std::cerr << "graspctl batch: warning: " << address << " is not serving ("
+                  << (health.ok() ? *health : std::string(health.status().message()))
+                  << "); its plans will be retried on the others\n";
+      }
       clients.push_back(std::move(*client));
     }
-    planner = std::make_unique<RemotePlanner>(std::move(clients), static_cast<int>(*retries) + 1);
+    if (serving == 0) {
+      std::cerr << "graspctl batch: no server is serving; nothing was planned\n";
+      return 1;
+    }
+    planner = std::make_unique<RemotePlanner>(std::move(clients), static_cast<int>(*retries) + 1,
+                                              static_cast<int>(*concurrency));
   } else {
     planner = std::make_unique<InProcessPlanner>(static_cast<int>(*concurrency));
   }

@@ -48,6 +48,35 @@ std::chrono::milliseconds RetryBackoff(int retry) {
   return std::min(std::chrono::milliseconds(250 << doublings), std::chrono::milliseconds(8000));
 }
 
+absl::StatusOr<std::shared_ptr<const client::MeshSource>> MeshFileCache::Read(
+    const std::string& path, v1::MeshFormat format) {
+  std::error_code error;
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  const auto modified =
+      error ? std::filesystem::file_time_type() : std::filesystem::last_write_time(path, error);
+  const bool known = !error;
+  if (known) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = files_.find(path);
+    if (it != files_.end() && it->second.size == size && it->second.modified == modified &&
+        it->second.format == format) {
+      return it->second.mesh;
+    }
+  }
+  absl::StatusOr<client::MeshSource> read = client::MeshSource::FromFile(path, format);
+  if (!read.ok()) return read.status();
+  auto mesh = std::make_shared<const client::MeshSource>(std::move(*read));
+  if (!known) return mesh;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!files_.count(path)) order_.push_back(path);
+  files_[path] = {size, modified, format, mesh};
+  while (static_cast<int>(order_.size()) > entries_) {
+    files_.erase(order_.front());
+    order_.erase(order_.begin());
+  }
+  return mesh;
+}
+
 std::shared_ptr<const InProcessPlanner::Built> InProcessPlanner::Hierarchy(const std::string& key,
                                                                            const std::string& bytes,
                                                                            MeshFormat format,
@@ -90,22 +119,24 @@ BatchOutcome InProcessPlanner::Plan(const std::string& mesh, const PlanSpec& spe
   BatchOutcome outcome;
   outcome.server = "in-process";
   outcome.attempts = 1;
-  absl::StatusOr<client::MeshSource> source = client::MeshSource::FromFile(mesh);
+  absl::StatusOr<std::shared_ptr<const client::MeshSource>> source =
+      files_.Read(mesh, v1::MESH_FORMAT_UNSPECIFIED);
   if (!source.ok()) {
     outcome.result = source.status();
     return outcome;
   }
-  outcome.mesh_id = source->id();
+  outcome.mesh_id = (*source)->id();
   absl::StatusOr<MeshFormat> format = FormatOf(mesh, spec);
   if (!format.ok()) {
     outcome.result = format.status();
     return outcome;
   }
   // The format decides how the bytes load, (u, o) what is built from them.
-  const std::string key = absl::StrCat(source->id(), " ", MeshFormatName(*format), " ",
+  const std::string key = absl::StrCat((*source)->id(), " ", MeshFormatName(*format), " ",
                                        spec.params.coarsening_steps, " ", spec.params.top_faces);
   bool built_here = false;
-  std::shared_ptr<const Built> built = Hierarchy(key, source->bytes(), *format, spec, &built_here);
+  std::shared_ptr<const Built> built =
+      Hierarchy(key, (*source)->bytes(), *format, spec, &built_here);
   if (!built->hierarchy.ok()) {
     outcome.result = built->hierarchy.status();
     return outcome;
@@ -175,16 +206,18 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
                                  const std::atomic<bool>& stop) {
   BatchOutcome outcome;
   absl::StatusOr<MeshFormat> format = FormatOf(mesh, spec);
-  absl::StatusOr<client::MeshSource> source =
-      format.ok() ? client::MeshSource::FromFile(mesh, spec.format.empty()
-                                                           ? v1::MESH_FORMAT_UNSPECIFIED
-                                                           : client::MeshFormatToProto(*format))
-                  : absl::StatusOr<client::MeshSource>(format.status());
-  if (!source.ok()) {
-    outcome.result = source.status();
+  if (!format.ok()) {
+    outcome.result = format.status();
     return outcome;
   }
-  outcome.mesh_id = source->id();
+  absl::StatusOr<std::shared_ptr<const client::MeshSource>> read = files_.Read(
+      mesh, spec.format.empty() ? v1::MESH_FORMAT_UNSPECIFIED : client::MeshFormatToProto(*format));
+  if (!read.ok()) {
+    outcome.result = read.status();
+    return outcome;
+  }
+  const client::MeshSource& source = **read;
+  outcome.mesh_id = source.id();
 
   v1::PlanRequest request;
   client::SolverParametersToProto(spec.params, request.mutable_parameters());
@@ -201,11 +234,11 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
     const client::GraspdClient& client = clients_[next_.fetch_add(1) % clients_.size()];
     outcome.server = client.address();
     outcome.attempts = attempt;
-    absl::StatusOr<client::PlanOutcome> plan = client.Plan(*source, request);
+    absl::StatusOr<client::PlanOutcome> plan = client.Plan(source, request);
     absl::Status status = plan.status();
     absl::StatusOr<v1::MeshStats> stats;
     if (status.ok()) {
-      stats = Stats(client, *source);
+      stats = Stats(client, source);
       status = stats.status();
     }
     if (status.ok()) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <future>
 #include <map>
 #include <memory>
@@ -37,6 +38,29 @@ bool IsRetryable(absl::StatusCode code);
 // The wait before retry `retry` (1 = the first): 0.25 s doubling, at most 8 s.
 std::chrono::milliseconds RetryBackoff(int retry);
 
+// The bytes and SHA-256 of mesh files, kept for the next row of the same file (a manifest of
+// many seeds per mesh): reading and hashing a 2.4 MB mesh costs about as much as a quarter of a
+// plan. An entry is used only while the file's size and modification time are unchanged; at
+// most `entries` files are kept (the oldest goes first).
+class MeshFileCache {
+ public:
+  explicit MeshFileCache(int entries) : entries_(std::max(1, entries)) {}
+  absl::StatusOr<std::shared_ptr<const client::MeshSource>> Read(const std::string& path,
+                                                                 v1::MeshFormat format);
+
+ private:
+  struct Entry {
+    uintmax_t size = 0;
+    std::filesystem::file_time_type modified;
+    v1::MeshFormat format = v1::MESH_FORMAT_UNSPECIFIED;
+    std::shared_ptr<const client::MeshSource> mesh;
+  };
+  const int entries_;
+  std::mutex mutex_;
+  std::map<std::string, Entry> files_;
+  std::vector<std::string> order_;  // paths, oldest first
+};
+
 class BatchPlanner {
  public:
   virtual ~BatchPlanner() = default;
@@ -50,7 +74,8 @@ class BatchPlanner {
 // concurrent plans of one mesh build it once.
 class InProcessPlanner final : public BatchPlanner {
  public:
-  explicit InProcessPlanner(int cache_entries) : cache_entries_(std::max(1, cache_entries)) {}
+  explicit InProcessPlanner(int cache_entries)
+      : cache_entries_(std::max(1, cache_entries)), files_(cache_entries) {}
   BatchOutcome Plan(const std::string& mesh, const PlanSpec& spec,
                     const std::atomic<bool>& stop) override;
 
@@ -68,14 +93,15 @@ class InProcessPlanner final : public BatchPlanner {
   std::mutex mutex_;
   std::map<std::string, BuiltFuture> cache_;
   std::vector<std::string> order_;  // keys, oldest first
+  MeshFileCache files_;
 };
 
 // On `clients` in turn (round robin over calls and retries), each call with the client's
 // --timeout; retries up to `max_attempts` per mesh.
 class RemotePlanner final : public BatchPlanner {
  public:
-  RemotePlanner(std::vector<client::GraspdClient> clients, int max_attempts)
-      : clients_(std::move(clients)), max_attempts_(max_attempts) {}
+  RemotePlanner(std::vector<client::GraspdClient> clients, int max_attempts, int concurrency)
+      : clients_(std::move(clients)), max_attempts_(max_attempts), files_(concurrency) {}
   BatchOutcome Plan(const std::string& mesh, const PlanSpec& spec,
                     const std::atomic<bool>& stop) override;
 
@@ -89,6 +115,7 @@ class RemotePlanner final : public BatchPlanner {
   std::atomic<uint64_t> next_{0};
   std::mutex mutex_;
   std::map<std::string, v1::MeshStats> stats_;
+  MeshFileCache files_;
 };
 
 }  // namespace graspd::cli

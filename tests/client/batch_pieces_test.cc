@@ -244,6 +244,24 @@ TEST(RetryPolicy, RetriesOnlyWhatARetryCanFixWithBoundedDoublingBackoff) {
   EXPECT_EQ(RetryBackoff(50).count(), 8000);
 }
 
+TEST(MeshFileCache, ReadsAFileOnceUntilItChanges) {
+  const std::string path = FreshDir("file_cache") + "/m.obj";
+  WriteFile(path, "v 0 0 0\n");
+  MeshFileCache cache(2);
+  auto first = cache.Read(path, v1::MESH_FORMAT_UNSPECIFIED);
+  ASSERT_TRUE(first.ok()) << first.status();
+  auto again = cache.Read(path, v1::MESH_FORMAT_UNSPECIFIED);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(first->get(), again->get());  // not read again
+  WriteFile(path, "v 0 0 0\nv 1 0 0\n");
+  auto changed = cache.Read(path, v1::MESH_FORMAT_UNSPECIFIED);
+  ASSERT_TRUE(changed.ok());
+  EXPECT_EQ((*changed)->bytes(), "v 0 0 0\nv 1 0 0\n");
+  EXPECT_NE((*changed)->id(), (*first)->id());
+  EXPECT_EQ(cache.Read(path + ".missing", v1::MESH_FORMAT_UNSPECIFIED).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
 TEST(BatchProgress, FormatsDurationsRateAndEta) {
   EXPECT_EQ(FormatDuration(0), "0s");
   EXPECT_EQ(FormatDuration(42.4), "42s");

@@ -355,6 +355,11 @@ TEST(GraspctlBatchInProcessTest, UsageErrorsExitTwoAndHelpDocumentsTheCommand) {
   EXPECT_EQ(RunGraspctl("batch " + dir + " --out " + dir + "/o.jsonl --concurrency 0").exit_code,
             2);
   EXPECT_EQ(RunGraspctl("batch " + dir + " --out " + dir + "/o.jsonl --json x").exit_code, 2);
+  // No server answers: said at once, before any mesh pays its retries.
+  const auto no_server =
+      RunGraspctl("batch " + dir + " --out " + dir + "/o.jsonl --server 127.0.0.1:1");
+  EXPECT_EQ(no_server.exit_code, 1) << no_server.text;
+  EXPECT_THAT(no_server.text, HasSubstr("no server is serving"));
   const auto help = RunGraspctl("batch --help");
   EXPECT_EQ(help.exit_code, 0);
   for (const char* words :
