@@ -75,11 +75,26 @@ run "$work/warm.jsonl" --server "$server" --concurrency "$workers" > /dev/null  
 
 # Each round runs the three batches back to back, so a round's ratios compare runs under the
 # same load from elsewhere; the medians of the per-round ratios are the figures.
-: > "$work/ratio.txt"; : > "$work/ratio4.txt"
+: > "$work/ratio.txt"; : > "$work/ratio4.txt"; : > "$work/client_ms.txt"
 for round in $(seq 1 "$rounds"); do
-  s=$(run "$work/s.jsonl" --server "$server" --concurrency "$workers")
-  s4=$(run "$work/s4.jsonl" --server "$server" --concurrency $((2 * workers)))
-  l=$(run "$work/l.jsonl" --concurrency "$workers")
+  if [ $((round % 2)) -eq 1 ]; then
+    s=$(run "$work/s.jsonl" --server "$server" --concurrency "$workers")
+    s4=$(run "$work/s4.jsonl" --server "$server" --concurrency $((2 * workers)))
+    l=$(run "$work/l.jsonl" --concurrency "$workers")
+  else  # the other order, so that a drift of the load favours neither
+    l=$(run "$work/l.jsonl" --concurrency "$workers")
+    s4=$(run "$work/s4.jsonl" --server "$server" --concurrency $((2 * workers)))
+    s=$(run "$work/s.jsonl" --server "$server" --concurrency "$workers")
+  fi
+  # Per plan through the server: the row's wall time beyond the server's solve (the RPC, the
+  # stream, the JSON, the row written), which idles a server worker when concurrency = workers.
+  /usr/bin/python3 - "$work/s.jsonl" >> "$work/client_ms.txt" <<'PY'
+import json, statistics, sys
+rows = [json.loads(line) for line in open(sys.argv[1])]
+extra = [r["seconds"] - r["result"]["service"]["solve_seconds"] for r in rows]
+solve = [r["result"]["service"]["solve_seconds"] for r in rows]
+print(f"{statistics.median(extra) * 1e3:.2f} {statistics.median(solve) * 1e3:.2f}")
+PY
   # In-process rows have one build_seconds (the result's mesh object); the largest is the build.
   build_s=$(grep -o '"build_seconds":[0-9.eE+-]*' "$work/l.jsonl" | cut -d: -f2 | sort -g | tail -1)
   lnb=$(echo "$l - $build_s" | bc -l)
@@ -91,4 +106,8 @@ for round in $(seq 1 "$rounds"); do
 done
 printf 'median batch overhead (wall time through the server / in-process without the build - 1): concurrency %d %+.1f %%, concurrency %d %+.1f %%\n' \
   "$workers" "$(median < "$work/ratio.txt")" $((2 * workers)) "$(median < "$work/ratio4.txt")"
+extra_ms=$(awk '{ print $1 }' "$work/client_ms.txt" | median)
+solve_ms=$(awk '{ print $2 }' "$work/client_ms.txt" | median)
+printf 'median per plan through the server (concurrency %d): %.2f ms beyond a %.2f ms solve (%.1f %%)\n' \
+  "$workers" "$extra_ms" "$solve_ms" "$(echo "$extra_ms / $solve_ms * 100" | bc -l)"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
