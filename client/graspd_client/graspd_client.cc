@@ -43,6 +43,17 @@ absl::StatusOr<std::string> ReadFile(const std::string& what, const std::string&
   return text.str();
 }
 
+// gRPC's default reconnect backoff grows to 120 s: a client whose server restarted (a rolling
+// update, a crash) would wait long after it is back. A planning client talks to a server on its
+// own network, so it retries the connection within 2 s.
+grpc::ChannelArguments ReconnectingChannelArguments() {
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 250);
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 250);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
+  return args;
+}
+
 }  // namespace
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> CreateChannel(const std::string& address,
@@ -51,7 +62,8 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> CreateChannel(const std::string& 
     if (!security.key_file.empty()) {
       return absl::InvalidArgumentError("a client key needs its certificate (cert_file) too");
     }
-    return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+    return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(),
+                                     ReconnectingChannelArguments());
   }
   if (security.cert_file.empty() != security.key_file.empty()) {
     return absl::InvalidArgumentError(
@@ -71,7 +83,8 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> CreateChannel(const std::string& 
     options.pem_cert_chain = std::move(*cert);
     options.pem_private_key = std::move(*key);
   }
-  return grpc::CreateChannel(address, grpc::SslCredentials(options));
+  return grpc::CreateCustomChannel(address, grpc::SslCredentials(options),
+                                   ReconnectingChannelArguments());
 }
 
 absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
@@ -85,8 +98,9 @@ absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
 }
 
 GraspdClient::GraspdClient(const std::string& address, ClientOptions options)
-    : GraspdClient(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()), address,
-                   options) {}
+    : GraspdClient(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(),
+                                             ReconnectingChannelArguments()),
+                   address, options) {}
 
 GraspdClient::GraspdClient(std::shared_ptr<grpc::Channel> channel, std::string address,
                            ClientOptions options)
