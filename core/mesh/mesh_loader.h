@@ -1,4 +1,5 @@
-// Loading a mesh from bytes (never from a path: the service receives uploads) with assimp.
+// Loading a mesh from bytes (never from a path: the service receives uploads): OBJ, PLY, STL and
+// OFF with our own readers (core/mesh/io), glTF and GLB with assimp (core/mesh/gltf).
 //
 //   ASSIGN_OR_RETURN(LoadedMesh loaded, LoadMeshFromBytes(bytes, {.format = MeshFormat::kObj}));
 //   const TriangleMesh& mesh_O = loaded.mesh;  // the caller's frame
@@ -20,7 +21,7 @@ struct LoadMeshOptions {
 
 // What the loader changed or found, so callers can tell users.
 struct MeshLoadReport {
-  int64_t input_vertices = 0;       // before joining: OBJ `v` records, else importer vertices
+  int64_t input_vertices = 0;       // before joining: the file's vertex records (STL: 3 a facet)
   int64_t joined_vertices = 0;      // vertices removed by joining identical positions
   int64_t unused_vertices = 0;      // vertices no face references (kept, ignored)
   int64_t degenerate_faces = 0;     // zero-area faces (kept for indexing, never contacts)
@@ -41,10 +42,10 @@ struct LoadedMesh {
 // - InvalidArgument: bytes no importer understands, no faces, a non-finite coordinate, every
 //   face degenerate, or an orientation that cannot be made consistent (the message says which);
 // - ResourceExhausted: more than options.max_faces triangles.
-// Precision (Debian's assimp stores floats, and its text parser is not correctly rounded):
-// OBJ coordinates are re-read from the `v` records exactly (std::from_chars); ascii PLY/STL and
-// OFF get the decimal back from the float (exact for <= 6 significant digits, else within ~2
-// float ulps); binary formats keep their float32 values. See mesh_loader.cc.
+// - Errors of a reader name the format it read the bytes as, the line (text) or byte offset
+//   (binary), and what was expected.
+// Precision: OBJ, PLY, STL and OFF coordinates are the file's numbers exactly (decimals parsed
+// correctly rounded to double, binary float32/float64 as stored); glTF/GLB carry float32.
 absl::StatusOr<LoadedMesh> LoadMeshFromBytes(absl::string_view bytes,
                                              const LoadMeshOptions& options = {});
 

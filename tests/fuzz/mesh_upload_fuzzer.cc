@@ -1,7 +1,7 @@
 // libFuzzer target over the upload path of graspd: the bytes a client streams to UploadMesh
 // (or sends inline in a Plan) go through MeshStore::Put exactly as the server does it (SHA-256,
-// LoadMeshFromBytes: assimp import, triangulation, joining, validation, CGAL orientation), and a
-// small mesh that is accepted is coarsened into a short hierarchy, as the first Plan on it would.
+// LoadMeshFromBytes: our readers, assimp for glTF/GLB, joining, validation, CGAL orientation), and
+// a small mesh that is accepted is coarsened into a short hierarchy, as the first Plan on it would.
 //
 // Input: the first byte picks the format hint (byte % 7: auto, obj, ply, stl, off, gltf, glb,
 // the values a client can send); the rest is the file. Invariants checked beyond "no crash, no

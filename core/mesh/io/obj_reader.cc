@@ -32,7 +32,9 @@ absl::Status ReadVertex(LineTokens& tokens, int64_t line, PolygonSoup& soup) {
     const std::optional<double> x = ParseDecimal(token);
     if (!x) {
       return LineError(line, absl::StrCat("vertex coordinate `", Printable(token),
-                                          "` is not a decimal number within the doubles"));
+                                          "` is not a decimal number within the doubles (past "
+                                          "+-1.8e308 it would be non-finite); every coordinate "
+                                          "must be a finite decimal number"));
     }
     if (!std::isfinite(*x)) {
       return LineError(line, absl::StrCat("vertex coordinate `", Printable(token),

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 
 #include "absl/status/status.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
@@ -66,13 +68,15 @@ class OffReader {
     if (ParseInteger(first)) return absl::OkStatus();  // no keyword: the counts
     absl::string_view keyword;
     tokens.Next(&keyword);
-    if (!absl::EndsWith(keyword, "OFF")) {
+    // In any case, as format detection takes it (mesh_loader.cc): "off" is still OFF.
+    const std::string upper = absl::AsciiStrToUpper(keyword);
+    if (!absl::EndsWith(upper, "OFF")) {
       return Error(
           absl::StrCat("expected the header `OFF` (or COFF, NOFF, STOFF, ...) or the "
                        "counts, found `",
                        Printable(keyword), "`"));
     }
-    absl::string_view prefix = keyword.substr(0, keyword.size() - 3);
+    absl::string_view prefix = absl::string_view(upper).substr(0, upper.size() - 3);
     absl::ConsumePrefix(&prefix, "ST");
     absl::ConsumePrefix(&prefix, "C");
     absl::ConsumePrefix(&prefix, "N");

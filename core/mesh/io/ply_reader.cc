@@ -536,7 +536,9 @@ absl::Status ReadElement(Source& source, const Element& element, bool is_vertex_
       if (!source.Holds(length, p.value_type)) {
         return source.Error(absl::StrCat("a list of ", length, " values of ", SizeOf(p.value_type),
                                          " bytes does not fit in the ", source.left(),
-                                         " bytes left"));
+                                         " bytes left; the file is truncated, or its element "
+                                         "counts or list lengths are wrong: upload the whole "
+                                         "file or fix them"));
       }
       if (p.role != Role::kFaceIndices) {
         RETURN_IF_ERROR(source.Skip(length, p.value_type, p));

@@ -1,5 +1,6 @@
 // From a reader's polygon soup to the TriangleMesh the rest of core/ uses: the step after
-// parsing that every format shares (what mesh_loader.cc's BuildMesh does to assimp's output).
+// parsing that every format shares (the loader, core/mesh/mesh_loader.cc, runs it for every
+// format).
 //
 //   ASSIGN_OR_RETURN(PolygonSoup soup, ReadObj(bytes));
 //   ASSIGN_OR_RETURN(SoupMesh joined, MeshFromPolygonSoup(soup, {.max_faces = 1'000'000}));

@@ -15,5 +15,6 @@ graspd_add_test(mesh_loader_errors_test SOURCES mesh_loader_errors_test.cc
   LIBS graspd_mesh_test_util assimp::assimp)
 graspd_add_test(mesh_orientation_test SOURCES mesh_orientation_test.cc
   LIBS graspd_mesh_test_util graspd_cgal)
-graspd_add_test(gltf_checks_test SOURCES gltf_checks_test.cc LIBS graspd_mesh)
+graspd_add_test(gltf_checks_test SOURCES gltf_checks_test.cc LIBS graspd_mesh graspd_mesh_gltf)
 add_subdirectory(io)
+graspd_add_test(fuzz_seed_replay_test SOURCES fuzz_seed_replay_test.cc LIBS graspd_mesh)

@@ -1,6 +1,6 @@
-// The glTF structure checks (core/mesh/gltf_checks.h) on small hand-written documents, and
+// The glTF structure checks (core/mesh/gltf/gltf_checks.h) on small hand-written documents, and
 // the bombs they exist for through the whole loader.
-#include "core/mesh/gltf_checks.h"
+#include "core/mesh/gltf/gltf_checks.h"
 
 #include <string>
 

@@ -1,6 +1,7 @@
 // Bad input gives a clear error and never a crash.
 #include <cstdint>
 #include <cstring>
+#include <ostream>
 #include <random>
 #include <string>
 #include <utility>
@@ -12,6 +13,13 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/core/mesh/mesh_test_util.h"
+
+// Failed expectations on a message print it as text, not as a list of characters.
+namespace absl {
+ABSL_NAMESPACE_BEGIN
+inline void PrintTo(string_view s, std::ostream* os) { *os << '"' << s << '"'; }
+ABSL_NAMESPACE_END
+}  // namespace absl
 
 namespace graspd {
 namespace {
@@ -55,7 +63,8 @@ TEST(MeshLoaderErrorsTest, GarbageBytesInEveryFormat) {
   EXPECT_THAT(s.message(), AllOf(HasSubstr("could not read the mesh"),
                                  HasSubstr("none of the formats graspd reads")));
   const absl::Status p = LoadStatus("this is not a mesh\x01\x02", MeshFormat::kPly);
-  EXPECT_THAT(p.message(), AllOf(HasSubstr("format \"ply\""), HasSubstr("assimp")));
+  EXPECT_THAT(p.message(),
+              AllOf(HasSubstr("format \"ply\""), HasSubstr("a PLY file starts with a line `ply`")));
 }
 
 TEST(MeshLoaderErrorsTest, TruncatedFilesFailCleanly) {
@@ -103,6 +112,25 @@ TEST(MeshLoaderErrorsTest, BinaryStlWhoseCountLies) {
       const absl::Status s = LoadStatus(bytes, f);
       EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << count << " " << s;
     }
+    // Issue 15: the message gives the count, the size it implies and the file's size.
+    EXPECT_THAT(LoadStatus(bytes, MeshFormat::kStl).message(),
+                AllOf(HasSubstr(absl::StrCat("binary STL byte offset 80: the triangle count ",
+                                             count, " needs 84 + 50 x ", count, " = ",
+                                             84 + 50 * uint64_t{count}, " bytes")),
+                      HasSubstr(absl::StrCat("but the file has ", bytes.size())),
+                      HasSubstr("truncated or its count is wrong")));
+  }
+}
+
+// Issue 15: editors on Windows start a text file with a UTF-8 byte-order mark; assimp read it
+// as part of the first statement ("vertex index out of range").
+TEST(MeshLoaderErrorsTest, AnObjWithAByteOrderMarkLoads) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const LoadedMesh plain = LoadOrFail(tri, {.format = MeshFormat::kObj});
+  for (MeshFormat f : {MeshFormat::kObj, MeshFormat::kAuto}) {
+    const LoadedMesh bom = LoadOrFail("\xEF\xBB\xBF" + tri, {.format = f});
+    EXPECT_EQ(bom.mesh.vertices, plain.mesh.vertices) << MeshFormatName(f);
+    EXPECT_EQ(bom.mesh.faces, plain.mesh.faces) << MeshFormatName(f);
   }
 }
 
@@ -148,7 +176,8 @@ TEST(MeshLoaderErrorsTest, BinaryPlyWhoseCountsLie) {
       LoadStatus(good.substr(0, good.find("element vertex 8")) + "element vertex 2000000000" +
                      good.substr(good.find("element vertex 8") + 16),
                  MeshFormat::kPly);
-  EXPECT_THAT(big.message(), HasSubstr("declares more elements than the file holds"));
+  EXPECT_THAT(big.message(), AllOf(HasSubstr("PLY header: the element counts need at least"),
+                                   HasSubstr("the counts are wrong or the file is truncated")));
   // Face indices beyond the vertices.
   TriangleMesh bad = cube;
   bad.faces[3][1] = 100;
@@ -182,8 +211,8 @@ TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
   for (const char* count : {"200000000images0", "1e9", "-3", "0x10"}) {
     const absl::Status s = LoadStatus(BinaryPlyTriangle("uchar", 3, count), MeshFormat::kPly);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << count;
-    EXPECT_THAT(s.message(), AllOf(HasSubstr("element \"face\""), HasSubstr(count),
-                                   HasSubstr("non-negative decimal integer")));
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("PLY header line 7"), HasSubstr("element `face`"),
+                                   HasSubstr(count), HasSubstr("non-negative decimal integer")));
   }
   // The CI fuzz run: assimp takes the magic in any case, and "plY" skipped our checks (an ASCII
   // value that is not a number then leaked inside assimp). The checks run for any PLY now.
@@ -194,7 +223,8 @@ TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
   EXPECT_TRUE(LoadStatus(ascii, MeshFormat::kPly).ok()) << LoadStatus(ascii, MeshFormat::kPly);
   EXPECT_TRUE(LoadStatus(ascii, MeshFormat::kAuto).ok());
   ascii.replace(ascii.find("1 0 0\n"), 6, "1 0 0\x01v 1 0 0\n");
-  EXPECT_THAT(LoadStatus(ascii, MeshFormat::kPly).message(), HasSubstr("has too many values"));
+  EXPECT_THAT(LoadStatus(ascii, MeshFormat::kPly).message(),
+              HasSubstr("PLY line 11 (vertex 1): `0\\x01v` (property `z`) is not a number"));
   // tests/fuzz/mesh_upload_fuzzer: end_header glued to the last property line made assimp read
   // the binary data as header (SEGV).
   std::string glued = BinaryPlyTriangle("uchar", 3);
@@ -204,15 +234,17 @@ TEST(MeshLoaderErrorsTest, Issue6PlyCountsAndListLengthsMatchTheBytes) {
   for (uint64_t length : {uint64_t{0x7fffffff}, uint64_t{0xffffffff}, uint64_t{4}}) {
     const absl::Status s = LoadStatus(BinaryPlyTriangle("uint", length), MeshFormat::kPly);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << length;
-    EXPECT_THAT(s.message(), AllOf(HasSubstr("binary PLY's face 0 of 1"),
-                                   HasSubstr(absl::StrCat("a list of ", length, " values"))));
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("PLY byte offset 204 (face 0)"),
+                                   HasSubstr(absl::StrCat("a list of ", length, " values")),
+                                   HasSubstr("does not fit in the 12 bytes left")));
   }
   const absl::Status negative = LoadStatus(BinaryPlyTriangle("int", 0xffffffff), MeshFormat::kPly);
   EXPECT_THAT(negative.message(), HasSubstr("negative length")) << negative;
   std::string float_length = BinaryPlyTriangle("uint", 3);
   float_length.replace(float_length.find("list uint"), 9, "list float");
   EXPECT_THAT(LoadStatus(float_length, MeshFormat::kPly).message(),
-              HasSubstr("a list's length type is an integer type"));
+              HasSubstr("list length type of `vertex_indices` is `float`; a list length must be "
+                        "an integer"));
 }
 
 TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
@@ -222,7 +254,8 @@ TEST(MeshLoaderErrorsTest, OffWhoseCountsLie) {
     for (MeshFormat f : {MeshFormat::kOff, MeshFormat::kAuto}) {
       const absl::Status s = LoadStatus(off, f);
       EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << off;
-      EXPECT_THAT(s.message(), HasSubstr("declares more elements than the file holds"));
+      EXPECT_THAT(s.message(), AllOf(HasSubstr("faces need at least"),
+                                     HasSubstr("the counts are wrong or the file is truncated")));
     }
   }
   EXPECT_TRUE(LoadStatus("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff).ok());
@@ -237,14 +270,16 @@ TEST(MeshLoaderErrorsTest, Issue6OnlyTheGivenFormatsImportersReadTheBytes) {
     const absl::Status s = LoadStatus(off, f);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << MeshFormatName(f) << ": " << s;
     EXPECT_THAT(s.message(),
-                HasSubstr(absl::StrCat("assimp failed with format \"", MeshFormatName(f), "\"")));
+                HasSubstr(absl::StrCat("as format \"", MeshFormatName(f), "\" (as given)")));
   }
   // glTF is JSON, which the loader parses itself first (tests/core/mesh/gltf_checks_test.cc).
   EXPECT_THAT(LoadStatus(off, MeshFormat::kGltf).message(), HasSubstr("is not valid JSON"));
   // Detected as OFF (any case), so the OFF checks run.
   for (const char* keyword : {"OFF", "off", "COFF"}) {
     const absl::Status s = LoadStatus(absl::StrCat(keyword, off.substr(3)), MeshFormat::kAuto);
-    EXPECT_THAT(s.message(), HasSubstr("declares more elements than the file holds")) << s;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("OFF line 2: 3 vertices and 2000000000 faces"),
+                                   HasSubstr("the counts are wrong or the file is truncated")))
+        << s;
   }
 }
 
@@ -282,12 +317,11 @@ TEST(MeshLoaderErrorsTest, Issue6ObjStatementsOtherThanGeometryNeverReachAssimp)
   // be plain text; \r\n, lone \r and backslash continuations are lines as the OBJ spec says.
   const std::string nul("v 0 0 0\nv\nf 1\0o 4", 16);
   const absl::Status s2 = LoadStatus(nul, MeshFormat::kAuto);
-  EXPECT_THAT(s2.message(),
-              AllOf(HasSubstr("line 3 of the OBJ (a `f` statement) has the byte 0x00"),
-                    HasSubstr("column 4")))
+  EXPECT_THAT(s2.message(), HasSubstr("OBJ line 2: a `v` statement needs 3 coordinates, found 0"))
       << s2;
   EXPECT_THAT(LoadStatus("v 0 0 0\nv 1 0 0\fo 1\nv 0 1 0\nf 1 2 3\n").message(),
-              HasSubstr("byte 0x0c"));
+              HasSubstr("OBJ line 2: `o` after the coordinates of a `v` statement is not a "
+                        "number"));
   for (const char* variant :
        {"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r",
         "v 0 0 0\nv 1 \\\n0 0\nv 0 1 0\nf 1 \\\r\n 2 3\n"}) {
@@ -303,7 +337,9 @@ TEST(MeshLoaderErrorsTest, NonFiniteCoordinatesNameTheVertex) {
     const std::string obj = tail.substr(0, 24) + "v 0 " + bad + " 1\n" + tail.substr(24);
     const absl::Status s = LoadStatus(obj, MeshFormat::kObj);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << bad;
-    EXPECT_THAT(s.message(), AllOf(HasSubstr("vertex 3"), HasSubstr("non-finite"))) << s;
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("OBJ line 4: vertex coordinate"),
+                                   HasSubstr(absl::StrCat("`", bad, "` is non-finite"))))
+        << s;
   }
   const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 inf 1\n3 0 1 2\n3 1 2 3\n";
   const absl::Status s = LoadStatus(off, MeshFormat::kOff);
@@ -338,15 +374,19 @@ TEST(MeshLoaderErrorsTest, AnAsciiPlyCutShortIsRefusedNotZeroFilled) {
     const std::string cut = whole.substr(0, static_cast<size_t>(fraction * whole.size()));
     const absl::Status s = LoadStatus(cut, MeshFormat::kPly);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << fraction;
-    EXPECT_THAT(s.message(), HasSubstr("upload the whole file")) << fraction << ": " << s;
-    // Past the byte-count check, only the record check can tell.
+    EXPECT_THAT(s.message(), AnyOf(HasSubstr("the counts are wrong or the file is truncated"),
+                                   HasSubstr("it is truncated or the count is wrong"),
+                                   HasSubstr("does not fit in the")))
+        << fraction << ": " << s;
+    // Past the byte-count check, only the record check can tell, naming the record's line.
     if (fraction > 0.9) {
-      EXPECT_THAT(s.message(), HasSubstr("cut short")) << s;
+      EXPECT_THAT(s.message(), HasSubstr("PLY line ")) << s;
     }
   }
   // A record with a value too many is as malformed as one with a value too few.
   const std::string extra = absl::StrReplaceAll(whole, {{"end_header\n", "end_header\n9 "}});
-  EXPECT_THAT(LoadStatus(extra, MeshFormat::kPly).message(), HasSubstr("too many values"));
+  EXPECT_THAT(LoadStatus(extra, MeshFormat::kPly).message(),
+              HasSubstr("PLY line 10 (vertex 0): more values than the 3 properties of `vertex`"));
 }
 
 TEST(MeshLoaderErrorsTest, AllFacesDegenerate) {
@@ -485,17 +525,20 @@ TEST(MeshLoaderErrorsTest, Issue6AsciiStlAssimpWouldGiveUpOnIsRefusedBeforeAssim
       {head + "   vertex 1 0 0\n" + tail, "fewer than 3 vertices"},
       {head + "   vertex 1 0 0\n   vertex 0 1 0e\n" + tail, "not three numbers"},
       {"solid s\n facet normal 0 0 x\n" + tail, "not three numbers"},
-      {"solid s\nendsolid s\n", "without facets"},
-      {"solid " + std::string(1100, 'n') + "\n" + head.substr(8) + "   vertex 1 0 0\n" +
-           "   vertex 0 1 0\n" + tail,
-       "1024"},
+      {"solid s\nendsolid s\n", "the file has no triangles"},
   };
   for (const auto& [stl, message] : cases) {
     const absl::Status s = LoadStatus(stl, MeshFormat::kStl);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << stl;
     EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr(message)) << stl;
   }
-  // What assimp reads through still loads: exponents, signs, "+", a 4th vertex it drops.
+  // A solid name of 1024 characters or more made assimp leak; the STL reader takes any name.
+  const std::string long_name = "solid " + std::string(1100, 'n') + "\n" + head.substr(8) +
+                                "   vertex 1 0 0\n" + "   vertex 0 1 0\n" + tail;
+  const auto named = LoadMeshFromBytes(long_name, {.format = MeshFormat::kStl});
+  ASSERT_TRUE(named.ok()) << named.status();
+  EXPECT_EQ(named->mesh.num_faces(), 1);
+  // Exponents, signs and "+" still load, and a 4th vertex too.
   const std::string ok =
       head + "   vertex 1e0 -0 +0\n   vertex .0 1.5E+0 0.\n" + "   vertex 9 9 9\n" + tail;
   EXPECT_TRUE(LoadStatus(ok, MeshFormat::kStl).ok()) << LoadStatus(ok, MeshFormat::kStl);
@@ -509,7 +552,8 @@ TEST(MeshLoaderErrorsTest, Issue6AsciiPlyValueThatIsNotANumberIsRefusedBeforeAss
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
   const absl::Status s = LoadStatus(head + "0 0 0\n1 0 0\n0 q 0\n3 0 1 2\n", MeshFormat::kPly);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("not a number (\"q\")"));
+  EXPECT_THAT(std::string(s.message()),
+              ::testing::HasSubstr("PLY line 12 (vertex 2): `q` (property `y`) is not a number"));
   EXPECT_TRUE(LoadStatus(head + "0 0 0\n1e0 +0 -0\n.0 1. 0\n3 0 1 2\n", MeshFormat::kPly).ok());
 }
 
@@ -533,7 +577,8 @@ TEST(MeshLoaderErrorsTest, Issue6OffIndexOutOfRangeIsRefused) {
       LoadStatus("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 1 2 9\n", MeshFormat::kOff);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(s.message()),
-              ::testing::HasSubstr("face 1 of the OFF file refers to vertex 9"));
+              ::testing::HasSubstr("OFF line 8: face 1 refers to vertex 9, but there are 4 "
+                                   "vertices (0-based indices)"));
 }
 
 // Issue 6: coordinates of 1e300 used to be reported as "all faces are degenerate".

@@ -288,7 +288,9 @@ TEST(PlyReaderTest, AListLongerThanTheFileIsRefusedBeforeReading) {
   AppendBinary<int32_t>(file, 0, true);
   EXPECT_EQ(Error(file), absl::StrCat("PLY byte offset ", data + 36,
                                       " (face 0): a list of 2147483647 values of 4 bytes does not "
-                                      "fit in the 4 bytes left"));
+                                      "fit in the 4 bytes left; the file is truncated, or its "
+                                      "element counts or list lengths are wrong: upload the "
+                                      "whole file or fix them"));
   file.resize(data + 36);
   AppendBinary<int32_t>(file, -1, true);
   EXPECT_THAT(Error(file), HasSubstr("the list `vertex_indices` has the negative length -1"));

@@ -6,8 +6,8 @@
 // more than 4 GB), and copy an accessor's data into every primitive that names it (a few bytes
 // of JSON per copy). A document passes only if its node graph is a set of disjoint trees, as
 // the glTF specification requires, and what assimp would copy fits a budget set by max_faces.
-#ifndef GRASPD_CORE_MESH_GLTF_CHECKS_H_
-#define GRASPD_CORE_MESH_GLTF_CHECKS_H_
+#ifndef GRASPD_CORE_MESH_GLTF_GLTF_CHECKS_H_
+#define GRASPD_CORE_MESH_GLTF_GLTF_CHECKS_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -31,4 +31,4 @@ absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces);
 
 }  // namespace graspd
 
-#endif  // GRASPD_CORE_MESH_GLTF_CHECKS_H_
+#endif  // GRASPD_CORE_MESH_GLTF_GLTF_CHECKS_H_

@@ -1,4 +1,4 @@
-#include "core/mesh/gltf_checks.h"
+#include "core/mesh/gltf/gltf_checks.h"
 
 #include <algorithm>
 #include <cstddef>
