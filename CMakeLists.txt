@@ -60,6 +60,7 @@ find_package(nanoflann REQUIRED CONFIG)
 find_package(Qhull REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # gzip uploads (core/mesh/io/compressed_input)
 
 # Every include is rooted at the repository top: #include "core/mesh/triangle_mesh.h".
 include_directories(${PROJECT_SOURCE_DIR})

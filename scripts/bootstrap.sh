@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git time clang-format
   ccache  # scripts/compiler-cache.sh: rebuilds compile only what changed
-  libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev
+  libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
   python3 python3-grpcio python3-protobuf libhiredis-dev redis-server

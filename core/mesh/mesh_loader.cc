@@ -1,7 +1,8 @@
 // Mesh loading, in memory only: our own readers for OBJ, PLY, STL and OFF (core/mesh/io, exact
 // decimal parsing, doubles throughout), assimp for glTF and GLB only (core/mesh/gltf). Every
 // reader gives a polygon soup; soup_to_mesh.h fans, joins and validates it the same way for all
-// six formats, then CGAL makes the orientation consistent (core/cgal/orientation.h).
+// six formats, then CGAL makes the orientation consistent (core/cgal/orientation.h). gzip input
+// is decompressed first (core/mesh/io/compressed_input.h).
 #include "core/mesh/mesh_loader.h"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -21,6 +23,7 @@
 #include "core/cgal/orientation.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/gltf/gltf_reader.h"
+#include "core/mesh/io/compressed_input.h"
 #include "core/mesh/io/obj_reader.h"
 #include "core/mesh/io/off_reader.h"
 #include "core/mesh/io/ply_reader.h"
@@ -137,6 +140,21 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
   if (bytes.empty()) {
     return absl::InvalidArgumentError(
         "the mesh file is empty (0 bytes); upload the file's contents");
+  }
+  // gzip, whatever the format: the bytes inside are read as if uploaded plain. A binary STL is
+  // exempt (its 80-byte header is arbitrary and may start with gzip's magic).
+  std::string decompressed;
+  if (IsGzip(bytes) && !IsBinaryStl(bytes)) {
+    ASSIGN_OR_RETURN(decompressed, Gunzip(bytes, options.max_decompressed_bytes));
+    if (decompressed.empty()) {
+      return absl::InvalidArgumentError(
+          "the gzip data decompresses to an empty file (0 bytes); compress the mesh file itself");
+    }
+    if (IsGzip(decompressed)) {
+      return absl::InvalidArgumentError(
+          "the gzip data holds gzip data again; compress the mesh file once");
+    }
+    bytes = decompressed;
   }
   const bool detected = options.format == MeshFormat::kAuto;
   MeshFormat format = detected ? DetectFormat(bytes) : options.format;

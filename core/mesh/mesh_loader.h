@@ -17,6 +17,9 @@ namespace graspd {
 struct LoadMeshOptions {
   MeshFormat format = MeshFormat::kAuto;  // kAuto: detected from the bytes (six formats only)
   int64_t max_faces = 5'000'000;          // larger meshes are rejected (ResourceExhausted)
+  // gzip input (detected from the magic bytes 1f 8b) is decompressed first; more than this
+  // many decompressed bytes is ResourceExhausted (a zip bomb stops here).
+  int64_t max_decompressed_bytes = int64_t{256} << 20;
 };
 
 // What the loader changed or found, so callers can tell users.

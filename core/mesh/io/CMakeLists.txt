@@ -5,5 +5,5 @@ add_library(graspd_mesh_io STATIC
   obj_reader.cc ply_reader.cc stl_reader.cc off_reader.cc
   soup_to_mesh.cc)
 target_link_libraries(graspd_mesh_io PUBLIC graspd_common absl::status absl::statusor
-  absl::strings absl::span)
+  absl::strings absl::span PRIVATE ZLIB::ZLIB)
 graspd_set_warnings(graspd_mesh_io)

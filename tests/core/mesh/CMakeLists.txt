@@ -18,3 +18,5 @@ graspd_add_test(mesh_orientation_test SOURCES mesh_orientation_test.cc
 graspd_add_test(gltf_checks_test SOURCES gltf_checks_test.cc LIBS graspd_mesh graspd_mesh_gltf)
 add_subdirectory(io)
 graspd_add_test(fuzz_seed_replay_test SOURCES fuzz_seed_replay_test.cc LIBS graspd_mesh)
+graspd_add_test(mesh_loader_gzip_test SOURCES mesh_loader_gzip_test.cc
+  LIBS graspd_mesh_test_util ZLIB::ZLIB)

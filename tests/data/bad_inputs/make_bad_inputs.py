@@ -9,6 +9,8 @@ cases.json says what the server must answer to each; tests/server/bad_input_corp
 sends them to a real graspd. The files are small on purpose: sizes the limits must catch are
 reached by the test repeating a file ("repeat" in cases.json) or by the server's flags.
 """
+import gzip
+import io
 import json
 import math
 import os
@@ -156,6 +158,15 @@ def main():
     write("obj_closed_with_unused_vertex.obj", "v 5 5 5\n" + obj(OCTA_V, [tuple(i + 1 for i in f) for f in OCTA_F]))
     write("obj_mtllib.obj", "mtllib /etc/passwd\nusemtl x\n" + good_obj)
     write("obj_vertex_line.obj", "v 0.5 0.25 0.125\n")  # repeated past the byte limit
+    # gzip: a compressed OBJ loads as the plain one; a zip bomb (about 300 KB that inflate to
+    # 300 MB, past the loader's 256 MiB limit on decompressed bytes) is refused while inflating.
+    write("gzip_octahedron.obj.gz", gzip.compress(good_obj.encode(), mtime=0))
+    bomb = io.BytesIO()
+    with gzip.GzipFile(fileobj=bomb, mode="wb", mtime=0, compresslevel=9) as z:
+        chunk = b"v 0 0 0\n" * (1 << 17)  # 1 MiB
+        for _ in range(300):
+            z.write(chunk)
+    write("gzip_bomb.obj.gz", bomb.getvalue())
     # 1,200 faces, over the test server's --max_faces 1000.
     grid_v, grid_f = [], []
     k = 25
