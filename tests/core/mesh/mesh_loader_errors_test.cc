@@ -374,9 +374,8 @@ TEST(MeshLoaderErrorsTest, AnAsciiPlyCutShortIsRefusedNotZeroFilled) {
     const std::string cut = whole.substr(0, static_cast<size_t>(fraction * whole.size()));
     const absl::Status s = LoadStatus(cut, MeshFormat::kPly);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << fraction;
-    EXPECT_THAT(s.message(), AnyOf(HasSubstr("the counts are wrong or the file is truncated"),
-                                   HasSubstr("it is truncated or the count is wrong"),
-                                   HasSubstr("does not fit in the")))
+    // Each cut names where the data ends short (the header's counts, a record's line).
+    EXPECT_THAT(s.message(), AllOf(HasSubstr("PLY "), HasSubstr("truncated")))
         << fraction << ": " << s;
     // Past the byte-count check, only the record check can tell, naming the record's line.
     if (fraction > 0.9) {
