@@ -245,24 +245,7 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
       const v1::PlanResult& result = plan->result;
       nlohmann::json j = PlanJson(MeshSummaryFromServer(mesh, *stats, result, spec.params),
                                   spec.params, RestartsFromOutcome(*plan), plan->seconds);
-      j["service"] = {{"server", client.address()},
-                      {"mesh_id", result.mesh_id()},
-                      {"uploaded", plan->uploaded},
-                      {"hierarchy_from_cache", result.hierarchy_from_cache()},
-                      {"queue_seconds", result.queue_seconds()},
-                      {"build_seconds", result.build_seconds()},
-                      {"solve_seconds", result.solve_seconds()},
-                      {"request_id", plan->request_id}};
-      if (result.has_budget()) {
-        const v1::BudgetReport& b = result.budget();
-        j["budget"] = {{"seconds_asked", spec.budget.seconds},
-                       {"evaluations_asked", spec.budget.evaluations},
-                       {"runs", b.runs()},
-                       {"discarded_runs", b.discarded_runs()},
-                       {"evaluations", b.evaluations()},
-                       {"coarse_evaluations", b.coarse_evaluations()},
-                       {"seconds", b.seconds()}};
-      }
+      AddServedPlanJson(client.address(), *plan, spec.budget, j);
       outcome.warning = result.warning();
       outcome.result = std::move(j);
       return outcome;

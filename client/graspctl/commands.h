@@ -49,6 +49,9 @@ v1::InitMethod InitMethodForRequest(InitMethod init);
 RestartsResult RestartsFromOutcome(const client::PlanOutcome& plan);
 MeshSummary MeshSummaryFromServer(const std::string& file, const v1::MeshStats& stats,
                                   const v1::PlanResult& result, const SolverParameters& params);
+// Adds a served plan's "service" object (and "budget", when the request had one) to its JSON.
+void AddServedPlanJson(const std::string& server, const client::PlanOutcome& plan,
+                       const PlanBudget& budget, nlohmann::json& j);
 // graspctl upload MESH [--format F] [--json OUT]: stores the mesh, prints its id and stats.
 int RunUploadCommand(const std::vector<std::string>& args);
 // graspctl evaluate MESH --faces F1,F2,... [quality parameters] [--json OUT]: Q, R, theta.

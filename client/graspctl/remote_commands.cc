@@ -266,14 +266,24 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
   if (!info.ok()) return Fail("plan", info.status());
   nlohmann::json j = PlanJson(SummaryFromProto(mesh_file, info->stats(), result, params), params,
                               restarts, plan->seconds);
-  j["service"] = {{"server", client.address()},
+  AddServedPlanJson(client.address(), *plan, budget, j);
+  if (certification.has_value() && certify.has_value()) {
+    j["optimality"] = OptimalityJson(*certify, *certification);
+  }
+  return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
+}
+
+void AddServedPlanJson(const std::string& server, const client::PlanOutcome& plan,
+                       const PlanBudget& budget, nlohmann::json& j) {
+  const v1::PlanResult& result = plan.result;
+  j["service"] = {{"server", server},
                   {"mesh_id", result.mesh_id()},
-                  {"uploaded", plan->uploaded},
+                  {"uploaded", plan.uploaded},
                   {"hierarchy_from_cache", result.hierarchy_from_cache()},
                   {"queue_seconds", result.queue_seconds()},
                   {"build_seconds", result.build_seconds()},
                   {"solve_seconds", result.solve_seconds()},
-                  {"request_id", plan->request_id}};
+                  {"request_id", plan.request_id}};
   if (result.has_budget()) {
     const v1::BudgetReport& b = result.budget();
     j["budget"] = {{"seconds_asked", budget.seconds},
@@ -284,10 +294,6 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
                    {"coarse_evaluations", b.coarse_evaluations()},
                    {"seconds", b.seconds()}};
   }
-  if (certification.has_value() && certify.has_value()) {
-    j["optimality"] = OptimalityJson(*certify, *certification);
-  }
-  return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
 }
 
 int RunUploadCommand(const std::vector<std::string>& args) {
