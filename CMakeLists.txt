@@ -62,7 +62,7 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # gzip uploads (core/mesh/io/compressed_input)
 
-# Every include is rooted at the repository top: #include "core/mesh/triangle_mesh.h".
+# Every include is rooted at the repository top: #include "core/common/triangle_mesh.h".
 include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(core)

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/midpoint_subdivision.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd::bench {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "absl/status/status.h"
-#include "core/mesh/triangle_mesh.h"
+#include "core/common/triangle_mesh.h"
 
 namespace graspd {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
-#include "core/mesh/triangle_mesh.h"
+#include "core/common/triangle_mesh.h"
 
 namespace graspd {
 

@@ -11,10 +11,10 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "core/common/triangle_mesh.h"
 #include "core/hierarchy/face_matcher.h"
 #include "core/mesh/contact_surface.h"
 #include "core/mesh/normalizing_frame.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd {
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "core/common/eigen_types.h"
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/face_adjacency.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd {
 

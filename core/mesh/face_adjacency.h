@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "absl/types/span.h"
-#include "core/mesh/triangle_mesh.h"
+#include "core/common/triangle_mesh.h"
 
 namespace graspd {
 

@@ -9,8 +9,8 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/mesh_format.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd {
 
@@ -39,10 +39,13 @@ struct LoadedMesh {
   TriangleMesh
       mesh;  // caller's frame; face i = i-th triangle in file order after fan triangulation
   MeshLoadReport report;
+  // The format the bytes were read as: the one given, or the one detected (never kAuto; a glTF
+  // hint on GLB bytes, or the other way round, is the one the bytes are).
+  MeshFormat format = MeshFormat::kAuto;
 };
 
 // Reads, triangulates, joins identical positions and validates a mesh:
-// - InvalidArgument: bytes no importer understands, no faces, a non-finite coordinate, every
+// - InvalidArgument: bytes no reader understands, no faces, a non-finite coordinate, every
 //   face degenerate, or an orientation that cannot be made consistent (the message says which);
 // - ResourceExhausted: more than options.max_faces triangles.
 // - Errors of a reader name the format it read the bytes as, the line (text) or byte offset

@@ -2,7 +2,7 @@
 // for scaling benchmarks and tests.
 #pragma once
 
-#include "core/mesh/triangle_mesh.h"
+#include "core/common/triangle_mesh.h"
 
 namespace graspd {
 

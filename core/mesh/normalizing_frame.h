@@ -3,7 +3,7 @@
 #pragma once
 
 #include "core/common/eigen_types.h"
-#include "core/mesh/triangle_mesh.h"
+#include "core/common/triangle_mesh.h"
 
 namespace graspd {
 

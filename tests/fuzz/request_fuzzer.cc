@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/common/triangle_mesh.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_format.h"
 #include "core/mesh/midpoint_subdivision.h"
-#include "core/mesh/triangle_mesh.h"
 #include "core/quality/objective.h"
 #include "core/search/executor.h"
 #include "core/search/restarts.h"

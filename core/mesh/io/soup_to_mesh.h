@@ -11,8 +11,8 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/io/polygon_soup.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd {
 

@@ -5,8 +5,8 @@
 
 #include <string>
 
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/midpoint_subdivision.h"
-#include "core/mesh/triangle_mesh.h"
 
 namespace graspd::testing {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/common/triangle_mesh.h"
 #include "core/mesh/mesh_loader.h"
-#include "core/mesh/triangle_mesh.h"
 #include "gtest/gtest.h"
 
 namespace graspd::testing {
