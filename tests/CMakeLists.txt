@@ -28,7 +28,6 @@ function(graspd_add_test name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
-  target_compile_definitions(${name} PRIVATE GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
   graspd_set_warnings(${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
@@ -53,14 +52,17 @@ endforeach()
 endfunction()
 
 add_library(graspd_test_support STATIC test_support.cc)
-target_link_libraries(graspd_test_support PUBLIC graspd_core nlohmann_json::nlohmann_json)
-target_compile_definitions(graspd_test_support PUBLIC GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
+target_link_libraries(graspd_test_support PUBLIC graspd_core nlohmann_json::nlohmann_json
+  PRIVATE ZLIB::ZLIB)
+# Absolute paths reach one file each (test_support.cc, graspd_process.cc), not every test: an
+# absolute path in a -D defeats the compiler cache across clones (scripts/compiler-cache.sh).
+target_compile_definitions(graspd_test_support PRIVATE GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
 graspd_set_warnings(graspd_test_support)
 
 # A real graspd process for integration tests (tests/graspd_process.h).
 add_library(graspd_test_process STATIC graspd_process.cc)
 target_link_libraries(graspd_test_process PUBLIC GTest::gtest)
-target_compile_definitions(graspd_test_process PUBLIC GRASPD_BINARY="$<TARGET_FILE:graspd>")
+target_compile_definitions(graspd_test_process PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>")
 add_dependencies(graspd_test_process graspd)
 graspd_set_warnings(graspd_test_process)
 

@@ -23,6 +23,8 @@ constexpr std::chrono::seconds kExitTimeout{10};
 
 }  // namespace
 
+std::string GraspdBinary() { return GRASPD_BINARY; }
+
 GraspdProcess::~GraspdProcess() {
 #if defined(__SANITIZE_ADDRESS__)
   // In the asan build, stop graspd as an operator would, so that LeakSanitizer runs at its exit

@@ -17,10 +17,13 @@
 
 namespace graspd::testing {
 
+// The path of the graspd binary the tests were built with.
+std::string GraspdBinary();
+
 class GraspdProcess {
  public:
-  // `binary` defaults to the graspd the test was built with (GRASPD_BINARY).
-  explicit GraspdProcess(std::string binary = GRASPD_BINARY) : binary_(std::move(binary)) {}
+  // `binary` defaults to the graspd the test was built with.
+  explicit GraspdProcess(std::string binary = GraspdBinary()) : binary_(std::move(binary)) {}
   GraspdProcess(const GraspdProcess&) = delete;
   GraspdProcess& operator=(const GraspdProcess&) = delete;
   ~GraspdProcess();

@@ -950,7 +950,7 @@ TEST(GrpcServiceLimitsTest, AMeshOverTheFaceLimitIsRefusedWithTheLimitAndSmaller
 // `*err`.
 int RunGraspd(const std::vector<std::string>& extra_args, std::string* err) {
   const std::string err_file = ::testing::TempDir() + "graspd_flags_" + std::to_string(getpid());
-  std::vector<std::string> args = {GRASPD_BINARY, "--address", "127.0.0.1:0"};
+  std::vector<std::string> args = {graspd::testing::GraspdBinary(), "--address", "127.0.0.1:0"};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());

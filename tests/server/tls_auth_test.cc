@@ -83,7 +83,8 @@ class TlsAuthTest : public ::testing::Test {
 
   // Runs graspd with `args` (plus a free port) to its exit; its exit code, stderr in *log.
   int RunToExit(const std::vector<std::string>& args, std::string* log) const {
-    std::string command = std::string("'") + GRASPD_BINARY + "' --address 127.0.0.1:0";
+    std::string command =
+        std::string("'") + graspd::testing::GraspdBinary() + "' --address 127.0.0.1:0";
     for (const std::string& arg : args) command += " '" + arg + "'";
     const std::string log_file = File("exit.log");
     command += " 2>'" + log_file + "' </dev/null";

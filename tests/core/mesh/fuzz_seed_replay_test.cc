@@ -9,13 +9,14 @@
 
 #include "core/mesh/mesh_loader.h"
 #include "gtest/gtest.h"
+#include "tests/test_support.h"
 
 namespace graspd {
 namespace {
 
 std::vector<std::filesystem::path> Seeds() {
   const std::filesystem::path corpus =
-      std::filesystem::path(GRASPD_TEST_DATA_DIR) / ".." / "fuzz" / "corpus";
+      std::filesystem::path(graspd::testing::TestDataPath("")) / ".." / "fuzz" / "corpus";
   std::vector<std::filesystem::path> seeds;
   for (const char* fuzzer : {"mesh_upload_fuzzer", "obj_reader_fuzzer", "ply_reader_fuzzer",
                              "stl_reader_fuzzer", "off_reader_fuzzer"}) {

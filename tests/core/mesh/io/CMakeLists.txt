@@ -11,5 +11,6 @@ graspd_add_test(ply_reader_test SOURCES ply_reader_test.cc LIBS graspd_mesh_io_t
 graspd_add_test(stl_reader_test SOURCES stl_reader_test.cc LIBS graspd_mesh_io_test_util)
 graspd_add_test(off_reader_test SOURCES off_reader_test.cc LIBS graspd_mesh_io_test_util)
 graspd_add_test(bundled_meshes_test SOURCES bundled_meshes_test.cc
-  LIBS graspd_mesh_io graspd_mesh nlohmann_json::nlohmann_json)
-graspd_add_test(round_trip_test SOURCES round_trip_test.cc LIBS graspd_mesh_io_test_util)
+  LIBS graspd_mesh_io graspd_mesh graspd_test_support nlohmann_json::nlohmann_json)
+graspd_add_test(round_trip_test SOURCES round_trip_test.cc
+  LIBS graspd_mesh_io_test_util graspd_test_support)

@@ -19,6 +19,7 @@
 #include "core/mesh/normalizing_frame.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "tests/test_support.h"
 
 namespace graspd {
 namespace {
@@ -32,7 +33,7 @@ std::string ReadFile(const std::string& path) {
 }
 
 std::string DataPath(const std::string& relative) {
-  return std::string(GRASPD_TEST_DATA_DIR) + "/" + relative;
+  return graspd::testing::TestDataPath(relative);
 }
 
 const nlohmann::json& QualityVectors() {

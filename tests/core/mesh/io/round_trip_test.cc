@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "tests/core/mesh/io/reader_test_util.h"
 #include "tests/core/mesh/io/soup_writers.h"
+#include "tests/test_support.h"
 
 namespace graspd {
 namespace {
@@ -21,7 +22,7 @@ namespace {
 using testing::PlyEncoding;
 
 PolygonSoup Fandisk() {
-  std::ifstream in(std::string(GRASPD_TEST_DATA_DIR) + "/meshes/fandisk.obj", std::ios::binary);
+  std::ifstream in(graspd::testing::TestDataPath("meshes/fandisk.obj"), std::ios::binary);
   std::ostringstream bytes;
   bytes << in.rdbuf();
   absl::StatusOr<PolygonSoup> soup = ReadObj(bytes.str());
