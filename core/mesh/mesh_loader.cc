@@ -42,6 +42,14 @@ bool IsBinaryStl(absl::string_view bytes) {
   return uint64_t{84} + uint64_t{50} * count == bytes.size();
 }
 
+// Control bytes that no text has, which binary data almost always contains.
+bool HasBinaryBytes(absl::string_view bytes) {
+  return std::any_of(bytes.begin(), bytes.end(), [](char c) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    return u < 0x09 || (u >= 0x0e && u < 0x20) || u == 0x7f;
+  });
+}
+
 // The format of a file uploaded without one, from its bytes; kAuto if it is none of ours.
 MeshFormat DetectFormat(absl::string_view bytes) {
   if (IsBinaryStl(bytes)) return MeshFormat::kStl;
@@ -71,10 +79,23 @@ MeshFormat DetectFormat(absl::string_view bytes) {
 }
 
 absl::Status UnknownFormatError(absl::string_view bytes) {
+  std::string stl_hint;
+  // Binary data that none of the formats with a magic number claims: most often a binary STL
+  // (which has none) whose triangle count does not match its size.
+  if (bytes.size() >= 84 && HasBinaryBytes(bytes.substr(0, 1024))) {
+    uint32_t count;
+    std::memcpy(&count, bytes.data() + 80, sizeof(count));
+    stl_hint = absl::StrCat(
+        ". If it is a binary STL, it is truncated or its triangle count is wrong: the count at "
+        "byte 80 is ",
+        count, ", which needs 84 + 50 x ", count, " = ", uint64_t{84} + uint64_t{50} * count,
+        " bytes, and the file has ", bytes.size());
+  }
   return absl::InvalidArgumentError(absl::StrCat(
       "could not read the mesh: its bytes (starting \"", absl::CHexEscape(bytes.substr(0, 16)),
       "\") are none of the formats graspd reads: OBJ, PLY, STL, OFF, glTF (buffers embedded as "
-      "data URIs) or GLB. Convert the file to one of them; if it is one, give its format"));
+      "data URIs) or GLB. Convert the file to one of them; if it is one, give its format",
+      stl_hint));
 }
 
 absl::StatusOr<PolygonSoup> ReadSoup(absl::string_view bytes, MeshFormat format,
@@ -174,6 +195,7 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
   soup = PolygonSoup();  // the soup's memory is not needed for orientation
 
   LoadedMesh loaded;
+  loaded.format = format;
   loaded.mesh = std::move(joined.mesh);
   loaded.report.input_vertices = joined.input_vertices;
   loaded.report.joined_vertices = joined.joined_vertices;

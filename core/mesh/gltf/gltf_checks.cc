@@ -241,16 +241,79 @@ absl::Status CheckAccessors(const Json& doc, int64_t max_faces) {
   return absl::OkStatus();
 }
 
+// A glTF 2 document (asset.version "2.x"); version 1 names its collections by key.
+bool IsVersion2(const Json& doc) {
+  const auto asset = doc.find("asset");
+  if (asset == doc.end() || !asset->is_object()) return false;
+  const auto version = asset->find("version");
+  return version != asset->end() && version->is_string() &&
+         absl::StartsWith(version->get<std::string>(), "2");
+}
+
+// Every primitive in document order, with the triangles its JSON says it has.
+std::vector<GltfPrimitiveFaces> PrimitiveFaces(const Json& doc) {
+  std::unordered_map<std::string, uint64_t> count;
+  for (const auto& [id, accessor] : Items(doc, "accessors")) {
+    if (!accessor->is_object()) continue;
+    const auto c = accessor->find("count");
+    if (c != accessor->end() && c->is_number_unsigned()) count[id] = c->get<uint64_t>();
+  }
+  const auto count_of = [&](const std::string& id) {
+    const auto it = count.find(id);
+    return it == count.end() ? uint64_t{0} : it->second;
+  };
+  std::vector<GltfPrimitiveFaces> out;
+  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
+    if (!mesh->is_object()) continue;
+    const auto primitives = mesh->find("primitives");
+    if (primitives == mesh->end() || !primitives->is_array()) continue;
+    for (size_t p = 0; p < primitives->size(); ++p) {
+      const Json& primitive = (*primitives)[p];
+      GltfPrimitiveFaces faces{.mesh = mesh_id, .primitive = p};
+      if (!primitive.is_object()) {
+        out.push_back(faces);
+        continue;
+      }
+      if (const auto i = primitive.find("indices"); i != primitive.end()) {
+        faces.indices_accessor = Ref(*i).value_or("");
+      }
+      if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
+        if (const auto pos = a->find("POSITION"); pos != a->end()) {
+          faces.position_accessor = Ref(*pos).value_or("");
+        }
+      }
+      faces.vertices = count_of(faces.position_accessor);
+      const uint64_t corners =
+          faces.indices_accessor.empty() ? faces.vertices : count_of(faces.indices_accessor);
+      uint64_t mode = 4;  // TRIANGLES, the default
+      if (const auto m = primitive.find("mode"); m != primitive.end() && m->is_number_unsigned()) {
+        mode = m->get<uint64_t>();
+      }
+      faces.triangle_mode = mode >= 4 && mode <= 6;
+      if (mode == 4) faces.triangles = corners / 3;
+      if (mode == 5 || mode == 6) faces.triangles = corners >= 3 ? corners - 2 : 0;
+      out.push_back(faces);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces) {
+absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces,
+                                std::vector<GltfPrimitiveFaces>* primitives) {
   bool binary = false;
   const absl::string_view json = JsonText(bytes, &binary);
   if (absl::Status s = CheckDepth(json); !s.ok()) return s;
   absl::StatusOr<Json> doc = Parse(json, binary);
   if (!doc.ok()) return doc.status();
   if (absl::Status s = CheckNodeTrees(*doc); !s.ok()) return s;
-  return CheckAccessors(*doc, max_faces);
+  if (absl::Status s = CheckAccessors(*doc, max_faces); !s.ok()) return s;
+  if (primitives != nullptr) {
+    primitives->clear();
+    if (IsVersion2(*doc)) *primitives = PrimitiveFaces(*doc);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace graspd

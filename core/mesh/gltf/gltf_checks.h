@@ -11,6 +11,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
@@ -23,11 +25,27 @@ inline constexpr int kMaxGltfJsonDepth = 64;
 // exporters write a few per material.
 inline constexpr size_t kMaxGltfPrimitives = 65536;
 
+// What one primitive of a glTF 2 document should give, from its JSON alone: assimp 5.2 drops a
+// triangle with an index past the vertex count silently, and comparing what it gave with this
+// is how the reader notices (core/mesh/gltf/gltf_reader.cc).
+struct GltfPrimitiveFaces {
+  std::string mesh;               // the mesh's index
+  size_t primitive = 0;           // the primitive's index in its mesh
+  std::string indices_accessor;   // empty when the primitive has no indices
+  std::string position_accessor;  // empty when it has no POSITION attribute
+  uint64_t vertices = 0;          // the POSITION accessor's count
+  uint64_t triangles = 0;         // what the indices (or vertices) make in its mode
+  bool triangle_mode = false;     // mode TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN (4, 5, 6)
+};
+
 // `bytes` is a glTF (JSON) or GLB (binary, magic "glTF") file, version 1 or 2. OK when assimp
 // may read it; InvalidArgument naming the problem otherwise, or ResourceExhausted when its
 // accessors hold far more than a mesh of `max_faces` triangles needs. A document that is not
-// valid JSON is InvalidArgument too.
-absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces);
+// valid JSON is InvalidArgument too. `primitives`, when given, receives every primitive of a
+// version 2 document in document order (mesh by mesh), the order in which assimp makes a mesh
+// of each; it is left empty for version 1.
+absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces,
+                                std::vector<GltfPrimitiveFaces>* primitives = nullptr);
 
 }  // namespace graspd
 

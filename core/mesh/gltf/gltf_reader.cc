@@ -117,6 +117,28 @@ Vec3 Position(const Instance& in, unsigned v) {
               t.c1 * x + t.c2 * y + t.c3 * z + t.c4);
 }
 
+// assimp 5.2 drops, without a word, a triangle with an index past its primitive's vertices:
+// a mesh that makes fewer triangles than its primitive's JSON says had such an index. Checked
+// only when the scene has one mesh per primitive, in document order, as assimp makes them.
+absl::Status CheckNoTriangleDropped(const aiScene& scene,
+                                    const std::vector<GltfPrimitiveFaces>& primitives) {
+  if (primitives.size() != scene.mNumMeshes) return absl::OkStatus();
+  for (unsigned k = 0; k < scene.mNumMeshes; ++k) {
+    const GltfPrimitiveFaces& expected = primitives[k];
+    const aiMesh* mesh = scene.mMeshes[k];
+    if (mesh == nullptr || !expected.triangle_mode) continue;
+    if (mesh->mNumFaces >= expected.triangles || expected.indices_accessor.empty()) continue;
+    return absl::InvalidArgumentError(
+        absl::StrCat("glTF mesh ", expected.mesh.substr(0, 40), " primitive ", expected.primitive,
+                     ": the indices accessor ", expected.indices_accessor.substr(0, 40),
+                     " refers to a vertex ", "past the ", expected.vertices,
+                     " of the POSITION accessor ", expected.position_accessor.substr(0, 40), " (",
+                     expected.triangles - mesh->mNumFaces, " of its ", expected.triangles,
+                     " triangles); fix the index accessor or the POSITION accessor's count"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<PolygonSoup> SoupOfScene(const aiScene& scene) {
   std::vector<Instance> instances;
   if (scene.mRootNode != nullptr) {
@@ -164,7 +186,8 @@ absl::StatusOr<PolygonSoup> SoupOfScene(const aiScene& scene) {
 }  // namespace
 
 absl::StatusOr<PolygonSoup> ReadGltf(absl::string_view bytes, bool binary, int64_t max_faces) {
-  RETURN_IF_ERROR(CheckGltfStructure(bytes, max_faces));
+  std::vector<GltfPrimitiveFaces> primitives;
+  RETURN_IF_ERROR(CheckGltfStructure(bytes, max_faces, &primitives));
   RETURN_IF_ERROR(CheckBase64DataUris(bytes));
   const char* hint = binary ? "glb" : "gltf";
   Assimp::Importer importer;
@@ -180,6 +203,7 @@ absl::StatusOr<PolygonSoup> ReadGltf(absl::string_view bytes, bool binary, int64
         ". Upload a complete glTF (buffers embedded as data URIs) or GLB file, or give the "
         "file's real format (or none to let the loader detect it)"));
   }
+  RETURN_IF_ERROR(CheckNoTriangleDropped(*scene, primitives));
   return SoupOfScene(*scene);
 }
 

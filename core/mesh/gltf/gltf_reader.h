@@ -14,8 +14,9 @@ namespace graspd {
 // data URIs must be whole base64 before assimp sees it; assimp may open no file (external
 // buffers fail). Each mesh instance of the node tree (depth first, children in order) adds its
 // vertices, moved by the node's transform (in double), and its polygons untriangulated; float32
-// positions are kept exactly. InvalidArgument names what is wrong (a face index past its
-// mesh's vertices names the mesh and the index); ResourceExhausted as CheckGltfStructure says.
+// positions are kept exactly. InvalidArgument names what is wrong (an index past its
+// primitive's vertices names the mesh, the primitive and the accessors); ResourceExhausted as
+// CheckGltfStructure says.
 absl::StatusOr<PolygonSoup> ReadGltf(absl::string_view bytes, bool binary, int64_t max_faces);
 
 }  // namespace graspd

@@ -2,8 +2,12 @@
 // the bombs they exist for through the whole loader.
 #include "core/mesh/gltf/gltf_checks.h"
 
+#include <cstdint>
 #include <string>
+#include <tuple>
+#include <vector>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "core/mesh/mesh_loader.h"
@@ -181,6 +185,65 @@ TEST(GltfChecksTest, GlbJsonChunkIsCheckedAndItsPaddingIgnored) {
   }
   EXPECT_THAT(Check(glb("{\"asset\": ", ' ')).message(),
               HasSubstr("the GLB's JSON chunk is not valid JSON"));
+}
+
+// A glTF 2 square of two triangles (vertices 0..3, indices 0 1 2 and 0 2 `last`), one
+// primitive in the given mode, its buffer built here.
+std::string Square(uint16_t last, int mode = 4) {
+  std::string buffer;
+  const auto append = [&buffer](const auto& value) {
+    buffer.append(reinterpret_cast<const char*>(&value), sizeof(value));
+  };
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f, 0.f}) append(v);
+  for (uint16_t i : {uint16_t{0}, uint16_t{1}, uint16_t{2}, uint16_t{0}, uint16_t{2}, last}) {
+    append(i);
+  }
+  return absl::StrCat(
+      R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],)",
+      R"( "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0},)",
+      R"( "indices": 1, "mode": )", mode, R"(}]}], "buffers": [{"byteLength": )", buffer.size(),
+      R"(, "uri": "data:application/octet-stream;base64,)", absl::Base64Escape(buffer),
+      R"("}], "bufferViews": [{"buffer": 0, "byteLength": 48},)",
+      R"( {"buffer": 0, "byteOffset": 48, "byteLength": 12}],)",
+      R"( "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",)",
+      R"( "min": [0, 0, 0], "max": [1, 1, 0]},)",
+      R"( {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]})");
+}
+
+// Issue 15: assimp 5.2 drops a triangle whose index is past the vertex count, and the mesh had
+// one face less than the file; the loader refuses the file and names the accessors.
+TEST(GltfChecksTest, AnIndexPastTheVertexCountIsAnErrorNamingTheAccessors) {
+  const auto square = LoadMeshFromBytes(Square(3), {.format = MeshFormat::kGltf});
+  ASSERT_TRUE(square.ok()) << square.status();
+  EXPECT_EQ(square->mesh.num_faces(), 2);
+  for (uint16_t bad : {uint16_t{4}, uint16_t{7}, uint16_t{65535}}) {
+    const auto loaded = LoadMeshFromBytes(Square(bad), {.format = MeshFormat::kGltf});
+    ASSERT_FALSE(loaded.ok()) << bad << ": " << loaded->mesh.num_faces() << " faces";
+    EXPECT_EQ(loaded.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(loaded.status().message(),
+                AllOf(HasSubstr("glTF mesh 0 primitive 0: the indices accessor 1 refers to a "
+                                "vertex past the 4 of the POSITION accessor 0 (1 of its 2 "
+                                "triangles)"),
+                      HasSubstr("fix the index accessor")))
+        << bad;
+  }
+  // Detected from the bytes too, and the same in the other triangle mode with indices.
+  EXPECT_THAT(LoadMeshFromBytes(Square(9)).status().message(),
+              HasSubstr("the indices accessor 1 refers to a vertex past the 4"));
+  // What the JSON says each primitive makes, by mode: 6 indices are 2 triangles, 4 in a strip
+  // or a fan, none as lines.
+  for (const auto& [mode, triangles, triangle_mode] :
+       {std::tuple{4, 2u, true}, std::tuple{5, 4u, true}, std::tuple{6, 4u, true},
+        std::tuple{1, 0u, false}}) {
+    std::vector<GltfPrimitiveFaces> primitives;
+    ASSERT_TRUE(CheckGltfStructure(Square(3, mode), 1000, &primitives).ok());
+    ASSERT_EQ(primitives.size(), 1u);
+    EXPECT_EQ(primitives[0].triangles, triangles) << mode;
+    EXPECT_EQ(primitives[0].triangle_mode, triangle_mode) << mode;
+    EXPECT_EQ(primitives[0].vertices, 4u);
+    EXPECT_EQ(primitives[0].indices_accessor, "1");
+    EXPECT_EQ(primitives[0].position_accessor, "0");
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ using ::testing::AnyOf;
 using testing::ExportWithAssimp;
 using ::testing::HasSubstr;
 using testing::LoadOrFail;
+using ::testing::Not;
 using testing::ReadTestMesh;
 
 absl::Status LoadStatus(const std::string& bytes, MeshFormat format = MeshFormat::kAuto,
@@ -119,7 +120,19 @@ TEST(MeshLoaderErrorsTest, BinaryStlWhoseCountLies) {
                                              84 + 50 * uint64_t{count}, " bytes")),
                       HasSubstr(absl::StrCat("but the file has ", bytes.size())),
                       HasSubstr("truncated or its count is wrong")));
+    // Without a format the bytes are none of the six (a binary STL has no magic number), and
+    // the message says what they would be as a binary STL.
+    EXPECT_THAT(LoadStatus(bytes, MeshFormat::kAuto).message(),
+                AllOf(HasSubstr("none of the formats graspd reads"),
+                      HasSubstr(absl::StrCat("If it is a binary STL, it is truncated or its "
+                                             "triangle count is wrong: the count at byte 80 is ",
+                                             count, ", which needs 84 + 50 x ", count, " = ",
+                                             84 + 50 * uint64_t{count}, " bytes, and the file has ",
+                                             bytes.size()))));
   }
+  // Text that is no format gets no such guess.
+  EXPECT_THAT(LoadStatus(std::string(200, 'x'), MeshFormat::kAuto).message(),
+              Not(HasSubstr("binary STL")));
 }
 
 // Issue 15: editors on Windows start a text file with a UTF-8 byte-order mark; assimp read it
