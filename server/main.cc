@@ -83,7 +83,8 @@ ABSL_FLAG(int, workers, static_cast<int>(std::max(1u, std::thread::hardware_conc
 ABSL_FLAG(int, queue, 16, "requests that may wait for a worker before RESOURCE_EXHAUSTED");
 ABSL_FLAG(int64_t, cache_bytes, int64_t{512} << 20, "bytes of built hierarchies kept (LRU)");
 ABSL_FLAG(int64_t, mesh_bytes, int64_t{256} << 20, "bytes of decoded meshes kept (LRU)");
-ABSL_FLAG(int64_t, max_upload_bytes, int64_t{64} << 20, "largest accepted upload, bytes");
+ABSL_FLAG(int64_t, max_upload_bytes, int64_t{64} << 20,
+          "largest accepted upload, bytes; a gzip upload may decompress to at most as many");
 ABSL_FLAG(int64_t, max_inline_bytes, int64_t{4} << 20,
           "largest mesh accepted inline in a PlanRequest, bytes");
 ABSL_FLAG(int64_t, max_faces, graspd::server::MeshStoreOptions{}.max_faces,
@@ -367,6 +368,7 @@ int main(int argc, char** argv) {
   graspd::server::MeshStore meshes(
       {.capacity_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_mesh_bytes)),
        .max_faces = absl::GetFlag(FLAGS_max_faces),
+       .max_decompressed_bytes = absl::GetFlag(FLAGS_max_upload_bytes),
        .shared = redis.get()});
   graspd::server::HierarchyCache hierarchies(static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)),
                                              redis.get());

@@ -27,6 +27,12 @@ namespace {
 
 constexpr absl::string_view kSharedHeader = "graspd-mesh 1 ";
 
+// glTF and GLB hints both read either (the loader follows the bytes).
+bool SameReader(MeshFormat a, MeshFormat b) {
+  const auto gltf = [](MeshFormat f) { return f == MeshFormat::kGltf || f == MeshFormat::kGlb; };
+  return a == b || (gltf(a) && gltf(b));
+}
+
 }  // namespace
 
 std::string MeshStore::SharedKey(absl::string_view id) { return absl::StrCat("mesh:", id); }
@@ -38,8 +44,11 @@ std::string MeshStore::SharedValue(absl::string_view bytes, MeshFormat format) {
 absl::StatusOr<std::shared_ptr<const MeshRecord>> MeshStore::Load(const std::string& id,
                                                                   absl::string_view bytes,
                                                                   MeshFormat format) const {
-  ASSIGN_OR_RETURN(LoadedMesh loaded,
-                   LoadMeshFromBytes(bytes, {.format = format, .max_faces = options_.max_faces}));
+  ASSIGN_OR_RETURN(
+      LoadedMesh loaded,
+      LoadMeshFromBytes(bytes, {.format = format,
+                                .max_faces = options_.max_faces,
+                                .max_decompressed_bytes = options_.max_decompressed_bytes}));
   auto record = std::make_shared<MeshRecord>();
   record->id = id;
   record->format = format;
@@ -74,6 +83,14 @@ absl::StatusOr<MeshPutResult> MeshStore::Put(absl::string_view bytes, MeshFormat
   CacheSource source = CacheSource::kBuilt;
   ASSIGN_OR_RETURN(std::shared_ptr<const MeshRecord> record,
                    cache_.GetOrBuild(id, load, &source, stop));
+  // A format hint means the same whether or not the bytes are held: bytes held as read in
+  // another format are read again in this one (the id, the SHA-256 of the bytes, cannot tell
+  // formats apart), so a hint that a server without them would refuse is refused here with
+  // the same error. Only a hint that disagrees pays for it.
+  if (source != CacheSource::kBuilt && format != MeshFormat::kAuto &&
+      !SameReader(format, record->loaded.format)) {
+    RETURN_IF_ERROR(Load(id, bytes, format).status());
+  }
   // Held here but uploaded again: a client uploads after a NOT_FOUND, so some replica lacks
   // it (the shared copy expired or the shared store was flushed): store it again.
   if (source == CacheSource::kCache && options_.shared != nullptr) {

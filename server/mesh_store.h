@@ -48,6 +48,7 @@ struct MeshStats {
 struct MeshRecord {
   std::string id;                         // Sha256Hex of the uploaded bytes
   MeshFormat format = MeshFormat::kAuto;  // the hint it was first stored with
+                                          // (loaded.format: the format it was read as)
   size_t upload_bytes = 0;                // size of the uploaded bytes
   LoadedMesh loaded;                      // loaded.mesh is in the caller's frame
   MeshStats stats;
@@ -68,6 +69,8 @@ struct MeshPutResult {
 struct MeshStoreOptions {
   size_t capacity_bytes = size_t{256} << 20;        // decoded meshes kept (MeshRecord::ByteSize)
   int64_t max_faces = LoadMeshOptions{}.max_faces;  // larger uploads are rejected by the loader
+  // A gzip upload decompressing to more bytes is rejected (graspd: --max_upload_bytes).
+  int64_t max_decompressed_bytes = LoadMeshOptions{}.max_decompressed_bytes;
   // Optional store shared with other replicas (not owned; must outlive the MeshStore).
   BlobStore* shared = nullptr;
 };
@@ -81,8 +84,10 @@ class MeshStore {
   explicit MeshStore(const MeshStoreOptions& options = {});
 
   // Stores the mesh in `bytes` (format a hint, kAuto to sniff) under Sha256Hex(bytes).
-  // Bytes already stored return the existing record without loading them again, whatever
-  // `format` says (the id depends on the bytes only). Errors (nothing is stored):
+  // Bytes already stored return the existing record without loading them again when `format`
+  // is kAuto or the format they were read as; another hint reads them again in that format, so
+  // that it fails exactly as it would on a store without them (the id depends on the bytes
+  // only; glTF and GLB count as one). Errors (nothing is stored):
   // - the loader's: InvalidArgument for bytes that are not a usable mesh (the message says
   //   why), ResourceExhausted for more than options.max_faces triangles;
   // - InvalidArgument if the decoded mesh alone is larger than the whole store.

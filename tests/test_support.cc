@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include <zlib.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -79,6 +81,20 @@ std::vector<ReferenceMesh> LoadReferenceMeshes() {
     meshes.push_back(std::move(r));
   }
   return meshes;
+}
+
+std::string Gzip(const std::string& plain) {
+  z_stream z{};
+  if (deflateInit2(&z, 9, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) std::abort();
+  std::string out(deflateBound(&z, plain.size()), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(plain.data()));
+  z.avail_in = static_cast<uInt>(plain.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  if (deflate(&z, Z_FINISH) != Z_STREAM_END) std::abort();
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  return out;
 }
 
 double TestScale() {

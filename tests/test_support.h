@@ -56,6 +56,9 @@ inline bool WithinReferenceTolerance(double x, double ref) {
   return diff <= 1e-9 + 1e-6 * (ref < 0 ? -ref : ref);
 }
 
+// `plain` compressed as one gzip member (zlib, best compression).
+std::string Gzip(const std::string& plain);
+
 // Scales iteration counts of the expensive property tests: GRASPD_TEST_SCALE (default 1).
 double TestScale();
 

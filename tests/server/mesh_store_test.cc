@@ -43,13 +43,44 @@ TEST(MeshStoreTest, SameBytesTwiceReturnTheExistingRecordWithoutLoading) {
   const std::string bytes = CubeBytes();
   absl::StatusOr<MeshPutResult> first = store.Put(bytes, MeshFormat::kObj);
   ASSERT_TRUE(first.ok());
-  // Whatever the hint, the second Put must not load the bytes again.
-  absl::StatusOr<MeshPutResult> second = store.Put(bytes, MeshFormat::kStl);
-  ASSERT_TRUE(second.ok()) << second.status();
-  EXPECT_TRUE(second->already_present);
-  EXPECT_EQ(second->record, first->record);
+  // With the same hint, or none, the second Put does not load the bytes again.
+  for (MeshFormat hint : {MeshFormat::kObj, MeshFormat::kAuto}) {
+    absl::StatusOr<MeshPutResult> second = store.Put(bytes, hint);
+    ASSERT_TRUE(second.ok()) << second.status();
+    EXPECT_TRUE(second->already_present);
+    EXPECT_EQ(second->record, first->record);
+  }
   EXPECT_EQ(store.stats().builds, 1);
   EXPECT_EQ(store.stats().entries, 1u);
+}
+
+// Issue 15: OBJ bytes uploaded with the format PLY failed on a fresh server and succeeded once
+// the same bytes were held. A hint now fails the same way whether or not the bytes are held.
+TEST(MeshStoreTest, AFormatHintIsHonouredTheSameWayWhetherOrNotTheBytesAreHeld) {
+  const std::string bytes = CubeBytes();
+  for (MeshFormat hint : {MeshFormat::kPly, MeshFormat::kStl, MeshFormat::kOff, MeshFormat::kGltf,
+                          MeshFormat::kGlb}) {
+    MeshStore fresh;
+    const absl::Status refused = fresh.Put(bytes, hint).status();
+    ASSERT_EQ(refused.code(), absl::StatusCode::kInvalidArgument) << refused;
+    MeshStore holding;
+    ASSERT_TRUE(holding.Put(bytes, MeshFormat::kAuto).ok());
+    EXPECT_EQ(holding.Put(bytes, hint).status(), refused) << MeshFormatName(hint);
+    // The held mesh stays, and the right hint still finds it without loading.
+    absl::StatusOr<MeshPutResult> again = holding.Put(bytes, MeshFormat::kObj);
+    ASSERT_TRUE(again.ok()) << again.status();
+    EXPECT_TRUE(again->already_present);
+    EXPECT_EQ(holding.stats().builds, 1);
+  }
+}
+
+TEST(MeshStoreTest, AGzipUploadDecompressingPastTheLimitIsRefused) {
+  // 1 MiB of zeros compress to about 1 KiB.
+  const std::string bomb = graspd::testing::Gzip(std::string(1 << 20, '\0'));
+  MeshStore store({.max_decompressed_bytes = 1 << 16});
+  const absl::Status s = store.Put(bomb, MeshFormat::kObj).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
+  EXPECT_NE(s.message().find("more than the limit of 65536 bytes"), std::string::npos) << s;
 }
 
 TEST(MeshStoreTest, DifferentBytesGetDifferentIds) {

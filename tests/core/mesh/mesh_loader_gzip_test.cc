@@ -1,7 +1,5 @@
 // gzip uploads (issue 15, item 4): decompressed transparently whatever the format, with a limit
 // on the decompressed size; corrupt or truncated gzip is a clear error.
-#include <zlib.h>
-
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -9,28 +7,16 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/core/mesh/mesh_test_util.h"
+#include "tests/test_support.h"
 
 namespace graspd {
 namespace {
 
 using ::testing::AllOf;
+using testing::Gzip;
 using ::testing::HasSubstr;
 using testing::LoadOrFail;
 using testing::ReadTestMesh;
-
-std::string Gzip(const std::string& plain) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 9, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&z, plain.size()), '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(plain.data()));
-  z.avail_in = static_cast<uInt>(plain.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(z.total_out);
-  deflateEnd(&z);
-  return out;
-}
 
 void ExpectSameMesh(const LoadedMesh& a, const LoadedMesh& b, const std::string& what) {
   EXPECT_EQ(a.mesh.vertices, b.mesh.vertices) << what;
