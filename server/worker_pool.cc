@@ -84,6 +84,11 @@ void WorkerPool::Shutdown() {
   }
 }
 
+bool WorkerPool::HasWaitingWork() const {
+  absl::MutexLock lock(&mu_);
+  return !queue_.empty();
+}
+
 WorkerPoolStats WorkerPool::stats() const {
   absl::MutexLock lock(&mu_);
   return {.threads = threads_,
@@ -124,25 +129,50 @@ void PoolExecutor::RunAll(std::vector<std::function<void()>> tasks) {
     std::vector<std::function<void()>> tasks;
     size_t n = 0;
     std::atomic<size_t> next{0};
+    std::atomic<size_t> helpers{0};  // helper tasks submitted and not yet returned
     absl::Mutex mu;
     size_t finished ABSL_GUARDED_BY(mu) = 0;
   };
   auto state = std::make_shared<State>();
   state->n = tasks.size();
   state->tasks = std::move(tasks);
-  // Claims tasks until none is left; a helper that starts after the caller took them all
-  // returns at once without touching them.
-  auto work = [](State& s) {
-    for (size_t i = s.next.fetch_add(1); i < s.n; i = s.next.fetch_add(1)) {
-      RunGuarded(s.tasks[i], LogToStderr);
-      absl::MutexLock lock(&s.mu);
-      ++s.finished;
+  WorkerPool* const pool = pool_;
+  // Claims and runs one task; false when none is left.
+  auto run_one = [](State& s) {
+    const size_t i = s.next.fetch_add(1);
+    if (i >= s.n) return false;
+    RunGuarded(s.tasks[i], LogToStderr);
+    absl::MutexLock lock(&s.mu);
+    ++s.finished;
+    return true;
+  };
+  // A helper claims tasks until none is left, or until other work waits for a worker: then it
+  // gives its worker back after the task it is running, so that a request arriving behind this
+  // one waits for one task, not for all of them. (A helper that starts after the caller took
+  // every task returns at once without touching them.)
+  auto help = [pool, run_one](State& s) {
+    while (run_one(s) && !pool->HasWaitingWork()) {
+    }
+    s.helpers.fetch_sub(1);
+  };
+  // Asks idle workers to help, up to one per unclaimed task beyond the caller's.
+  auto recruit = [pool, help, state] {
+    for (;;) {
+      const size_t claimed = state->next.load();
+      const size_t left = claimed < state->n ? state->n - claimed : 0;
+      const size_t helpers = state->helpers.load();
+      if (left <= helpers + 1) return;
+      state->helpers.fetch_add(1);
+      if (!pool->TrySubmitIfIdle([state, help] { help(*state); })) {
+        state->helpers.fetch_sub(1);
+        return;
+      }
     }
   };
-  for (size_t helper = 1; helper < state->n; ++helper) {
-    if (!pool_->TrySubmitIfIdle([state, work] { work(*state); })) break;
-  }
-  work(*state);
+  // The caller runs tasks too, and between them hands workers that became idle (a helper gave
+  // its worker to another request, which has finished) back to this request.
+  recruit();
+  while (run_one(*state)) recruit();
   {
     // Every task is claimed; wait for the ones helpers are running (never for queued ones).
     absl::MutexLock lock(&state->mu);

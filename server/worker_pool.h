@@ -69,6 +69,10 @@ class WorkerPool {
   // @pre not called from one of this pool's own tasks (it would wait for itself).
   void Shutdown();
 
+  // True when a task waits for a worker (accepted, not started). Cheap: a helper checks it
+  // between tasks to give its worker back.
+  bool HasWaitingWork() const;
+
   WorkerPoolStats stats() const;
   int threads() const { return static_cast<int>(workers_.size()); }
 
@@ -97,6 +101,9 @@ class WorkerPool {
 // request's restarts run in parallel when the pool has room, and RunAll always finishes even
 // when the pool is saturated (or the caller is itself a pool worker): it never waits for a
 // task that is only queued, only for tasks already running.
+// Fair to other requests: a helping worker gives itself back as soon as its current task is
+// done when other work waits for a worker (a request queued behind a 10,000-restart plan waits
+// for one restart, not 10,000), and the caller takes idle workers back between its tasks.
 // Thread-safe; one instance may serve several concurrent RunAll calls.
 class PoolExecutor final : public Executor {
  public:

@@ -58,3 +58,6 @@ add_dependencies(server_fault_test graspctl)
 # The planner's answer through a real graspd: reach modes, work caps, budgets (issue 11).
 graspd_add_test(server_plan_answer_test SOURCES plan_answer_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+# Fair scheduling: a small plan behind a 10,000-restart plan on the real graspd binary.
+graspd_add_test(server_fair_scheduling_test SOURCES fair_scheduling_test.cc
+  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)

@@ -1,6 +1,7 @@
 // WorkerPool (bounded queue, shutdown drains) and PoolExecutor (finishes on a full pool).
 #include "server/worker_pool.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -203,6 +204,59 @@ TEST(PoolExecutorTest, NestedRunAllFromEveryWorkerFinishes) {
   EXPECT_TRUE(WaitUntil([&] { return requests_done.load() == kWorkers + 2; }));
   pool.Shutdown();
   EXPECT_EQ(ran.load(), (kWorkers + 2) * kTasksPerRequest);
+}
+
+// Issue 13: a request's helpers held every worker until all of its tasks were done, so a
+// request arriving behind a 10,000-restart plan waited for all 10,000. Now it waits for the
+// task a helper is running; once it is done, the big request takes the worker back.
+TEST(PoolExecutorTest, AHelperGivesItsWorkerToWaitingWorkAndTakesItBackAfter) {
+  constexpr int kTasks = 400;
+  WorkerPool pool({.threads = 2, .queue_capacity = 4});
+  PoolExecutor executor(&pool);
+  std::atomic<int> finished{0};
+  std::atomic<int> finished_when_other_ran{-1};
+  std::atomic<bool> other_done{false};
+  std::thread::id other_thread;
+  absl::Mutex mu;
+  std::vector<std::thread::id> threads_after_other;  // of big tasks started after it
+  std::vector<std::function<void()>> tasks;
+  for (int i = 0; i < kTasks; ++i) {
+    tasks.push_back([&] {
+      const bool after = other_done.load();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (after) {
+        absl::MutexLock lock(&mu);
+        threads_after_other.push_back(std::this_thread::get_id());
+      }
+      ++finished;
+    });
+  }
+  absl::Notification big_done;
+  ASSERT_TRUE(pool.TrySubmit([&] {
+                    executor.RunAll(std::move(tasks));
+                    big_done.Notify();
+                  })
+                  .ok());
+  // Both workers are on the big request (its caller and one helper) once it has started.
+  ASSERT_TRUE(WaitUntil([&] { return finished.load() >= 4 && pool.stats().active == 2; }));
+  ASSERT_TRUE(pool.TrySubmit([&] {
+                    finished_when_other_ran = finished.load();
+                    other_thread = std::this_thread::get_id();
+                    other_done = true;
+                  })
+                  .ok());
+  big_done.WaitForNotificationWithTimeout(absl::Seconds(60));
+  ASSERT_TRUE(big_done.HasBeenNotified());
+  pool.Shutdown();
+  EXPECT_EQ(finished.load(), kTasks);
+  ASSERT_GE(finished_when_other_ran.load(), 0) << "the waiting task never ran";
+  EXPECT_LT(finished_when_other_ran.load(), kTasks / 2)
+      << "the waiting task ran only when the big request was (about) done";
+  // The worker that ran it went back to the big request.
+  absl::MutexLock lock(&mu);
+  EXPECT_NE(std::find(threads_after_other.begin(), threads_after_other.end(), other_thread),
+            threads_after_other.end())
+      << "the big request did not take the freed worker back";
 }
 
 TEST(PoolExecutorTest, EmptyAndThrowingTasks) {
