@@ -29,7 +29,7 @@ add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc 
   server_stats.cc security.cc listen_address.cc)
 target_link_libraries(graspd_service
   PUBLIC graspd_server_core graspd_plan_certification graspd_proto gRPC::grpc++ absl::str_format
-    PRIVATE OpenSSL::Crypto)
+    PRIVATE OpenSSL::Crypto absl::flat_hash_map)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
 

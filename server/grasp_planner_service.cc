@@ -9,9 +9,11 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -328,17 +330,27 @@ class PlanStream {
   StopToken& stop() { return stop_; }
   GraspPlannerService& service() { return *service_; }
 
-  // Worker side: queues one LevelUpdate, waiting while the queue is full (backpressure).
-  // False if the stream is gone or cancelled (the message is dropped).
+  // Worker side: queues one intermediate update; never waits for the network. Beyond
+  // options().stream_queue queued messages (a client reading slower than the solver writes),
+  // an update replaces the queued one of the same run and kind (the newest per run is kept)
+  // instead of queuing behind it. False if the stream is gone or cancelled (the message is
+  // dropped). A client that stops reading altogether is reaped by keepalive (graspd's
+  // --keepalive_seconds and --keepalive_timeout_seconds), which cancels the call.
   bool PushUpdate(v1::PlanResponse message) {
     const size_t capacity = std::max<size_t>(1, service_->options().stream_queue);
     {
       absl::MutexLock lock(&mu_);
-      auto can_push = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-        return cancelled_ || reactor_ == nullptr || queue_.size() < capacity;
-      };
-      mu_.Await(absl::Condition(&can_push));
       if (cancelled_ || reactor_ == nullptr) return false;
+      std::string key = CoalescingKey(message);
+      if (queue_.size() >= capacity) {
+        const auto it = newest_of_key_.find(key);
+        if (it != newest_of_key_.end() && it->second >= popped_) {
+          queue_[it->second - popped_] = std::move(message);
+          ++coalesced_;
+          return true;  // the write in flight pumps the queue on when it completes
+        }
+      }
+      newest_of_key_[std::move(key)] = popped_ + queue_.size();
       queue_.push_back(std::move(message));
     }
     Pump();
@@ -407,6 +419,19 @@ class PlanStream {
   // into gRPC. The reactor cannot be deleted while a write is in flight or before Finish.
   void Pump();
 
+  // Updates with the same key replace each other in a full queue: per run and kind (the
+  // certificate's bound is one sequence).
+  static std::string CoalescingKey(const v1::PlanResponse& message) {
+    switch (message.update_case()) {
+      case v1::PlanResponse::kLevelUpdate:
+        return absl::StrCat("level ", message.level_update().run());
+      case v1::PlanResponse::kBestUpdate:
+        return "best";
+      default:
+        return absl::StrCat("kind ", static_cast<int>(message.update_case()));
+    }
+  }
+
   GraspPlannerService* const service_;
   const Clock::time_point start_;
   StopToken stop_;
@@ -414,7 +439,12 @@ class PlanStream {
   absl::Mutex mu_;
   PlanReactor* reactor_ ABSL_GUARDED_BY(mu_);
   std::deque<v1::PlanResponse> queue_ ABSL_GUARDED_BY(mu_);
-  v1::PlanResponse in_flight_;  // owned by the write in flight (writing_)
+  // Where the newest queued update of each coalescing key is: its index counted from the first
+  // message ever queued (popped_ + position in queue_); stale once popped.
+  absl::flat_hash_map<std::string, size_t> newest_of_key_ ABSL_GUARDED_BY(mu_);
+  size_t popped_ ABSL_GUARDED_BY(mu_) = 0;      // messages taken off the front of queue_
+  int64_t coalesced_ ABSL_GUARDED_BY(mu_) = 0;  // updates that replaced a queued one
+  v1::PlanResponse in_flight_;                  // owned by the write in flight (writing_)
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
   bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
@@ -581,6 +611,8 @@ void PlanStream::Pump() {
     } else if (!queue_.empty()) {
       in_flight_ = std::move(queue_.front());
       queue_.pop_front();
+      ++popped_;
+      if (queue_.empty()) newest_of_key_.clear();  // every entry is stale
       writing_ = true;
       ++writes_;
       action = Action::kWrite;
@@ -592,6 +624,7 @@ void PlanStream::Pump() {
     if (action == Action::kFinish) {
       log = log_;
       log.fields.emplace_back("messages", absl::StrCat(writes_));
+      if (coalesced_ > 0) log.fields.emplace_back("coalesced", absl::StrCat(coalesced_));
     }
   }
   if (action == Action::kWrite) {

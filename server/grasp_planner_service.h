@@ -40,7 +40,9 @@ struct GraspPlannerServiceOptions {
   size_t max_upload_bytes = size_t{64} << 20;  // UploadMesh: larger uploads are refused
   size_t max_inline_bytes = size_t{4} << 20;   // PlanRequest.inline_mesh.data
   int max_restarts = 10'000;                   // PlanRequest.restarts
-  size_t stream_queue = 8;  // LevelUpdates buffered per Plan stream before the solver waits
+  // Plan streams never make the solver wait for the network: beyond this many queued
+  // messages, an update replaces the queued one of its run (the newest per run is kept).
+  size_t stream_queue = 64;
   // One line per finished request (FormatRequestLog). Default: stderr.
   std::function<void(absl::string_view)> log;
   // Adds the stats of tiers the service does not own (the shared Redis store) to

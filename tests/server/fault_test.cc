@@ -222,6 +222,46 @@ TEST(FaultTest, KeepaliveReapsAHungClientAndSparesHealthyLongCalls) {
               healthy_s, kKeepaliveSeconds, reaped_after_s);
 }
 
+// Issue 13: while a client that stopped reading (SIGSTOP) held a 10,000-restart plan, a
+// 1-restart plan waited until keepalive reaped that client. Now the solver never waits for the
+// network (updates are coalesced) and the stopped plan's workers are shared fairly, so other
+// plans are answered while the stopped one is still in flight; keepalive then reaps it.
+TEST(FaultTest, AStoppedClientOfATenThousandRestartPlanLeavesOtherPlansUnaffected) {
+  Server server;
+  ASSERT_TRUE(server.Start({"--workers", "2", "--queue", "4", "--keepalive_seconds", "20",
+                            "--keepalive_timeout_seconds", "10"}));
+  const std::string mesh_id = server.Upload(SpotBytes());
+  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));
+  const pid_t client =
+      SpawnGraspctl({"plan", SpotPath(), "--server", server.process.address(), "--restarts",
+                     "10000", "--r", "0.3", "--timeout", "600"});  // minutes of work
+  ASSERT_GT(client, 0);
+  const bool solving = WaitUntil([&] { return server.Stats().worker_pool().active() == 2; });
+  kill(client, SIGSTOP);
+  const Clock::time_point stopped = Clock::now();
+  std::vector<grpc::Status> small;
+  for (int i = 0; i < 3; ++i) {
+    small.push_back(server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60)));
+  }
+  const double small_done_after_s = std::chrono::duration<double>(Clock::now() - stopped).count();
+  // This call, the stopped client's and nothing else.
+  const int64_t in_flight_after_small = server.Stats().in_flight_calls();
+  const bool reaped = WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(90));
+  const double reaped_after_s = std::chrono::duration<double>(Clock::now() - stopped).count();
+  kill(client, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(waitpid(client, &status, 0), client);
+  ASSERT_TRUE(solving) << "the client's plan never took both workers";
+  for (const grpc::Status& s : small) {
+    EXPECT_TRUE(s.ok()) << s.error_code() << ": " << s.error_message();
+  }
+  EXPECT_EQ(in_flight_after_small, 1)
+      << "the small plans were answered only after the stopped client's plan had ended";
+  EXPECT_TRUE(reaped) << "the stopped client's plan still held a worker 90 s after it stopped";
+  std::printf("3 small plans done %.1f s after the client stopped; it was reaped after %.1f s\n",
+              small_done_after_s, reaped_after_s);
+}
+
 TEST(FaultTest, SigtermDuringTwentyStreamsEndsEveryStreamWithinTheGracePeriod) {
   Server server;
   constexpr double kGraceSeconds = 3.0;

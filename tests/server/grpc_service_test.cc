@@ -673,14 +673,12 @@ TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalPlansBuildTheHierarchyOnce) 
 // Backpressure
 // ---------------------------------------------------------------------------------------------
 
-// A client that stops reading makes the solver wait instead of the server buffering the whole
-// stream. The client's HTTP/2 window is kept small (no BDP growth): with gRPC's defaults the
-// transport alone takes this whole stream (~120 KB) while the client sleeps, and the test
-// could not tell a bounded server from one that buffers everything. Evidence that the solver
-// waited: LevelUpdate.elapsed_seconds counts from its run's start, so a run held inside the
-// stream while the client does not read carries the stall in its later levels' times, while
-// an unhindered run takes a fraction of it (a server with an unbounded queue fails here).
-TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverWaitsForIt) {
+// A client that stops reading never makes the solver wait (issue 13: it did, holding its
+// workers): past the server's 64 queued messages an update replaces the queued one of its run,
+// so the server holds at most about one message per run, the newest. The client's HTTP/2
+// window is kept small (no BDP growth): with gRPC's defaults the transport alone takes this
+// whole stream (~120 KB) while the client sleeps, and the server's queue would never fill.
+TEST(GrpcServiceBackpressureTest, ASlowReaderGetsTheNewestUpdateOfEveryRunAndTheSolverNeverWaits) {
   ServerProcess server;
   ASSERT_TRUE(server.Start());
   v1::UploadMeshResponse uploaded;
@@ -697,8 +695,8 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   ASSERT_EQ(expected.runs_size(), kRestarts);
   const int num_levels = expected.level_faces_size();
   ASSERT_GE(num_levels, 2);
-  // Long enough that a server buffering without bound would finish the whole solve during
-  // the stall, however busy the machine is (3x the unhindered solve, at least 2 s).
+  // Long enough that a solver left alone finishes during the stall, however busy the machine
+  // is (3x the unhindered solve, at least 2 s); one that waited for the reader cannot.
   const double stall_seconds = std::max(2.0, 3.0 * expected.solve_seconds());
   const auto stall = std::chrono::duration<double>(stall_seconds);
 
@@ -708,8 +706,7 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   std::unique_ptr<v1::GraspPlanner::Stub> stub = server.NewStub(args);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::duration_cast<std::chrono::milliseconds>(stall) +
-                       kCallTimeout);  // the stall comes on top of the solve
+                       std::chrono::duration_cast<std::chrono::milliseconds>(stall) + kCallTimeout);
   std::unique_ptr<grpc::ClientReader<v1::PlanResponse>> reader = stub->Plan(&context, request);
   std::vector<v1::PlanResponse> messages;
   v1::PlanResponse message;
@@ -723,23 +720,22 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
   const grpc::Status status = reader->Finish();
   ASSERT_TRUE(status.ok()) << status.error_message();
 
-  // Every update, each run's levels top first, then the result (the same as read fast).
-  ASSERT_EQ(messages.size(), static_cast<size_t>(kRestarts * num_levels) + 1);
-  std::vector<int> next_level(kRestarts, num_levels - 1);
+  // Each run's updates in order (levels top first, never repeated), then the result; every
+  // run's last level arrives (the newest update of a run is never dropped).
+  ASSERT_LE(messages.size(), static_cast<size_t>(kRestarts * num_levels) + 1);
+  std::vector<int> last_level(kRestarts, num_levels);
   std::vector<double> last_elapsed(kRestarts, 0.0);
-  double longest_wait = 0.0;
   for (size_t i = 0; i + 1 < messages.size(); ++i) {
     ASSERT_TRUE(messages[i].has_level_update()) << "message " << i;
     const v1::LevelUpdate& update = messages[i].level_update();
     ASSERT_GE(update.run(), 0);
     ASSERT_LT(update.run(), kRestarts);
-    EXPECT_EQ(update.level(), next_level[update.run()]) << "message " << i;
-    next_level[update.run()] = update.level() - 1;
+    EXPECT_LT(update.level(), last_level[update.run()]) << "message " << i;
+    last_level[update.run()] = update.level();
     EXPECT_GE(update.elapsed_seconds(), last_elapsed[update.run()]) << "message " << i;
     last_elapsed[update.run()] = update.elapsed_seconds();
-    longest_wait = std::max(longest_wait, update.elapsed_seconds());
   }
-  for (int run = 0; run < kRestarts; ++run) EXPECT_EQ(next_level[run], -1) << "run " << run;
+  for (int run = 0; run < kRestarts; ++run) EXPECT_EQ(last_level[run], 0) << "run " << run;
   ASSERT_TRUE(messages.back().has_result());
   const v1::PlanResult& result = messages.back().result();
   EXPECT_EQ(Faces(result.best()), Faces(expected.best()));
@@ -750,12 +746,11 @@ TEST(GrpcServiceBackpressureTest, ASlowReaderGetsEveryUpdateInOrderAndTheSolverW
         << "run " << run;
   }
 
-  // The solver waited for the reader: it could not finish before the reader came back (a
-  // server that buffered everything would have finished within the stall's first third).
+  // The solver did not wait for the reader: it finished within the stall.
   std::cout << "slow reader: " << stall_seconds << " s stall; solve " << result.solve_seconds()
-            << " s (unhindered " << expected.solve_seconds() << " s), longest run " << longest_wait
-            << " s" << std::endl;
-  EXPECT_GT(result.solve_seconds(), stall_seconds);
+            << " s (unhindered " << expected.solve_seconds() << " s); " << messages.size() - 1
+            << " of " << kRestarts * num_levels << " updates delivered" << std::endl;
+  EXPECT_LT(result.solve_seconds(), stall_seconds);
 }
 
 // ---------------------------------------------------------------------------------------------
