@@ -291,6 +291,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
                    {"load", load_}};
     if (!metadata_.file_name().empty()) log_.fields.emplace_back("file", metadata_.file_name());
     LogRequest(*service_, std::move(log_), status, start_);
+    WorkerPool::ReleaseCurrentWorker();  // on a worker (Work) the answer is all that is left
     Finish(status);
   }
 
@@ -784,10 +785,14 @@ void RunPlan(PlanJob& job) {
       out.add_level_faces((*hierarchy)->level(l).mesh_N.num_faces());
     }
     service.stats().RecordPlanTimes(queue_seconds, build_seconds, solve_seconds);
+    WorkerPool::ReleaseCurrentWorker();  // the work is done; only the answer is left to send
     stream.Complete(grpc::Status::OK, std::move(message));
     return grpc::Status::OK;
   });
-  if (!status.ok()) stream.Complete(status, std::nullopt);
+  if (!status.ok()) {
+    WorkerPool::ReleaseCurrentWorker();
+    stream.Complete(status, std::nullopt);
+  }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -972,6 +977,7 @@ grpc::ServerUnaryReactor* GraspPlannerService::EvaluateGrasp(
     const grpc::Status status =
         Guarded([&] { return Evaluate(*this, *request, response, &entry); });
     LogRequest(*this, std::move(entry), status, start);
+    WorkerPool::ReleaseCurrentWorker();
     reactor->Finish(status);
   });
   if (!submitted.ok()) {

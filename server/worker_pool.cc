@@ -31,7 +31,25 @@ bool RunGuarded(const std::function<void()>& task,
   return false;
 }
 
+// The pool task running on this thread, if any, and whether it released its worker early.
+struct CurrentTask {
+  WorkerPool* pool = nullptr;
+  bool released = false;
+};
+thread_local CurrentTask current_task;
+
 }  // namespace
+
+void WorkerPool::ReleaseCurrentWorker() {
+  if (current_task.pool != nullptr) current_task.pool->Release(&current_task.released);
+}
+
+void WorkerPool::Release(bool* released) {
+  absl::MutexLock lock(&mu_);
+  if (*released) return;
+  *released = true;
+  --active_;
+}
 
 WorkerPool::WorkerPool(WorkerPoolOptions options)
     : queue_capacity_(options.queue_capacity),
@@ -115,10 +133,13 @@ void WorkerPool::WorkerLoop() {
       queue_.pop_front();
       ++active_;
     }
+    current_task = {.pool = this, .released = false};
     const bool ok = RunGuarded(task, on_task_exception_);
     task = nullptr;  // release what it captured before counting it finished
+    const bool released = current_task.released;
+    current_task = {};
     absl::MutexLock lock(&mu_);
-    --active_;
+    if (!released) --active_;
     ++completed_;
     if (!ok) ++exceptions_;
   }

@@ -69,6 +69,12 @@ class WorkerPool {
   // @pre not called from one of this pool's own tasks (it would wait for itself).
   void Shutdown();
 
+  // Called by a task about to hand its answer to the network: its worker counts as free from
+  // now on (for TrySubmit's capacity and the stats), so that a call the client sends as soon
+  // as it has that answer is never refused for a worker that is only finishing. The rest of
+  // the task must be short. No effect outside a pool task, or when called again.
+  static void ReleaseCurrentWorker();
+
   // True when a task waits for a worker (accepted, not started). Cheap: a helper checks it
   // between tasks to give its worker back.
   bool HasWaitingWork() const;
@@ -78,6 +84,7 @@ class WorkerPool {
 
  private:
   void WorkerLoop();
+  void Release(bool* released);
   bool HasIdleWorkerLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const size_t queue_capacity_;

@@ -128,11 +128,13 @@ TEST(FaultTest, AClientKilledMidStreamFreesItsWorkerAndMemoryStaysFlat) {
   Server server;
   ASSERT_TRUE(server.Start({"--workers", "1", "--queue", "0"}));
   const std::string mesh_id = server.Upload(SpotBytes());
-  // The upload's worker answers before it returns to the pool; with no queue, a Plan sent in
-  // that instant is refused (RESOURCE_EXHAUSTED), so wait for it to be back.
-  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));
-  const grpc::Status warm_up = server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60));
-  ASSERT_TRUE(warm_up.ok()) << warm_up.error_code() << ": " << warm_up.error_message();
+  // A worker counts as free before its answer is sent (issue 13): with one worker and no
+  // queue, calls sent the moment the previous answer arrived are never refused.
+  for (int i = 0; i < 10; ++i) {
+    const grpc::Status warm_up = server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60));
+    ASSERT_TRUE(warm_up.ok()) << i << ": " << warm_up.error_code() << ": "
+                              << warm_up.error_message();
+  }
   const int64_t baseline_rss = server.Stats().rss_bytes();
   ASSERT_GT(baseline_rss, 0);
 
@@ -182,16 +184,13 @@ TEST(FaultTest, KeepaliveReapsAHungClientAndSparesHealthyLongCalls) {
                             std::to_string(kKeepaliveSeconds), "--keepalive_timeout_seconds",
                             std::to_string(kTimeoutSeconds)}));
   const std::string mesh_id = server.Upload(SpotBytes());
-  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));  // see above
 
   // Healthy: a plan that spans several keepalive periods completes.
   const Clock::time_point healthy_start = Clock::now();
   EXPECT_TRUE(server.Plan(PlanOn(mesh_id, 60), std::chrono::minutes(5)).ok());
   const double healthy_s = std::chrono::duration<double>(Clock::now() - healthy_start).count();
-  // The healthy plan's worker may still count as busy for a moment after its answer arrived: on
-  // a loaded machine that was once taken for the client's plan below, which it then "reaped"
-  // before it had even been sent.
-  ASSERT_TRUE(WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(10)));
+  // (The healthy plan's worker counts as free once its answer is sent: the wait below sees the
+  // client's plan, never the healthy one finishing.)
 
   const pid_t client =
       SpawnGraspctl({"plan", SpotPath(), "--server", server.process.address(), "--restarts",

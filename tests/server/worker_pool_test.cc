@@ -91,6 +91,34 @@ TEST(WorkerPoolTest, ZeroCapacityStillAcceptsWorkForIdleWorkers) {
   pool.Shutdown();
 }
 
+// Issue 13: a task's worker counted as busy until the task returned, after its answer had
+// gone out, so with --queue 0 a call sent right after an answer could be refused.
+TEST(WorkerPoolTest, ATaskThatReleasesItsWorkerLetsTheNextTaskInWhileItFinishes) {
+  WorkerPool pool({.threads = 1, .queue_capacity = 0});
+  Gate finishing;
+  absl::Notification released;
+  std::atomic<bool> second_ran{false};
+  ASSERT_TRUE(pool.TrySubmit([&] {
+                    WorkerPool::ReleaseCurrentWorker();
+                    WorkerPool::ReleaseCurrentWorker();  // a second call changes nothing
+                    released.Notify();
+                    finishing.Wait();
+                  })
+                  .ok());
+  released.WaitForNotification();
+  EXPECT_EQ(pool.stats().active, 0);
+  EXPECT_TRUE(pool.TrySubmit([&] { second_ran = true; }).ok());
+  EXPECT_EQ(pool.TrySubmit([] {}).code(), absl::StatusCode::kResourceExhausted)
+      << "one waiting task fills a pool of one worker and no queue";
+  finishing.open.Notify();
+  EXPECT_TRUE(WaitUntil([&] { return second_ran.load(); }));
+  pool.Shutdown();
+  const WorkerPoolStats stats = pool.stats();
+  EXPECT_EQ(stats.active, 0);
+  EXPECT_EQ(stats.completed, 2);
+  WorkerPool::ReleaseCurrentWorker();  // outside a pool task: nothing happens
+}
+
 TEST(WorkerPoolTest, ShutdownRejectsNewTasksAndDrainsQueuedOnes) {
   WorkerPool pool({.threads = 1, .queue_capacity = 10});
   Gate gate;
