@@ -36,7 +36,8 @@ rows in flight).
                      paths are relative to the manifest's folder. Overrides are the plan
                      parameters below with '_' for '-' (e.g. "r", "contacts", "seed",
                      "restarts", "contact_model", "gamma", "init", "faces": [..], "com": [x,y,z],
-                     "budget", "format", "adaptive": false). A row with an unknown key or a bad
+                     "budget", "format", "adaptive": false, "certify": true,
+                     "certify_seconds", "certify_nodes"). A row with an unknown key or a bad
                      value becomes an error row naming the key; the run goes on.
   --out FILE         the results (created if missing). Each row: "mesh" (path), "mesh_id"
                      (SHA-256 of the file), "parameters" (every parameter that decides the
@@ -74,7 +75,8 @@ interrupted before the end (rerun to resume).
 parameters (as for graspctl plan; the defaults of every mesh): --contacts --mu --r --alpha
   --cone-edges --levels --top-faces --eta --no-adaptive --rho --com --reach --max-moved
   --max-candidates --contact-model --gamma --seed --restarts --init --faces --budget
-  --budget-evals --format (graspctl --help)
+  --budget-evals --format --certify --certify-seconds --certify-nodes (graspctl --help; a
+  certified plan's "result" has the "optimality" object of graspctl plan --certify --json)
 
 example:
   graspd --address 127.0.0.1:50051 &
@@ -157,7 +159,7 @@ int RunBatchCommand(const std::vector<std::string>& args) {
   value_flags.merge(RemoteValueFlags());
   value_flags.merge(
       std::set<std::string>{"manifest", "out", "concurrency", "progress-every", "retries"});
-  auto cl = CommandLine::Parse(args, value_flags, SolverSwitches());
+  auto cl = CommandLine::Parse(args, value_flags, PlanSwitches());
   if (!cl.ok()) return Usage(std::string(cl.status().message()));
   if (cl->positional().size() + (cl->Has("manifest") ? 1 : 0) != 1) {
     return Usage("give one folder or --manifest FILE");

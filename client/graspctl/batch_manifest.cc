@@ -44,6 +44,9 @@ const std::map<std::string, Kind>& ManifestKeys() {
                                                             {"budget", Kind::kNumber},
                                                             {"budget-evals", Kind::kInteger},
                                                             {"format", Kind::kString},
+                                                            {"certify-seconds", Kind::kNumber},
+                                                            {"certify-nodes", Kind::kInteger},
+                                                            {"certify", Kind::kBool},
                                                             {"adaptive", Kind::kBool}};
   return *keys;
 }
@@ -83,7 +86,8 @@ absl::StatusOr<std::string> FlagText(const std::string& key, Kind kind,
       return value.get<std::string>();
     case Kind::kBool:
       if (!value.is_boolean()) return wrong("true or false");
-      return value.get<bool>() ? "false" : "true";  // the value of the no-adaptive switch
+      if (key == "adaptive") return value.get<bool>() ? "false" : "true";  // no-adaptive's value
+      return value.get<bool>() ? "true" : "false";
     case Kind::kList: {
       const bool faces = key == "faces";
       if (!value.is_array() || value.empty() || (!faces && value.size() != 3)) {
@@ -192,9 +196,16 @@ absl::StatusOr<std::vector<BatchInput>> ReadManifest(const std::string& path) {
 std::set<std::string> PlanValueFlags() {
   std::set<std::string> flags = SolverValueFlags();
   flags.merge(RestartValueFlags());
+  flags.merge(CertifyValueFlags());
   flags.erase("json");     // a batch writes --out
   flags.erase("threads");  // a batch runs --concurrency plans, each on one thread
   return flags;
+}
+
+std::set<std::string> PlanSwitches() {
+  std::set<std::string> switches = SolverSwitches();
+  switches.insert(kCertifySwitch);
+  return switches;
 }
 
 PlanFlags PlanFlagsOf(const CommandLine& cl) {
@@ -203,6 +214,7 @@ PlanFlags PlanFlagsOf(const CommandLine& cl) {
     if (cl.Has(flag)) flags[flag] = cl.GetString(flag, "");
   }
   flags["no-adaptive"] = cl.Has("no-adaptive") ? "true" : "false";
+  flags[kCertifySwitch] = cl.Has(kCertifySwitch) ? "true" : "false";
   return flags;
 }
 
@@ -211,17 +223,18 @@ absl::StatusOr<PlanSpec> ResolvePlanSpec(const PlanFlags& base, const PlanFlags&
   for (const auto& [flag, value] : overrides) merged[flag] = value;
   std::vector<std::string> args;
   for (const auto& [flag, value] : merged) {
-    if (flag == "no-adaptive") {
-      if (value == "true") args.push_back("--no-adaptive");
+    if (flag == "no-adaptive" || flag == kCertifySwitch) {
+      if (value == "true") args.push_back(absl::StrCat("--", flag));
     } else {
       args.push_back(absl::StrCat("--", flag, "=", value));
     }
   }
-  ASSIGN_OR_RETURN(CommandLine cl, CommandLine::Parse(args, PlanValueFlags(), SolverSwitches()));
+  ASSIGN_OR_RETURN(CommandLine cl, CommandLine::Parse(args, PlanValueFlags(), PlanSwitches()));
   PlanSpec spec;
   ASSIGN_OR_RETURN(spec.params, ParseSolverParameters(cl));
   ASSIGN_OR_RETURN(spec.options, ParseRestartOptions(cl));
   ASSIGN_OR_RETURN(spec.budget, ParsePlanBudget(cl, spec.options));
+  ASSIGN_OR_RETURN(spec.certify, ParseCertifyBudget(cl));
   spec.format = cl.GetString("format", "");
   if (!spec.format.empty()) RETURN_IF_ERROR(ParseMeshFormat(spec.format).status());
   spec.json = ParametersJson(spec.params);
@@ -234,6 +247,9 @@ absl::StatusOr<PlanSpec> ResolvePlanSpec(const PlanFlags& base, const PlanFlags&
                            {"evaluations", spec.budget.evaluations}};
   }
   if (!spec.format.empty()) spec.json["format"] = spec.format;
+  if (spec.certify.has_value()) {
+    spec.json["certify"] = {{"seconds", spec.certify->seconds}, {"nodes", spec.certify->nodes}};
+  }
   return spec;
 }
 

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 #include "nlohmann/json.hpp"
+#include "server/plan_certification.h"
 
 namespace graspd::cli {
 
@@ -37,7 +40,8 @@ absl::StatusOr<std::vector<BatchInput>> ListMeshFolder(const std::string& dir);
 // One manifest line: {"mesh": "path", "r": 0.2, "seed": 3, ...}. Keys are the plan flags with
 // '_' or '-' (contacts, mu, r, alpha, cone_edges, levels, top_faces, eta, rho, com [x,y,z],
 // reach, max_moved, max_candidates, contact_model, gamma, seed, restarts, init, faces [..],
-// budget, budget_evals, format) plus "adaptive" (true/false). InvalidArgument naming the key
+// budget, budget_evals, format, certify_seconds, certify_nodes) plus "adaptive" and "certify"
+// (true/false). InvalidArgument naming the key
 // for an unknown key or a value of the wrong type.
 absl::StatusOr<BatchInput> ParseManifestRow(const std::string& line,
                                             const std::string& manifest_dir);
@@ -49,12 +53,15 @@ absl::StatusOr<std::vector<BatchInput>> ReadManifest(const std::string& path);
 PlanFlags PlanFlagsOf(const CommandLine& cl);
 // Flags that take a value / switches that plan parameters use (what PlanFlags may hold).
 std::set<std::string> PlanValueFlags();
+std::set<std::string> PlanSwitches();
 
 // A validated plan: what `graspctl plan` would solve with these flags.
 struct PlanSpec {
   SolverParameters params;
   RestartOptions options;
   PlanBudget budget;
+  std::optional<server::CertifyBudget>
+      certify;         // set: certify the answer (graspctl plan --certify)
   std::string format;  // "" = from the extension
   // Every parameter that decides the answer: the row's "parameters" and half its resume key.
   nlohmann::json json;

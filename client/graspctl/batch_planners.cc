@@ -171,6 +171,16 @@ BatchOutcome InProcessPlanner::Plan(const std::string& mesh, const PlanSpec& spe
       PlanJson(SummarizeHierarchy(mesh, hierarchy, built_here ? built->build_seconds : 0.0),
                spec.params, *runs, SecondsSince(solve_start));
   if (budget.has_value()) plan["budget"] = BudgetJson(spec.budget, *budget);
+  // The certification `graspctl plan --certify` runs, on this plan's thread.
+  if (spec.certify.has_value()) {
+    absl::StatusOr<server::PlanCertification> certified = server::CertifyPlannedAnswer(
+        hierarchy, spec.params, runs->best().final_grasp, *spec.certify, nullptr, nullptr);
+    if (!certified.ok()) {
+      outcome.result = certified.status();
+      return outcome;
+    }
+    plan["optimality"] = OptimalityJson(*spec.certify, *certified);
+  }
   if (const std::string warning = AnswerWarning(*runs, spec.params); !warning.empty()) {
     outcome.warning = warning;
   }
@@ -229,6 +239,10 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
     request.mutable_budget()->set_seconds(spec.budget.seconds);
     request.mutable_budget()->set_evaluations(spec.budget.evaluations);
   }
+  if (spec.certify.has_value()) {
+    request.mutable_certify()->set_seconds(spec.certify->seconds);
+    request.mutable_certify()->set_nodes(spec.certify->nodes);
+  }
 
   for (int attempt = 1;; ++attempt) {
     const client::GraspdClient& client = clients_[next_.fetch_add(1) % clients_.size()];
@@ -246,6 +260,10 @@ BatchOutcome RemotePlanner::Plan(const std::string& mesh, const PlanSpec& spec,
       nlohmann::json j = PlanJson(MeshSummaryFromServer(mesh, *stats, result, spec.params),
                                   spec.params, RestartsFromOutcome(*plan), plan->seconds);
       AddServedPlanJson(client.address(), *plan, spec.budget, j);
+      if (const auto certification = CertificationFromResult(result);
+          certification.has_value() && spec.certify.has_value()) {
+        j["optimality"] = OptimalityJson(*spec.certify, *certification);
+      }
       outcome.warning = result.warning();
       outcome.result = std::move(j);
       return outcome;

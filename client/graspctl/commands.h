@@ -49,6 +49,9 @@ v1::InitMethod InitMethodForRequest(InitMethod init);
 RestartsResult RestartsFromOutcome(const client::PlanOutcome& plan);
 MeshSummary MeshSummaryFromServer(const std::string& file, const v1::MeshStats& stats,
                                   const v1::PlanResult& result, const SolverParameters& params);
+// A served plan's certification (PlanResult.optimality) in the form the in-process plan prints
+// and writes; nullopt when the plan was not certified.
+std::optional<server::PlanCertification> CertificationFromResult(const v1::PlanResult& result);
 // Adds a served plan's "service" object (and "budget", when the request had one) to its JSON.
 void AddServedPlanJson(const std::string& server, const client::PlanOutcome& plan,
                        const PlanBudget& budget, nlohmann::json& j);

@@ -237,18 +237,8 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
   if (!result.warning().empty()) {
     std::cerr << "graspctl plan: warning: " << result.warning() << "\n";
   }
-  // The server's certification in the form the in-process plan prints and writes.
-  std::optional<server::PlanCertification> certification;
-  if (result.has_optimality()) {
-    const v1::Optimality& o = result.optimality();
-    certification = server::PlanCertification{.best = client::GraspReportFromProto(result.best()),
-                                              .from_certificate = o.from_certificate(),
-                                              .upper_bound = o.upper_bound(),
-                                              .gap = o.gap(),
-                                              .exact = o.exact(),
-                                              .nodes = o.nodes(),
-                                              .evaluations = o.evaluations(),
-                                              .seconds = o.seconds()};
+  const std::optional<server::PlanCertification> certification = CertificationFromResult(result);
+  if (certification.has_value()) {
     std::cout << OptimalityLine(*certification) << "\n";
   }
   if (result.has_budget()) {
@@ -271,6 +261,19 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
     j["optimality"] = OptimalityJson(*certify, *certification);
   }
   return WriteJsonOrSay("plan", cl, j) ? 0 : 1;
+}
+
+std::optional<server::PlanCertification> CertificationFromResult(const v1::PlanResult& result) {
+  if (!result.has_optimality()) return std::nullopt;
+  const v1::Optimality& o = result.optimality();
+  return server::PlanCertification{.best = client::GraspReportFromProto(result.best()),
+                                   .from_certificate = o.from_certificate(),
+                                   .upper_bound = o.upper_bound(),
+                                   .gap = o.gap(),
+                                   .exact = o.exact(),
+                                   .nodes = o.nodes(),
+                                   .evaluations = o.evaluations(),
+                                   .seconds = o.seconds()};
 }
 
 void AddServedPlanJson(const std::string& server, const client::PlanOutcome& plan,

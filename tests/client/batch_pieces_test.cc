@@ -141,6 +141,22 @@ TEST(ResolvePlanSpec, RowOverridesWinOverTheBatchFlagsAndAreValidated) {
   EXPECT_THAT(bad.status().message(), HasSubstr("contacts"));
   EXPECT_FALSE(ResolvePlanSpec(base, {{"format", "doc"}}).ok());
   EXPECT_FALSE(ResolvePlanSpec(base, {{"gamma", "0.1"}}).ok());  // soft fingers only
+
+  // Certification, as graspctl plan --certify takes it: a switch, or a budget implying it.
+  EXPECT_FALSE(plain->certify.has_value());
+  absl::StatusOr<PlanSpec> certified = ResolvePlanSpec(base, {{"certify", "true"}});
+  ASSERT_TRUE(certified.ok()) << certified.status();
+  ASSERT_TRUE(certified->certify.has_value());
+  EXPECT_EQ(certified->certify->seconds, 1.0);  // the default budget
+  absl::StatusOr<PlanSpec> nodes = ResolvePlanSpec(base, {{"certify-nodes", "500"}});
+  ASSERT_TRUE(nodes.ok()) << nodes.status();
+  ASSERT_TRUE(nodes->certify.has_value());
+  EXPECT_EQ(nodes->certify->nodes, 500);
+  EXPECT_EQ(nodes->json["certify"]["nodes"], 500);  // part of the resume key
+  EXPECT_NE(nodes->json, plain->json);
+  absl::StatusOr<PlanSpec> too_long = ResolvePlanSpec(base, {{"certify-seconds", "9999"}});
+  EXPECT_EQ(too_long.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(too_long.status().message(), HasSubstr("certify-seconds"));
 }
 
 nlohmann::json ResultRow(const std::string& mesh, int seed) {

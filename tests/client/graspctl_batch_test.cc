@@ -321,6 +321,48 @@ TEST(GraspctlBatchInProcessTest, AManifestOverridesParametersPerMeshAndBadRowsAr
   EXPECT_THAT(by_line[5]["error"]["message"].get<std::string>(), HasSubstr("missing.obj"));
 }
 
+// Issue 12: a batch certifies its answers as graspctl plan --certify does, in process and on a
+// server alike (a node budget is deterministic: both give the same bound).
+void WriteCertifyManifest(const std::string& dir) {
+  fs::copy_file(TestDataPath("meshes/spot.obj"), dir + "/spot.obj");
+  WriteFile(dir + "/m.jsonl",
+            "{\"mesh\": \"spot.obj\", \"r\": 0.133, \"seed\": 1, \"certify_nodes\": 3000}\n"
+            "{\"mesh\": \"spot.obj\", \"r\": 0.133, \"seed\": 1}\n"
+            "{\"mesh\": \"spot.obj\", \"certify\": \"yes\"}\n");
+}
+
+void ExpectCertifiedRows(const std::string& out, double* bound) {
+  std::map<int, nlohmann::json> by_line;
+  for (const nlohmann::json& row : Rows(out)) by_line[row["manifest_line"].get<int>()] = row;
+  ASSERT_EQ(by_line.size(), 3u) << ReadFile(out);
+  const nlohmann::json& certified = by_line[1]["result"];
+  ASSERT_TRUE(certified.contains("optimality")) << by_line[1];
+  const nlohmann::json& o = certified["optimality"];
+  const double q = certified["final"]["Q"].get<double>();
+  EXPECT_GE(o["upper_bound"].get<double>(), q) << o;
+  EXPECT_GE(o["gap"].get<double>(), 0.0) << o;
+  EXPECT_LE(o["gap"].get<double>(), 1.0) << o;
+  EXPECT_EQ(by_line[1]["parameters"]["certify"]["nodes"], 3000);
+  *bound = o["upper_bound"].get<double>();
+  EXPECT_FALSE(by_line[2]["result"].contains("optimality")) << by_line[2];
+  EXPECT_EQ(by_line[3]["error"]["code"], "INVALID_ARGUMENT");
+  EXPECT_THAT(by_line[3]["error"]["message"].get<std::string>(), HasSubstr("certify"));
+}
+
+TEST_F(GraspctlBatchTest, ACertifiedBatchGivesTheSameBoundOnAServerAndInProcess) {
+  const std::string dir = FreshDir("certify");
+  WriteCertifyManifest(dir);
+  const auto local = RunGraspctl("batch --manifest " + dir + "/m.jsonl --out " + dir + "/l.jsonl");
+  EXPECT_EQ(local.exit_code, 1) << local.text;  // the bad row
+  const auto served = RunGraspctl("batch --manifest " + dir + "/m.jsonl --out " + dir +
+                                  "/s.jsonl --server " + server_.address());
+  EXPECT_EQ(served.exit_code, 1) << served.text;
+  double local_bound = 0.0, served_bound = 0.0;
+  ExpectCertifiedRows(dir + "/l.jsonl", &local_bound);
+  ExpectCertifiedRows(dir + "/s.jsonl", &served_bound);
+  EXPECT_EQ(local_bound, served_bound);
+}
+
 TEST(GraspctlBatchInProcessTest, ALastLineCutShortByACrashIsReplannedAndRewritten) {
   const std::string dir = FreshDir("truncated");
   const std::string manifest = SeedManifest(dir, 3, 1);

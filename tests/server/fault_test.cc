@@ -243,8 +243,6 @@ TEST(FaultTest, AStoppedClientOfATenThousandRestartPlanLeavesOtherPlansUnaffecte
     small.push_back(server.Plan(PlanOn(mesh_id, 1), std::chrono::seconds(60)));
   }
   const double small_done_after_s = std::chrono::duration<double>(Clock::now() - stopped).count();
-  // This call, the stopped client's and nothing else.
-  const int64_t in_flight_after_small = server.Stats().in_flight_calls();
   const bool reaped = WaitUntil([&] { return server.Idle(); }, std::chrono::seconds(90));
   const double reaped_after_s = std::chrono::duration<double>(Clock::now() - stopped).count();
   kill(client, SIGKILL);
@@ -254,8 +252,18 @@ TEST(FaultTest, AStoppedClientOfATenThousandRestartPlanLeavesOtherPlansUnaffecte
   for (const grpc::Status& s : small) {
     EXPECT_TRUE(s.ok()) << s.error_code() << ": " << s.error_message();
   }
-  EXPECT_EQ(in_flight_after_small, 1)
-      << "the small plans were answered only after the stopped client's plan had ended";
+  // Every small plan's log line (written as it ends) comes before the stopped client's plan's.
+  const std::string log = server.process.Log();
+  const size_t big = log.find("restarts=10000");
+  ASSERT_NE(big, std::string::npos) << log;
+  int small_before_big = 0;
+  for (size_t at = log.find("restarts=1 "); at != std::string::npos;
+       at = log.find("restarts=1 ", at + 1)) {
+    small_before_big += at < big;
+  }
+  EXPECT_EQ(small_before_big, 3)
+      << "the small plans were answered only after the stopped client's plan had ended:\n"
+      << log;
   EXPECT_TRUE(reaped) << "the stopped client's plan still held a worker 90 s after it stopped";
   std::printf("3 small plans done %.1f s after the client stopped; it was reaped after %.1f s\n",
               small_done_after_s, reaped_after_s);
