@@ -76,6 +76,23 @@ TEST_F(GraspctlRemoteTest, PlanOnAServerWritesTheInProcessJsonPlusTheServiceFact
   EXPECT_EQ(WithoutTimes(again_json["final"]), WithoutTimes(remote_json["final"]));
 }
 
+// A node budget is deterministic: the server's certificate and the in-process one agree.
+TEST_F(GraspctlRemoteTest, CertifyOnAServerGivesTheInProcessBound) {
+  const std::string mesh = TestDataPath("meshes/spot.obj");
+  const std::string args = "plan " + mesh + " --r 0.133 --seed 1 --certify-nodes 3000 --json ";
+  const auto local = RunGraspctl(args + TempPath("local_certified.json"));
+  ASSERT_EQ(local.exit_code, 0) << local.text;
+  const auto remote = RunGraspctl(args + TempPath("remote_certified.json") + Server());
+  ASSERT_EQ(remote.exit_code, 0) << remote.text;
+  EXPECT_THAT(remote.text, HasSubstr("bound: Q <= "));
+  EXPECT_THAT(remote.text, HasSubstr("optimality: "));
+  const nlohmann::json local_o = ReadJson(TempPath("local_certified.json"))["optimality"];
+  const nlohmann::json remote_o = ReadJson(TempPath("remote_certified.json"))["optimality"];
+  for (const char* key : {"upper_bound", "gap", "exact", "nodes", "nodes_asked"}) {
+    EXPECT_EQ(remote_o[key], local_o[key]) << key;
+  }
+}
+
 TEST_F(GraspctlRemoteTest, UploadInfoEvaluateAndHealth) {
   const std::string mesh = TestDataPath("meshes/spot.obj");
   auto out = RunGraspctl("health" + Server());

@@ -154,6 +154,36 @@ TEST(GraspctlPlan, TwoSoftFingersPlanAPinchAndTheJsonSaysSo) {
   EXPECT_THAT(bad.text, HasSubstr("from 0 to 1"));
 }
 
+// Issue 12: --certify prints the bound as it tightens and the gap, and writes "optimality".
+TEST(GraspctlPlan, CertifyPrintsTheTighteningBoundAndTheGapAndTheJsonHasThem) {
+  const std::string json_path = TempPath("certified.json");
+  const std::string mesh = TestDataPath("meshes/spot.obj");
+  const Output out =
+      RunGraspctl("plan " + mesh + " --r 0.133 --seed 1 --certify-nodes 3000 --json " + json_path);
+  ASSERT_EQ(out.exit_code, 0) << out.text;
+  EXPECT_THAT(out.text, HasSubstr("bound: Q <= "));
+  EXPECT_THAT(out.text, ::testing::ContainsRegex(
+                            "optimality: (gap <= [0-9.]+ %|certified optimal) \\(bound "));
+  std::ifstream in(json_path);
+  const nlohmann::json plan = nlohmann::json::parse(in);
+  ASSERT_TRUE(plan.contains("optimality")) << plan.dump();
+  const nlohmann::json& o = plan["optimality"];
+  EXPECT_EQ(o["nodes_asked"], 3000);
+  EXPECT_LE(o["nodes"].get<int64_t>(), 3000 + 64) << o;  // the budget, checked per batch
+  EXPECT_GE(o["upper_bound"].get<double>(), plan["final"]["Q"].get<double>()) << o;
+  EXPECT_GE(o["gap"].get<double>(), 0.0);
+  EXPECT_LE(o["gap"].get<double>(), 1.0);
+  // Without the flag there is no certificate.
+  const Output plain = RunGraspctl("plan " + mesh + " --r 0.133 --seed 1");
+  EXPECT_THAT(plain.text, ::testing::Not(HasSubstr("optimality")));
+  // Budgets out of range name their flag.
+  for (const char* bad : {"--certify-seconds 9999", "--certify-seconds -1", "--certify-nodes -5"}) {
+    const Output refused = RunGraspctl("plan " + mesh + " " + bad);
+    EXPECT_EQ(refused.exit_code, 2) << bad;
+    EXPECT_THAT(refused.text, HasSubstr(std::string(bad).substr(2, 14))) << refused.text;
+  }
+}
+
 TEST(GraspctlHelp, EverySubcommandPrintsTheUsage) {
   for (const char* command :
        {"plan", "sample", "quality", "view", "upload", "evaluate", "info", "health", "stats"}) {
