@@ -54,8 +54,9 @@ void LogRequest(const GraspPlannerService& service, RequestLog entry, const grpc
                 Clock::time_point start) {
   entry.code = static_cast<absl::StatusCode>(status.error_code());
   entry.error = status.error_message();
-  entry.ms = 1e3 * SecondsSince(start);
-  service.stats().RecordRequest(entry.rpc, entry.code);
+  const double seconds = SecondsSince(start);
+  entry.ms = 1e3 * seconds;
+  service.stats().RecordRequest(entry.rpc, entry.code, seconds);
   service.Log(FormatRequestLog(entry));
 }
 
@@ -261,6 +262,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
               absl::StrCat("the upload declared ", metadata_.total_bytes(), " bytes but sent ",
                            bytes_.size())};
     }
+    service_->stats().RecordMeshBytesReceived(static_cast<int64_t>(bytes_.size()));
     const absl::Status submitted = service_->pool().TrySubmit([this] { Work(); });
     return ToGrpcStatus(submitted);
   }
@@ -563,6 +565,7 @@ class PlanReactor final : public grpc::ServerWriteReactor<v1::PlanResponse> {
               request.inline_mesh().format(), request.inline_mesh().file_name());
           if (!format.ok()) return ToGrpcStatus(format.status());
           job.inline_data = request.inline_mesh().data();
+          service.stats().RecordMeshBytesReceived(static_cast<int64_t>(job.inline_data.size()));
           job.inline_format = *format;
           if (!request.inline_mesh().file_name().empty()) {
             stream_->AddLogField("file", request.inline_mesh().file_name());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -55,10 +56,16 @@ void DurationHistogram::ToProto(v1::DurationHistogram* out) const {
   out->set_sum_ms(1e-3 * static_cast<double>(sum_us_.load(std::memory_order_relaxed)));
 }
 
-void ServerStats::RecordRequest(absl::string_view rpc, absl::StatusCode code) {
+void ServerStats::RecordRequest(absl::string_view rpc, absl::StatusCode code, double seconds) {
   int c = static_cast<int>(code);
   if (c < 0 || c >= kNumCodes) c = static_cast<int>(absl::StatusCode::kUnknown);
-  requests_[RpcIndex(rpc)][static_cast<size_t>(c)].fetch_add(1, std::memory_order_relaxed);
+  const size_t r = RpcIndex(rpc);
+  requests_[r][static_cast<size_t>(c)].fetch_add(1, std::memory_order_relaxed);
+  latency_ms_[r].Record(1e3 * seconds);
+}
+
+void ServerStats::RecordMeshBytesReceived(int64_t bytes) {
+  if (bytes > 0) mesh_bytes_received_.fetch_add(bytes, std::memory_order_relaxed);
 }
 
 void ServerStats::RecordPlanTimes(double queue_seconds, double build_seconds,
@@ -81,16 +88,24 @@ int64_t ServerStats::RequestCount(absl::string_view rpc, absl::StatusCode code) 
 void ServerStats::FillResponse(v1::GetServerStatsResponse* out) const {
   out->set_uptime_seconds(UptimeSeconds());
   out->clear_requests();
+  out->clear_request_latency();
   for (size_t r = 0; r < kNumRpcs; ++r) {
+    const std::string rpc(r < kRpcs.size() ? kRpcs[r] : "other");
     for (int c = 0; c < kNumCodes; ++c) {
       const int64_t n = requests_[r][static_cast<size_t>(c)].load(std::memory_order_relaxed);
       if (n == 0) continue;
       v1::RequestCount* count = out->add_requests();
-      count->set_rpc(std::string(r < kRpcs.size() ? kRpcs[r] : "other"));
+      count->set_rpc(rpc);
       count->set_code(std::string(kCodeNames[static_cast<size_t>(c)]));
       count->set_count(n);
     }
+    v1::RpcLatency latency;
+    latency_ms_[r].ToProto(latency.mutable_latency_ms());
+    if (latency.latency_ms().count() == 0) continue;
+    latency.set_rpc(rpc);
+    *out->add_request_latency() = std::move(latency);
   }
+  out->set_mesh_bytes_received(mesh_bytes_received_.load(std::memory_order_relaxed));
   queue_ms_.ToProto(out->mutable_plan_queue_ms());
   build_ms_.ToProto(out->mutable_plan_build_ms());
   solve_ms_.ToProto(out->mutable_plan_solve_ms());

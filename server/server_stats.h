@@ -1,13 +1,15 @@
-// The server's own counters behind GraspPlanner.GetServerStats and the periodic stats log line:
-// finished requests by RPC and status code, and plan queue/build/solve time histograms.
+// The server's own counters behind GraspPlanner.GetServerStats, the periodic stats log line and
+// /metrics: finished requests by RPC and status code, request latency histograms by RPC, plan
+// queue/build/solve time histograms, and mesh bytes received.
 // Everything else the RPC reports (worker pool, cache tiers, calls in flight) is read from its
 // owner when asked, and the process's RSS from /proc/self/status.
 //
 //   ServerStats stats;
-//   stats.RecordRequest("Plan", absl::StatusCode::kOk);        // where every request finishes
+//   stats.RecordRequest("Plan", absl::StatusCode::kOk, 0.25);  // where every request finishes
+//   stats.RecordMeshBytesReceived(bytes.size());                // an upload / inline mesh
 //   stats.RecordPlanTimes(queue_s, build_s, solve_s);          // when a plan's solver is done
 //   v1::GetServerStatsResponse out;
-//   stats.FillResponse(&out);  // uptime, requests, histograms, RSS
+//   stats.FillResponse(&out);  // uptime, requests, latencies, histograms, bytes, RSS
 //   AddCacheTier("mesh_store", meshes.stats(), &out);
 //   log(FormatStatsLine(out));
 #pragma once
@@ -55,14 +57,18 @@ class ServerStats {
 
   ServerStats() : start_(std::chrono::steady_clock::now()) {}
 
-  void RecordRequest(absl::string_view rpc, absl::StatusCode code);
+  // One finished request of `rpc` that took `seconds` in all.
+  void RecordRequest(absl::string_view rpc, absl::StatusCode code, double seconds);
+  // Mesh bytes received (an UploadMesh stream read to its end, or an inline mesh accepted).
+  void RecordMeshBytesReceived(int64_t bytes);
   // One plan whose solver finished successfully.
   void RecordPlanTimes(double queue_seconds, double build_seconds, double solve_seconds);
 
   double UptimeSeconds() const;
   int64_t RequestCount(absl::string_view rpc, absl::StatusCode code) const;
 
-  // Sets uptime_seconds, requests, the three plan histograms and rss_bytes of `out`.
+  // Sets uptime_seconds, requests, request_latency, the three plan histograms,
+  // mesh_bytes_received and rss_bytes of `out`.
   void FillResponse(v1::GetServerStatsResponse* out) const;
 
  private:
@@ -71,6 +77,8 @@ class ServerStats {
 
   const std::chrono::steady_clock::time_point start_;
   std::array<std::array<std::atomic<int64_t>, kNumCodes>, kNumRpcs> requests_{};
+  std::array<DurationHistogram, kNumRpcs> latency_ms_;
+  std::atomic<int64_t> mesh_bytes_received_{0};
   DurationHistogram queue_ms_;
   DurationHistogram build_ms_;
   DurationHistogram solve_ms_;

@@ -139,6 +139,18 @@ TEST(ServerStatsTest, CountsMoveExactlyAsTheCallsMade) {
   EXPECT_EQ(after->in_flight_calls(), 0);
   EXPECT_GE(after->uptime_seconds(), before->uptime_seconds());
   EXPECT_GT(after->rss_bytes(), 0);
+  EXPECT_EQ(after->mesh_bytes_received(), static_cast<int64_t>(mesh->bytes().size()));
+  // One latency histogram per RPC that has finished, counting all its calls.
+  std::map<std::string, int64_t> latency_counts;
+  for (const v1::RpcLatency& latency : after->request_latency()) {
+    latency_counts[latency.rpc()] = latency.latency_ms().count();
+  }
+  const std::map<std::string, int64_t> expected_latency_counts = {{"EvaluateGrasp", 1},
+                                                                  {"GetMesh", 1},
+                                                                  {"GetServerStats", polls},
+                                                                  {"Plan", 5},
+                                                                  {"UploadMesh", 1}};
+  EXPECT_EQ(latency_counts, expected_latency_counts);
 
   // Histograms: one value per successful plan, summing to the PlanResults' times.
   ExpectConsistent(after->plan_queue_ms(), 3);
@@ -237,8 +249,8 @@ TEST(ServerStatsTest, RssIsReadAndHistogramBoundsAreInclusive) {
   EXPECT_GT(ReadRssBytes(), 0);
   ServerStats stats;
   stats.RecordPlanTimes(0.001, 0.0, 0.0011);  // 1 ms (bucket 0), 0 ms, 1.1 ms (bucket 1)
-  stats.RecordRequest("Plan", absl::StatusCode::kOk);
-  stats.RecordRequest("NoSuchRpc", absl::StatusCode::kInternal);
+  stats.RecordRequest("Plan", absl::StatusCode::kOk, 0.003);
+  stats.RecordRequest("NoSuchRpc", absl::StatusCode::kInternal, 0.0);
   v1::GetServerStatsResponse out;
   stats.FillResponse(&out);
   EXPECT_EQ(out.plan_queue_ms().bucket_counts(0), 1);
@@ -250,6 +262,18 @@ TEST(ServerStatsTest, RssIsReadAndHistogramBoundsAreInclusive) {
   ASSERT_EQ(out.requests_size(), 2);
   EXPECT_EQ(out.requests(1).rpc(), "other");
   EXPECT_EQ(out.requests(1).code(), "INTERNAL");
+  // Latency by RPC (3 ms: the bucket above 2 ms) and the bytes received (not negatives).
+  ASSERT_EQ(out.request_latency_size(), 2);
+  EXPECT_EQ(out.request_latency(0).rpc(), "Plan");
+  EXPECT_EQ(out.request_latency(0).latency_ms().count(), 1);
+  EXPECT_EQ(out.request_latency(0).latency_ms().bucket_counts(2), 1);
+  EXPECT_NEAR(out.request_latency(0).latency_ms().sum_ms(), 3.0, 1e-9);
+  EXPECT_EQ(out.request_latency(1).rpc(), "other");
+  EXPECT_EQ(out.mesh_bytes_received(), 0);
+  stats.RecordMeshBytesReceived(100);
+  stats.RecordMeshBytesReceived(-5);
+  stats.FillResponse(&out);
+  EXPECT_EQ(out.mesh_bytes_received(), 100);
   AddCacheTier("x", {.capacity_bytes = 10, .bytes = 3, .hits = 2}, &out);
   EXPECT_THAT(FormatStatsLine(out), ::testing::HasSubstr("x=2/2_hits"));
 }
