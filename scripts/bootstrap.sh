@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
   python3 python3-grpcio python3-protobuf libhiredis-dev redis-server
+  libcivetweb-dev  # graspd --metrics_address: the Prometheus /metrics HTTP endpoint
   python3-matplotlib
   # pip install --no-build-isolation ./client/python into a venv (client/python/README.md)
   python3-venv python3-setuptools python3-wheel python3-numpy

@@ -43,8 +43,27 @@ target_link_libraries(graspd_redis_store
     absl::synchronization PRIVATE ${HIREDIS_LIBRARIES})
 graspd_set_warnings(graspd_redis_store)
 
+# /metrics: GetServerStatsResponse as Prometheus text (pure), and the civetweb HTTP server
+# that serves it (graspd --metrics_address). Debian's libcivetweb-dev ships a CMake config,
+# but it also imports the civetweb binary of another package (civetweb), so it fails to load
+# without that: find the header and library directly.
+add_library(graspd_metrics_exposition STATIC metrics_exposition.cc)
+target_link_libraries(graspd_metrics_exposition PUBLIC graspd_proto absl::strings)
+graspd_set_warnings(graspd_metrics_exposition)
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h)
+find_library(CIVETWEB_LIBRARY civetweb)
+if(NOT CIVETWEB_INCLUDE_DIR OR NOT CIVETWEB_LIBRARY)
+  message(FATAL_ERROR "civetweb not found: apt-get install libcivetweb-dev (scripts/bootstrap.sh)")
+endif()
+add_library(graspd_metrics_http_server STATIC metrics_http_server.cc)
+target_include_directories(graspd_metrics_http_server SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(graspd_metrics_http_server PUBLIC absl::status absl::statusor
+  PRIVATE ${CIVETWEB_LIBRARY} absl::strings Threads::Threads)
+graspd_set_warnings(graspd_metrics_http_server)
+
 # graspd: the server binary.
 add_executable(graspd main.cc)
-target_link_libraries(graspd PRIVATE graspd_service graspd_redis_store gRPC::grpc++_reflection
+target_link_libraries(graspd PRIVATE graspd_service graspd_redis_store graspd_metrics_exposition
+  graspd_metrics_http_server gRPC::grpc++_reflection
   absl::flags absl::flags_parse absl::flags_usage)
 graspd_set_warnings(graspd)

@@ -30,6 +30,11 @@
 // file, not on the command line, so they never show in ps; the request log never prints
 // metadata values.
 //
+// Metrics (off by default): --metrics_address HOST:PORT serves GET /metrics in plaintext HTTP,
+// the numbers of GetServerStats in the Prometheus text format (server/metrics_exposition.h),
+// without a token; port 0 picks a free port (see --metrics_port_file). It answers while the
+// server drains and stops with it.
+//
 // Connection limits: --max_concurrent_streams per connection; the server pings a connection
 // after --keepalive_seconds without traffic and closes it if no ack comes within
 // --keepalive_timeout_seconds (dead clients and half-open TCP are reaped), even when no call
@@ -71,6 +76,8 @@
 #include "server/hierarchy_cache.h"
 #include "server/listen_address.h"
 #include "server/mesh_store.h"
+#include "server/metrics_exposition.h"
+#include "server/metrics_http_server.h"
 #include "server/redis_blob_store.h"
 #include "server/security.h"
 #include "server/worker_pool.h"
@@ -117,6 +124,11 @@ ABSL_FLAG(std::string, health_address, "",
           "if set, also serve grpc.health.v1 (and reflection) alone on this host:port, in "
           "plaintext and without a token: for probes that cannot do TLS (Kubernetes' gRPC "
           "probes); empty: none");
+ABSL_FLAG(std::string, metrics_address, "",
+          "if set, serve Prometheus metrics (GET /metrics, plaintext HTTP, no token) on this "
+          "host:port; port 0 picks a free port (see --metrics_port_file); empty: none");
+ABSL_FLAG(std::string, metrics_port_file, "",
+          "if set, the bound --metrics_address port is written to this file");
 ABSL_FLAG(int, max_concurrent_streams, 100, "concurrent calls per client connection");
 ABSL_FLAG(int, keepalive_seconds, 60,
           "ping a connection after this long without traffic (also when no call is open)");
@@ -191,6 +203,18 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
     if (absl::Status s = graspd::server::ValidateListenAddress("health_address", health); !s.ok()) {
       errors.push_back(std::string(s.message()));
     }
+  }
+  if (const std::string metrics = absl::GetFlag(FLAGS_metrics_address); !metrics.empty()) {
+    if (absl::StartsWith(metrics, "unix:") || absl::StartsWith(metrics, "unix-abstract:")) {
+      errors.push_back(absl::StrCat("--metrics_address \"", metrics,
+                                    "\" is a unix socket: metrics are served on TCP, give "
+                                    "host:port, e.g. 0.0.0.0:9090"));
+    } else if (absl::Status s = graspd::server::ValidateListenAddress("metrics_address", metrics);
+               !s.ok()) {
+      errors.push_back(std::string(s.message()));
+    }
+  } else if (!absl::GetFlag(FLAGS_metrics_port_file).empty()) {
+    errors.push_back("--metrics_port_file needs --metrics_address (no metrics port otherwise)");
   }
   return errors;
 }
@@ -416,13 +440,6 @@ int main(int argc, char** argv) {
     pool.Shutdown();
     return 1;
   }
-  const std::string port_file = absl::GetFlag(FLAGS_port_file);
-  if (!port_file.empty() && !WritePortFile(port_file, port)) {
-    std::cerr << "graspd: cannot write " << port_file << "\n";
-    server->Shutdown();
-    pool.Shutdown();
-    return 1;
-  }
   // --health_address: a second server holding only the default health service (and
   // reflection, a global plugin), plaintext, for probes that cannot do TLS or send tokens. It
   // mirrors the main server's health: SERVING now, NOT_SERVING from the start of a drain.
@@ -439,6 +456,45 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::cerr << "graspd: health (plaintext, no token) on port " << health_port << std::endl;
+  }
+  // --metrics_address: Prometheus text on GET /metrics, the numbers GetServerStats reports.
+  std::unique_ptr<graspd::server::MetricsHttpServer> metrics_server;
+  if (const std::string address = absl::GetFlag(FLAGS_metrics_address); !address.empty()) {
+    absl::StatusOr<std::unique_ptr<graspd::server::MetricsHttpServer>> started =
+        graspd::server::MetricsHttpServer::Start(
+            {.address = address,
+             .path = "/metrics",
+             .content_type = graspd::server::kPrometheusContentType,
+             .body = [&service] {
+               graspd::v1::GetServerStatsResponse stats;
+               service.CollectStats(&stats);
+               return graspd::server::RenderPrometheusMetrics(stats);
+             }});
+    const std::string metrics_port_file = absl::GetFlag(FLAGS_metrics_port_file);
+    if (!started.ok() ||
+        (!metrics_port_file.empty() && !WritePortFile(metrics_port_file, (*started)->port()))) {
+      std::cerr << "graspd: --metrics_address: "
+                << (started.ok() ? absl::StrCat("cannot write ", metrics_port_file)
+                                 : std::string(started.status().message()))
+                << "\n";
+      server->Shutdown();
+      if (health_server != nullptr) health_server->Shutdown();
+      pool.Shutdown();
+      return 1;
+    }
+    metrics_server = std::move(*started);
+    std::cerr << "graspd: metrics (Prometheus, plaintext HTTP, no token) on port "
+              << metrics_server->port() << " path /metrics" << std::endl;
+  }
+  // Last, once every port listens: whoever waits for the file may then use them all.
+  const std::string port_file = absl::GetFlag(FLAGS_port_file);
+  if (!port_file.empty() && !WritePortFile(port_file, port)) {
+    std::cerr << "graspd: cannot write " << port_file << "\n";
+    if (metrics_server != nullptr) metrics_server->Stop();
+    server->Shutdown();
+    if (health_server != nullptr) health_server->Shutdown();
+    pool.Shutdown();
+    return 1;
   }
   // Probes may ask for the whole server ("") or for the service by name.
   for (grpc::Server* s : {server.get(), health_server.get()}) {
@@ -504,6 +560,7 @@ int main(int argc, char** argv) {
   });
   server->Wait();
   signal_thread.join();
+  if (metrics_server != nullptr) metrics_server->Stop();  // its callback reads the service
   if (health_server != nullptr) health_server->Shutdown(std::chrono::system_clock::now());
   stop_stats_log.Notify();
   stats_log_thread.join();

@@ -61,3 +61,9 @@ graspd_add_test(server_plan_answer_test SOURCES plan_answer_test.cc
 # Fair scheduling: a small plan behind a 10,000-restart plan on the real graspd binary.
 graspd_add_test(server_fair_scheduling_test SOURCES fair_scheduling_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+# /metrics: the Prometheus text of GetServerStatsResponse (no server), and graspd
+# --metrics_address scraped over a raw socket.
+graspd_add_test(server_metrics_exposition_test SOURCES metrics_exposition_test.cc
+  LIBS graspd_metrics_exposition)
+graspd_add_test(server_metrics_http_test SOURCES metrics_http_test.cc
+  LIBS graspd_service graspd_client graspd_test_support graspd_test_process TIMEOUT 180)
