@@ -61,6 +61,12 @@ spec:
       labels:
         app.kubernetes.io/name: graspd
         app.kubernetes.io/component: planner
+      # Prometheus' kubernetes_sd pod discovery (the common relabelling on these annotations)
+      # scrapes GET /metrics on the metrics port: plaintext HTTP, no token (--metrics_address).
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9090"
+        prometheus.io/path: /metrics
     spec:
       automountServiceAccountToken: false   # graspd never talks to the API server
       enableServiceLinks: false             # no *_SERVICE_HOST env next to our GRASPD_* flags
@@ -109,12 +115,16 @@ spec:
             - --redis_ttl_seconds=$(GRASPD_REDIS_TTL_SECONDS)
             - --redis_max_entry_bytes=$(GRASPD_REDIS_MAX_ENTRY_BYTES)
             - --redis_timeout_ms=$(GRASPD_REDIS_TIMEOUT_MS)
+            - --metrics_address=$(GRASPD_METRICS_ADDRESS)
           envFrom:
             - configMapRef:
                 name: graspd-flags
           ports:
             - name: grpc
               containerPort: 50051
+              protocol: TCP
+            - name: metrics           # Prometheus text on GET /metrics (the pod annotations)
+              containerPort: 9090
               protocol: TCP
           # Native gRPC probes (grpc.health.v1.Health/Check, Kubernetes >= 1.24). graspd
           # listens within ~1 s of start and builds nothing up front, so the startup probe

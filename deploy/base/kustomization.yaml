@@ -40,6 +40,7 @@ configMapGenerator:
       - GRASPD_REDIS_TTL_SECONDS=86400
       - GRASPD_REDIS_MAX_ENTRY_BYTES=67108864  # = max_upload_bytes: every upload fits
       - GRASPD_REDIS_TIMEOUT_MS=200
+      - GRASPD_METRICS_ADDRESS=0.0.0.0:9090  # GET /metrics; = the metrics containerPort
   - name: graspd-redis-config
     literals:
       - REDIS_MAXMEMORY=768mb            # dataset cap; the container limit is 1 GiB

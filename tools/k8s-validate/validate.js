@@ -160,7 +160,7 @@ function checkContainerBasics(where, podSpec, c, push) {
 
 // The rules for the graspd container: probes on the gRPC port, flags that fit the resources,
 // a termination grace period longer than the drain.
-function checkGraspd(where, podSpec, c, configMaps, push, prod) {
+function checkGraspd(where, podSpec, c, configMaps, push, prod, podAnnotations) {
   const errors = [];
   const env = containerEnv(c, configMaps, errors);
   const args = [...(c.command || []).slice(1), ...(c.args || [])].map((a) => expand(a, env, c, errors));
@@ -175,6 +175,19 @@ function checkGraspd(where, podSpec, c, configMaps, push, prod) {
     const m = /^(.*):([0-9]+)$/.exec(address);
     if (!m || Number(m[2]) !== grpcPort.containerPort) push(`${where}: --address=${address} does not listen on containerPort ${grpcPort.containerPort}`);
     else if (m[1] === "127.0.0.1" || m[1] === "localhost" || m[1] === "[::1]") push(`${where}: --address=${address} listens on loopback only`);
+  }
+  // Metrics: --metrics_address listens on the port named metrics, off loopback, and the
+  // prometheus.io annotations of the pod point at it.
+  if (flags.metrics_address) {
+    const metricsPort = (c.ports || []).find((p) => p.name === "metrics");
+    const m = /^(.*):([0-9]+)$/.exec(flags.metrics_address);
+    const annotations = podAnnotations || {};
+    if (!metricsPort) push(`${where}: graspd has --metrics_address but no port named metrics`);
+    else if (!m || Number(m[2]) !== metricsPort.containerPort) push(`${where}: --metrics_address=${flags.metrics_address} does not listen on containerPort ${metricsPort.containerPort}`);
+    else if (m[1] === "127.0.0.1" || m[1] === "localhost" || m[1] === "[::1]") push(`${where}: --metrics_address=${flags.metrics_address} listens on loopback only`);
+    else if (annotations["prometheus.io/scrape"] !== "true" || annotations["prometheus.io/port"] !== String(metricsPort.containerPort) || annotations["prometheus.io/path"] !== "/metrics") {
+      push(`${where}: the pod's prometheus.io/scrape, port, path annotations must be "true", "${metricsPort.containerPort}", "/metrics" (got ${JSON.stringify(annotations)})`);
+    }
   }
   for (const kind of ["startupProbe", "readinessProbe", "livenessProbe"]) {
     const probe = c[kind];
@@ -272,7 +285,7 @@ function check(name, file) {
       const c = (podSpec.containers || []).find((x) => x.name === "graspd");
       if (!c) push(`${where}: no container named graspd`);
       else {
-        const r = checkGraspd(where, podSpec, c, configMaps, push, prod);
+        const r = checkGraspd(where, podSpec, c, configMaps, push, prod, (tmpl.metadata || {}).annotations);
         if (r) graspdWorkers = `--workers=${r.workers}, flags need ${r.neededMiB.toFixed(0)} MiB of limits.memory ${r.limit}`;
       }
       const anti = podSpec.affinity && podSpec.affinity.podAntiAffinity &&
@@ -403,6 +416,7 @@ function selftest(file) {
     ["undefined $(VAR)", "which no env/envFrom defines", (d) => { g(d).spec.template.spec.containers[0].args.push("--queue=$(GRASPD_NO_SUCH)"); }],
     ["writable root fs", "lacks readOnlyRootFilesystem", (d) => { g(d).spec.template.spec.containers[0].securityContext.readOnlyRootFilesystem = false; }],
     ["dev image in prod", "must be a released tag", (d) => { g(d).spec.template.spec.containers[0].image = "localhost/graspd:dev"; }],
+    ["metrics port unannotated", "prometheus.io/scrape, port, path annotations", (d) => { g(d).spec.template.metadata.annotations["prometheus.io/port"] = "9091"; }],
     ["PDB blocks drains", "would block every node drain", (d) => { d.find((x) => x.kind === "PodDisruptionBudget").spec.minAvailable = 3; }],
   ];
   const base = loadDocs(file);
