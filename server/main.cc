@@ -212,6 +212,8 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
     } else if (absl::Status s = graspd::server::ValidateListenAddress("metrics_address", metrics);
                !s.ok()) {
       errors.push_back(std::string(s.message()));
+    } else if (absl::Status s = graspd::server::MetricsHttpServer::CheckAddress(metrics); !s.ok()) {
+      errors.push_back(absl::StrCat("--metrics_address = ", s.message()));
     }
   } else if (!absl::GetFlag(FLAGS_metrics_port_file).empty()) {
     errors.push_back("--metrics_port_file needs --metrics_address (no metrics port otherwise)");
@@ -473,9 +475,10 @@ int main(int argc, char** argv) {
     const std::string metrics_port_file = absl::GetFlag(FLAGS_metrics_port_file);
     if (!started.ok() ||
         (!metrics_port_file.empty() && !WritePortFile(metrics_port_file, (*started)->port()))) {
-      std::cerr << "graspd: --metrics_address: "
-                << (started.ok() ? absl::StrCat("cannot write ", metrics_port_file)
-                                 : std::string(started.status().message()))
+      std::cerr << "graspd: "
+                << (started.ok()
+                        ? absl::StrCat("--metrics_port_file: cannot write ", metrics_port_file)
+                        : absl::StrCat("--metrics_address: ", started.status().message()))
                 << "\n";
       server->Shutdown();
       if (health_server != nullptr) health_server->Shutdown();

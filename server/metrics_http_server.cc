@@ -1,11 +1,17 @@
 #include "server/metrics_http_server.h"
 
 #include <civetweb.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstring>
 #include <exception>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "absl/status/status.h"
@@ -35,12 +41,47 @@ int Reply(mg_connection* connection, bool head, int status, const char* content_
   return status;
 }
 
+// Opens and closes one TCP connection to the listener at `address` (HOST:PORT as configured)
+// on `port`: a wildcard host is reached on loopback. Best effort, errors ignored.
+void Knock(const std::string& address, int port) {
+  std::string host = address.substr(0, address.rfind(':'));
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  if (host.empty() || host == "0.0.0.0") host = "127.0.0.1";
+  if (host == "::") host = "::1";
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_NUMERICSERV;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) != 0) return;
+  for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) continue;
+    const bool connected = connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+    close(fd);
+    if (connected) break;
+  }
+  freeaddrinfo(found);
+}
+
 }  // namespace
+
+absl::Status MetricsHttpServer::CheckAddress(const std::string& address) {
+  if (!address.empty() && address.front() == '[' && mg_check_feature(MG_FEATURES_IPV6) == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("\"", address,
+                     "\" is an IPv6 address, and this civetweb library was built without IPv6: "
+                     "give an IPv4 address, e.g. 0.0.0.0:9090"));
+  }
+  return absl::OkStatus();
+}
 
 absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     MetricsHttpServerOptions options) {
   if (options.address.empty()) return absl::InvalidArgumentError("no address to listen on");
   if (!options.body) return absl::InvalidArgumentError("no body callback");
+  if (absl::Status s = CheckAddress(options.address); !s.ok()) return s;
   static std::once_flag library_once;
   std::call_once(library_once, [] { mg_init_library(0); });
 
@@ -92,7 +133,20 @@ MetricsHttpServer::~MetricsHttpServer() { Stop(); }
 
 void MetricsHttpServer::Stop() {
   if (context_ == nullptr) return;
-  mg_stop(context_);
+  // civetweb's master thread sees the stop flag only when its poll of the listening socket
+  // returns, which times out every 2 s: mg_stop alone takes up to 2 s. A connection wakes the
+  // poll, so knock until mg_stop is done (a knock before the flag is set is answered as an
+  // empty request; the next one comes 20 ms later). Bounded: after 5 s, just wait.
+  std::atomic<bool> stopped{false};
+  std::thread stopper([this, &stopped] {
+    mg_stop(context_);
+    stopped.store(true);
+  });
+  for (int i = 0; i < 250 && !stopped.load(); ++i) {
+    Knock(options_.address, port_);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  stopper.join();
   context_ = nullptr;
 }
 

@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
 struct mg_context;
@@ -23,8 +24,9 @@ struct mg_connection;
 namespace graspd::server {
 
 struct MetricsHttpServerOptions {
-  // "HOST:PORT" (HOST an IPv4 address, a bracketed IPv6 address or a name that resolves);
-  // PORT 0 picks a free port.
+  // "HOST:PORT" (HOST an IPv4 address or a name that resolves to one; a bracketed IPv6
+  // address only if civetweb was built with IPv6, which Debian 12's is not); PORT 0 picks a
+  // free port.
   std::string address;
   std::string path = "/metrics";
   std::string content_type = "text/plain; charset=utf-8";
@@ -35,7 +37,12 @@ struct MetricsHttpServerOptions {
 
 class MetricsHttpServer {
  public:
-  // Listening when it returns; UnavailableError (with civetweb's reason) if it cannot listen.
+  // What this civetweb cannot listen on whatever the machine: InvalidArgument for an IPv6
+  // address when it lacks IPv6 support (for start-up flag checks); OK otherwise.
+  static absl::Status CheckAddress(const std::string& address);
+
+  // Listening when it returns; InvalidArgument as CheckAddress, UnavailableError (with
+  // civetweb's reason) if it cannot listen.
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(MetricsHttpServerOptions options);
 
   MetricsHttpServer(const MetricsHttpServer&) = delete;

@@ -66,4 +66,5 @@ graspd_add_test(server_fair_scheduling_test SOURCES fair_scheduling_test.cc
 graspd_add_test(server_metrics_exposition_test SOURCES metrics_exposition_test.cc
   LIBS graspd_metrics_exposition)
 graspd_add_test(server_metrics_http_test SOURCES metrics_http_test.cc
-  LIBS graspd_service graspd_client graspd_test_support graspd_test_process TIMEOUT 180)
+  LIBS graspd_service graspd_metrics_http_server graspd_client graspd_test_support
+    graspd_test_process TIMEOUT 180)

@@ -29,6 +29,7 @@
 #include "client/graspd_client/graspd_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/metrics_http_server.h"
 #include "tests/graspd_process.h"
 #include "tests/server/prometheus_text.h"
 #include "tests/server/wait_util.h"
@@ -313,13 +314,17 @@ TEST(MetricsHttpFlagsTest, WithoutTheFlagThereIsNoMetricsPort) {
 }
 
 TEST(MetricsHttpFlagsTest, BadMetricsAddressesExitTwoWithAMessage) {
-  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+  std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--metrics_address", "localhost"}, "--metrics_address = \"localhost\" has no port"},
       {{"--metrics_address", "127.0.0.1:99999"}, "--metrics_address = \"127.0.0.1:99999\""},
       {{"--metrics_address", "127.0.0.1:http"}, "--metrics_address"},
       {{"--metrics_address", "unix:/tmp/m.sock"}, "--metrics_address \"unix:/tmp/m.sock\" is a"},
       {{"--metrics_port_file", "/tmp/x"}, "--metrics_port_file needs --metrics_address"},
   };
+  if (!MetricsHttpServer::CheckAddress("[::1]:0").ok()) {  // Debian 12's civetweb: no IPv6
+    cases.push_back(
+        {{"--metrics_address", "[::1]:0"}, "--metrics_address = \"[::1]:0\" is an IPv6 address"});
+  }
   for (const auto& [args, message] : cases) {
     std::string err;
     const int status = RunGraspd(args, &err);
