@@ -19,7 +19,7 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-TriangleMesh LoadOrDie(const std::string& name) {
+std::string ReadMeshBytesOrDie(const std::string& name) {
   const std::string path = name.find('/') != std::string::npos
                                ? name
                                : std::string(GRASPD_SOURCE_DIR) + "/tests/data/meshes/" + name;
@@ -30,10 +30,14 @@ TriangleMesh LoadOrDie(const std::string& name) {
   }
   std::ostringstream bytes;
   bytes << in.rdbuf();
-  absl::StatusOr<graspd::LoadedMesh> loaded =
-      graspd::LoadMeshFromBytes(bytes.str(), {.format = graspd::MeshFormatFromFileName(name)});
+  return bytes.str();
+}
+
+TriangleMesh LoadOrDie(const std::string& name) {
+  absl::StatusOr<graspd::LoadedMesh> loaded = graspd::LoadMeshFromBytes(
+      ReadMeshBytesOrDie(name), {.format = graspd::MeshFormatFromFileName(name)});
   if (!loaded.ok()) {
-    std::fprintf(stderr, "cannot load %s: %s\n", path.c_str(),
+    std::fprintf(stderr, "cannot load %s: %s\n", name.c_str(),
                  std::string(loaded.status().message()).c_str());
     std::exit(1);
   }

@@ -9,7 +9,10 @@
 
 namespace graspd::bench {
 
-// tests/data/meshes/NAME, or a path if NAME contains a '/'; exits with a message on failure.
+// The bytes of tests/data/meshes/NAME, or of a path if NAME contains a '/'; exits with a message
+// if it cannot be read.
+std::string ReadMeshBytesOrDie(const std::string& name);
+// ReadMeshBytesOrDie(name), loaded (format from the name); exits with a message on failure.
 TriangleMesh LoadOrDie(const std::string& name);
 // LoadOrDie(name) subdivided `times` times (x4 faces each).
 TriangleMesh Subdivided(const std::string& name, int times);

@@ -6,6 +6,10 @@
 //                                            one size, once: for `/usr/bin/time -v` (peak RSS);
 //                                            --no-build measures the input alone
 //   hierarchy_benchmark --mesh NAME --subdiv K --stages   per-stage times for that input
+//   hierarchy_benchmark --load [--mesh NAME]  loading alone (parse, join, validate, orient:
+//                                            LoadMeshFromBytes on bytes in memory), median of
+//                                            --repeats (default 7); every bundled mesh without
+//                                            --mesh
 //   --repeats N                              builds per size (default 7, 3 in --scaling)
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -225,8 +229,39 @@ int One(const std::string& mesh_name, int subdiv, bool build, bool stages, int r
 
 }  // namespace
 
+// Loading alone, as an upload pays it after its bytes have arrived (the server also hashes them).
+int Load(const std::vector<std::string>& meshes, int repeats) {
+  std::printf("%-20s %10s %8s %10s %10s %10s %10s\n", "mesh", "bytes", "faces", "median ms",
+              "min ms", "max ms", "CPU ms");
+  for (const std::string& name : meshes) {
+    const std::string bytes = graspd::bench::ReadMeshBytesOrDie(name);
+    const graspd::MeshFormat format = graspd::MeshFormatFromFileName(name);
+    std::vector<double> wall;
+    double cpu = 0.0;
+    int faces = 0;
+    for (int r = 0; r < repeats; ++r) {
+      const double cpu_start = ProcessCpuSeconds();
+      const Clock::time_point start = Clock::now();
+      absl::StatusOr<graspd::LoadedMesh> loaded =
+          graspd::LoadMeshFromBytes(bytes, {.format = format});
+      wall.push_back(Seconds(start, Clock::now()));
+      cpu += ProcessCpuSeconds() - cpu_start;
+      if (!loaded.ok()) {
+        std::fprintf(stderr, "cannot load %s: %s\n", name.c_str(),
+                     std::string(loaded.status().message()).c_str());
+        return 1;
+      }
+      faces = loaded->mesh.num_faces();
+    }
+    std::printf("%-20s %10zu %8d %10.1f %10.1f %10.1f %10.1f\n", name.c_str(), bytes.size(), faces,
+                1e3 * Median(wall), 1e3 * *std::min_element(wall.begin(), wall.end()),
+                1e3 * *std::max_element(wall.begin(), wall.end()), 1e3 * cpu / repeats);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
-  bool scaling = false, build = true, stages = false;
+  bool scaling = false, build = true, stages = false, load = false;
   std::string mesh;
   int subdiv = 0, repeats = -1;
   for (int i = 1; i < argc; ++i) {
@@ -235,6 +270,8 @@ int main(int argc, char** argv) {
       scaling = true;
     } else if (a == "--stages") {
       stages = true;
+    } else if (a == "--load") {
+      load = true;
     } else if (a == "--no-build") {
       build = false;
     } else if (a == "--mesh" && i + 1 < argc) {
@@ -245,11 +282,18 @@ int main(int argc, char** argv) {
       repeats = std::atoi(argv[++i]);
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--scaling | --mesh NAME [--subdiv K] [--no-build | --stages]] "
-                   "[--repeats N]\n",
+                   "usage: %s [--scaling | --load [--mesh NAME] | --mesh NAME [--subdiv K] "
+                   "[--no-build | --stages]] [--repeats N]\n",
                    argv[0]);
       return 2;
     }
+  }
+  if (load) {
+    const std::vector<std::string> meshes =
+        mesh.empty()
+            ? std::vector<std::string>{"stanford-bunny.obj", "fandisk.obj", "spot.obj", "homer.obj"}
+            : std::vector<std::string>{mesh};
+    return Load(meshes, repeats > 0 ? repeats : 7);
   }
   if (!mesh.empty()) return One(mesh, subdiv, build, stages, repeats > 0 ? repeats : 1);
   if (scaling) return Scaling(repeats > 0 ? repeats : 3);
