@@ -25,6 +25,43 @@ constexpr std::chrono::seconds kExitTimeout{10};
 
 std::string GraspdBinary() { return GRASPD_BINARY; }
 
+int RunGraspdToExit(const std::vector<std::string>& extra_args, std::chrono::seconds timeout,
+                    std::string* err) {
+  const std::string err_file =
+      ::testing::TempDir() + "graspd_to_exit_" + std::to_string(getpid()) + ".log";
+  std::vector<std::string> args = {GraspdBinary(), "--address", "127.0.0.1:0"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
+  int status = -1;
+  bool exited = false;
+  for (const auto end = std::chrono::steady_clock::now() + timeout;
+       !(exited = waitpid(pid, &status, WNOHANG) == pid) &&
+       std::chrono::steady_clock::now() < end;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    status = -1;
+  }
+  std::ifstream in(err_file);
+  std::stringstream text;
+  text << in.rdbuf();
+  *err = text.str();
+  std::remove(err_file.c_str());
+  return status;
+}
+
 GraspdProcess::~GraspdProcess() {
 #if defined(__SANITIZE_ADDRESS__)
   // In the asan build, stop graspd as an operator would, so that LeakSanitizer runs at its exit

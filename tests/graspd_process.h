@@ -20,6 +20,12 @@ namespace graspd::testing {
 // The path of the graspd binary the tests were built with.
 std::string GraspdBinary();
 
+// Runs graspd with `--address 127.0.0.1:0` and `extra_args` to its end, for tests of start-up
+// (flags, ports): its wait status, or -1 if it did not exit within `timeout` (it is killed);
+// its stderr in `*err`.
+int RunGraspdToExit(const std::vector<std::string>& extra_args, std::chrono::seconds timeout,
+                    std::string* err);
+
 class GraspdProcess {
  public:
   // `binary` defaults to the graspd the test was built with.

@@ -152,34 +152,7 @@ std::set<int> ListeningPorts(pid_t pid) {
 
 // Runs graspd with `args` to its end (bounded): the wait status (-1 on timeout); stderr in *err.
 int RunGraspd(const std::vector<std::string>& extra_args, std::string* err) {
-  const std::string err_file = ::testing::TempDir() + "graspd_metrics_" + std::to_string(getpid());
-  std::vector<std::string> args = {graspd::testing::GraspdBinary(), "--address", "127.0.0.1:0"};
-  args.insert(args.end(), extra_args.begin(), extra_args.end());
-  std::vector<char*> argv;
-  for (std::string& arg : args) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
-  int status = -1;
-  const bool exited = graspd::server::testing::WaitUntil(
-      [&] { return waitpid(pid, &status, WNOHANG) == pid; }, std::chrono::seconds(20));
-  if (!exited) {
-    kill(pid, SIGKILL);
-    waitpid(pid, nullptr, 0);
-    status = -1;
-  }
-  std::ifstream in(err_file);
-  std::stringstream text;
-  text << in.rdbuf();
-  *err = text.str();
-  std::remove(err_file.c_str());
-  return status;
+  return graspd::testing::RunGraspdToExit(extra_args, std::chrono::seconds(20), err);
 }
 
 class MetricsHttpTest : public ::testing::Test {
