@@ -16,6 +16,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/common/status_macros.h"
@@ -36,9 +37,23 @@ class NoFileSystem : public Assimp::IOSystem {
 // assimp 5.2's base64 decoder (glTF data URIs) allocates the output, then throws on a
 // character outside the alphabet and leaks it (LeakSanitizer, tests/fuzz/mesh_upload_fuzzer):
 // every `;base64,` payload must be whole base64 (length a multiple of 4, '=' only at the end).
+// Its media type must also be one glTF buffers and images use: assimp 5.2 leaks a decoded buffer
+// whose URI names another (tests/fuzz/mesh_upload_fuzzer: "application/oc---...tet-stream").
 absl::Status CheckBase64DataUris(absl::string_view bytes) {
   for (size_t p = bytes.find(";base64,"); p != absl::string_view::npos;
        p = bytes.find(";base64,", p + 8)) {
+    const size_t scheme = bytes.rfind("data:", p);
+    const absl::string_view media_type = scheme == absl::string_view::npos
+                                             ? absl::string_view()
+                                             : bytes.substr(scheme + 5, p - scheme - 5);
+    if (media_type != "application/octet-stream" && media_type != "application/gltf-buffer" &&
+        media_type != "image/png" && media_type != "image/jpeg") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the glTF data URI at byte ", p, " has the media type \"",
+                       absl::CHexEscape(media_type.substr(0, 60)),
+                       "\", not one that glTF buffers or images use (application/octet-stream, "
+                       "application/gltf-buffer, image/png, image/jpeg); re-export the file"));
+    }
     const size_t start = p + 8;
     const size_t end = std::min(bytes.size(), bytes.find('"', start));
     const absl::string_view data = bytes.substr(start, end - start);

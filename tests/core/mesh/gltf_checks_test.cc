@@ -187,6 +187,22 @@ TEST(GltfChecksTest, GlbJsonChunkIsCheckedAndItsPaddingIgnored) {
               HasSubstr("the GLB's JSON chunk is not valid JSON"));
 }
 
+// tests/fuzz/mesh_upload_fuzzer: assimp 5.2 leaked the decoded buffer of a data URI whose media
+// type was not octet-stream; such a URI is refused before assimp sees it.
+TEST(GltfChecksTest, ADataUriOfAnotherMediaTypeIsRefusedNamingIt) {
+  std::string odd = Gltf();
+  const size_t at = odd.find("application/octet-stream");
+  ASSERT_NE(at, std::string::npos);
+  odd.replace(at, 24, "application/oc------tet-stream");
+  const auto loaded = LoadMeshFromBytes(odd, {.format = MeshFormat::kGltf});
+  EXPECT_EQ(loaded.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(loaded.status().message(),
+              HasSubstr("has the media type \"application/oc------tet-stream\", not one that"));
+  std::string buffer_type = Gltf();
+  buffer_type.replace(at, 24, "application/gltf-buffer");
+  EXPECT_TRUE(LoadMeshFromBytes(buffer_type, {.format = MeshFormat::kGltf}).ok());
+}
+
 // A glTF 2 square of two triangles (vertices 0..3, indices 0 1 2 and 0 2 `last`), one
 // primitive in the given mode, its buffer built here.
 std::string Square(uint16_t last, int mode = 4) {
