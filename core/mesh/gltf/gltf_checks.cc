@@ -115,6 +115,39 @@ std::optional<std::string> Ref(const Json& v) {
   return std::nullopt;
 }
 
+// Calls fn(mesh_id, index, primitive) for every primitive of every mesh in document order (a
+// primitive that is not an object too: the caller decides), until fn returns an error.
+template <typename Fn>
+absl::Status ForEachPrimitive(const Json& doc, Fn&& fn) {
+  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
+    if (!mesh->is_object()) continue;
+    const auto primitives = mesh->find("primitives");
+    if (primitives == mesh->end() || !primitives->is_array()) continue;
+    for (size_t p = 0; p < primitives->size(); ++p) {
+      if (absl::Status s = fn(mesh_id, p, (*primitives)[p]); !s.ok()) return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The accessors by id, and the count of those that give one.
+struct AccessorIndex {
+  explicit AccessorIndex(const Json& doc) {
+    for (const auto& [id, accessor] : Items(doc, "accessors")) {
+      by_id[id] = accessor;
+      if (!accessor->is_object()) continue;
+      const auto c = accessor->find("count");
+      if (c != accessor->end() && c->is_number_unsigned()) count[id] = c->get<uint64_t>();
+    }
+  }
+  uint64_t CountOf(const std::string& id) const {
+    const auto it = count.find(id);
+    return it == count.end() ? uint64_t{0} : it->second;
+  }
+  std::unordered_map<std::string, const Json*> by_id;
+  std::unordered_map<std::string, uint64_t> count;
+};
+
 // The node graph must be disjoint trees: assimp builds a node once per path to it.
 absl::Status CheckNodeTrees(const Json& doc) {
   const auto nodes = Items(doc, "nodes");
@@ -190,15 +223,13 @@ absl::Status CheckNodeTrees(const Json& doc) {
 // - the accessors' types: a POSITION accessor of SCALAR integers (and an indices accessor of
 //   VEC3 floats) leaked inside assimp. The glTF specification allows only VEC3 FLOAT positions
 //   and SCALAR unsigned-integer indices.
-absl::Status CheckPrimitives(const Json& doc) {
+absl::Status CheckPrimitives(const Json& doc, const AccessorIndex& accessors) {
   static constexpr const char* kModeNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
-  std::unordered_map<std::string, const Json*> accessors;
-  for (const auto& [id, accessor] : Items(doc, "accessors")) accessors[id] = accessor;
   // "" if accessor `id` is `type` with one of `components`, else what it is instead.
   const auto mismatch = [&](const std::string& id, absl::string_view type,
                             std::initializer_list<uint64_t> components) -> std::string {
-    const auto it = accessors.find(id);
-    if (it == accessors.end() || !it->second->is_object()) return "missing";
+    const auto it = accessors.by_id.find(id);
+    if (it == accessors.by_id.end() || !it->second->is_object()) return "missing";
     const Json& a = *it->second;
     const auto t = a.find("type");
     const auto c = a.find("componentType");
@@ -212,94 +243,81 @@ absl::Status CheckPrimitives(const Json& doc) {
     return absl::StrCat(have_type.empty() ? "of no type" : have_type, " with componentType ",
                         have_component);
   };
-  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
-    if (!mesh->is_object()) continue;
-    const auto primitives = mesh->find("primitives");
-    if (primitives == mesh->end() || !primitives->is_array()) continue;
-    for (size_t p = 0; p < primitives->size(); ++p) {
-      const Json& primitive = (*primitives)[p];
-      if (!primitive.is_object()) continue;
-      const std::string where = absl::StrCat("glTF mesh ", mesh_id, " primitive ", p);
-      const auto indices = primitive.find("indices");
-      const auto m = primitive.find("mode");
-      if (indices != primitive.end() && m != primitive.end() && m->is_number_unsigned() &&
-          m->get<uint64_t>() <= 3) {
-        const uint64_t mode = m->get<uint64_t>();
-        return absl::InvalidArgumentError(absl::StrCat(
-            where, " draws indexed ", kModeNames[mode], " (mode ", mode,
-            "): graspd plans on triangles only (modes 4, 5 and 6) and does not read indexed "
-            "point or line primitives; remove them from the file (or export triangles only)"));
-      }
-      if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
-        if (const auto pos = a->find("POSITION"); pos != a->end()) {
-          const std::string id = Ref(*pos).value_or("");
-          if (const std::string bad = mismatch(id, "VEC3", {5126}); !bad.empty()) {
-            return absl::InvalidArgumentError(
-                absl::StrCat(where, ": its POSITION accessor ", id, " is ", bad,
-                             "; positions must be VEC3 of FLOAT (componentType 5126)"));
+  return ForEachPrimitive(
+      doc, [&](const std::string& mesh_id, size_t p, const Json& primitive) -> absl::Status {
+        if (!primitive.is_object()) return absl::OkStatus();
+        const std::string where = absl::StrCat("glTF mesh ", mesh_id, " primitive ", p);
+        const auto indices = primitive.find("indices");
+        const auto m = primitive.find("mode");
+        if (indices != primitive.end() && m != primitive.end() && m->is_number_unsigned() &&
+            m->get<uint64_t>() <= 3) {
+          const uint64_t mode = m->get<uint64_t>();
+          return absl::InvalidArgumentError(absl::StrCat(
+              where, " draws indexed ", kModeNames[mode], " (mode ", mode,
+              "): graspd plans on triangles only (modes 4, 5 and 6) and does not read indexed "
+              "point or line primitives; remove them from the file (or export triangles only)"));
+        }
+        if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
+          if (const auto pos = a->find("POSITION"); pos != a->end()) {
+            const std::string id = Ref(*pos).value_or("");
+            if (const std::string bad = mismatch(id, "VEC3", {5126}); !bad.empty()) {
+              return absl::InvalidArgumentError(
+                  absl::StrCat(where, ": its POSITION accessor ", id, " is ", bad,
+                               "; positions must be VEC3 of FLOAT (componentType 5126)"));
+            }
           }
         }
-      }
-      if (indices != primitive.end()) {
-        const std::string id = Ref(*indices).value_or("");
-        if (const std::string bad = mismatch(id, "SCALAR", {5121, 5123, 5125}); !bad.empty()) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              where, ": its indices accessor ", id, " is ", bad,
-              "; indices must be SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT "
-              "(componentType 5121, 5123 or 5125)"));
+        if (indices != primitive.end()) {
+          const std::string id = Ref(*indices).value_or("");
+          if (const std::string bad = mismatch(id, "SCALAR", {5121, 5123, 5125}); !bad.empty()) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                where, ": its indices accessor ", id, " is ", bad,
+                "; indices must be SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT "
+                "(componentType 5121, 5123 or 5125)"));
+          }
         }
-      }
-    }
-  }
-  return absl::OkStatus();
+        return absl::OkStatus();
+      });
 }
 
 // Sparse accessors are refused, and the elements of the accessors the primitives name (each
 // time they are named: assimp copies them per primitive) must fit the budget of max_faces.
-absl::Status CheckAccessors(const Json& doc, int64_t max_faces) {
-  std::unordered_map<std::string, uint64_t> count;
-  for (const auto& [id, accessor] : Items(doc, "accessors")) {
-    if (!accessor->is_object()) continue;
-    if (accessor->contains("sparse")) {
+absl::Status CheckAccessors(const Json& doc, const AccessorIndex& accessors, int64_t max_faces) {
+  for (const auto& [id, accessor] : Items(doc, "accessors")) {  // the first in document order
+    if (accessor->is_object() && accessor->contains("sparse")) {
       return absl::InvalidArgumentError(absl::StrCat(
           "the glTF's accessor ", id.substr(0, 40),
           " is sparse, which graspd does not read (assimp 5.2 mishandles sparse accessors); "
           "re-export the mesh without them (exporters write plain accessors by default)"));
     }
-    const auto c = accessor->find("count");
-    if (c != accessor->end() && c->is_number_unsigned()) count[id] = c->get<uint64_t>();
   }
   double elements = 0;
   const auto add = [&](const Json& ref) {
     const std::optional<std::string> id = Ref(ref);
-    const auto it = id ? count.find(*id) : count.end();
-    if (it != count.end()) elements += static_cast<double>(it->second);
+    if (id) elements += static_cast<double>(accessors.CountOf(*id));
   };
   const auto add_all = [&](const Json& attributes) {
     if (!attributes.is_object()) return;
     for (const auto& [semantic, ref] : attributes.items()) add(ref);
   };
   size_t num_primitives = 0;
-  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
-    if (!mesh->is_object()) continue;
-    const auto primitives = mesh->find("primitives");
-    if (primitives == mesh->end() || !primitives->is_array()) continue;
-    num_primitives += primitives->size();
-    if (num_primitives > kMaxGltfPrimitives) {
-      return absl::ResourceExhaustedError(absl::StrCat(
-          "the glTF has more than ", kMaxGltfPrimitives,
-          " primitives (each becomes a mesh of its own while loading); merge them into fewer "
-          "primitives, or send the mesh as OBJ, PLY, STL or OFF"));
-    }
-    for (const Json& primitive : *primitives) {
-      if (!primitive.is_object()) continue;
-      if (const auto i = primitive.find("indices"); i != primitive.end()) add(*i);
-      if (const auto a = primitive.find("attributes"); a != primitive.end()) add_all(*a);
-      if (const auto t = primitive.find("targets"); t != primitive.end() && t->is_array()) {
-        for (const Json& target : *t) add_all(target);
-      }
-    }
-  }
+  absl::Status walked =
+      ForEachPrimitive(doc, [&](const std::string&, size_t, const Json& primitive) {
+        if (++num_primitives > kMaxGltfPrimitives) {
+          return absl::ResourceExhaustedError(absl::StrCat(
+              "the glTF has more than ", kMaxGltfPrimitives,
+              " primitives (each becomes a mesh of its own while loading); merge them into "
+              "fewer primitives, or send the mesh as OBJ, PLY, STL or OFF"));
+        }
+        if (!primitive.is_object()) return absl::OkStatus();
+        if (const auto i = primitive.find("indices"); i != primitive.end()) add(*i);
+        if (const auto a = primitive.find("attributes"); a != primitive.end()) add_all(*a);
+        if (const auto t = primitive.find("targets"); t != primitive.end() && t->is_array()) {
+          for (const Json& target : *t) add_all(target);
+        }
+        return absl::OkStatus();
+      });
+  if (!walked.ok()) return walked;
   // Indices (3 per face) and a few attributes of up to 3 vertices per face, with room to spare.
   const double budget = 16.0 * static_cast<double>(std::max<int64_t>(max_faces, 0)) + 1e6;
   if (elements > budget) {
@@ -323,50 +341,32 @@ bool IsVersion2(const Json& doc) {
 }
 
 // Every primitive in document order, with the triangles its JSON says it has.
-std::vector<GltfPrimitiveFaces> PrimitiveFaces(const Json& doc) {
-  std::unordered_map<std::string, uint64_t> count;
-  for (const auto& [id, accessor] : Items(doc, "accessors")) {
-    if (!accessor->is_object()) continue;
-    const auto c = accessor->find("count");
-    if (c != accessor->end() && c->is_number_unsigned()) count[id] = c->get<uint64_t>();
-  }
-  const auto count_of = [&](const std::string& id) {
-    const auto it = count.find(id);
-    return it == count.end() ? uint64_t{0} : it->second;
-  };
+std::vector<GltfPrimitiveFaces> PrimitiveFaces(const Json& doc, const AccessorIndex& accessors) {
   std::vector<GltfPrimitiveFaces> out;
-  for (const auto& [mesh_id, mesh] : Items(doc, "meshes")) {
-    if (!mesh->is_object()) continue;
-    const auto primitives = mesh->find("primitives");
-    if (primitives == mesh->end() || !primitives->is_array()) continue;
-    for (size_t p = 0; p < primitives->size(); ++p) {
-      const Json& primitive = (*primitives)[p];
-      GltfPrimitiveFaces faces{.mesh = mesh_id, .primitive = p};
-      if (!primitive.is_object()) {
-        out.push_back(faces);
-        continue;
-      }
-      if (const auto i = primitive.find("indices"); i != primitive.end()) {
-        faces.indices_accessor = Ref(*i).value_or("");
-      }
-      if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
-        if (const auto pos = a->find("POSITION"); pos != a->end()) {
-          faces.position_accessor = Ref(*pos).value_or("");
-        }
-      }
-      faces.vertices = count_of(faces.position_accessor);
-      const uint64_t corners =
-          faces.indices_accessor.empty() ? faces.vertices : count_of(faces.indices_accessor);
-      uint64_t mode = 4;  // TRIANGLES, the default
-      if (const auto m = primitive.find("mode"); m != primitive.end() && m->is_number_unsigned()) {
-        mode = m->get<uint64_t>();
-      }
-      faces.triangle_mode = mode >= 4 && mode <= 6;
-      if (mode == 4) faces.triangles = corners / 3;
-      if (mode == 5 || mode == 6) faces.triangles = corners >= 3 ? corners - 2 : 0;
-      out.push_back(faces);
+  ForEachPrimitive(doc, [&](const std::string& mesh_id, size_t p, const Json& primitive) {
+    GltfPrimitiveFaces& faces =
+        out.emplace_back(GltfPrimitiveFaces{.mesh = mesh_id, .primitive = p});
+    if (!primitive.is_object()) return absl::OkStatus();
+    if (const auto i = primitive.find("indices"); i != primitive.end()) {
+      faces.indices_accessor = Ref(*i).value_or("");
     }
-  }
+    if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
+      if (const auto pos = a->find("POSITION"); pos != a->end()) {
+        faces.position_accessor = Ref(*pos).value_or("");
+      }
+    }
+    faces.vertices = accessors.CountOf(faces.position_accessor);
+    const uint64_t corners =
+        faces.indices_accessor.empty() ? faces.vertices : accessors.CountOf(faces.indices_accessor);
+    uint64_t mode = 4;  // TRIANGLES, the default
+    if (const auto m = primitive.find("mode"); m != primitive.end() && m->is_number_unsigned()) {
+      mode = m->get<uint64_t>();
+    }
+    faces.triangle_mode = mode >= 4 && mode <= 6;
+    if (mode == 4) faces.triangles = corners / 3;
+    if (mode == 5 || mode == 6) faces.triangles = corners >= 3 ? corners - 2 : 0;
+    return absl::OkStatus();
+  }).IgnoreError();
   return out;
 }
 
@@ -380,11 +380,12 @@ absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces,
   absl::StatusOr<Json> doc = Parse(json, binary);
   if (!doc.ok()) return doc.status();
   if (absl::Status s = CheckNodeTrees(*doc); !s.ok()) return s;
-  if (absl::Status s = CheckAccessors(*doc, max_faces); !s.ok()) return s;
-  if (absl::Status s = CheckPrimitives(*doc); !s.ok()) return s;
+  const AccessorIndex accessors(*doc);
+  if (absl::Status s = CheckAccessors(*doc, accessors, max_faces); !s.ok()) return s;
+  if (absl::Status s = CheckPrimitives(*doc, accessors); !s.ok()) return s;
   if (primitives != nullptr) {
     primitives->clear();
-    if (IsVersion2(*doc)) *primitives = PrimitiveFaces(*doc);
+    if (IsVersion2(*doc)) *primitives = PrimitiveFaces(*doc, accessors);
   }
   return absl::OkStatus();
 }
