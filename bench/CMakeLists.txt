@@ -31,6 +31,11 @@ target_link_libraries(quality_time_benchmark PRIVATE graspd_core graspd_bench_su
   nlohmann_json::nlohmann_json)
 graspd_set_warnings(quality_time_benchmark)
 
+# The coarse search alone: level chosen, tuples evaluated, median time (core/search).
+add_executable(coarse_search_benchmark coarse_search_benchmark.cc)
+target_link_libraries(coarse_search_benchmark PRIVATE graspd_core graspd_bench_support)
+graspd_set_warnings(coarse_search_benchmark)
+
 # The certified upper bound on the best reachable Q against time (core/certificate).
 add_executable(optimality_bound_benchmark optimality_bound_benchmark.cc)
 target_link_libraries(optimality_bound_benchmark PRIVATE graspd_core graspd_bench_support)

@@ -28,16 +28,22 @@ int64_t BinomialUpTo(int n, int k, int64_t limit) {
   return c;
 }
 
+// A tuple's place in the search, indexed by its lexicographic rank.
 struct Tuple {
-  double ub_theta;  // upper bound on theta (exact when exact_zero)
   double penalty;
-  int64_t order;   // lexicographic rank of the tuple
   int directions;  // bound directions the bound used; -1: Q = 0 is proven, theta is exact
   std::array<int16_t, kMaxContacts> local;
 };
 
+// What the heap orders: 16 bytes, so the heap's hundreds of thousands of entries stay in cache
+// far better than whole tuples (the heap's comparisons were the search's largest cost).
+struct Entry {
+  double ub_theta;  // upper bound on theta (exact when directions < 0)
+  int32_t order;    // lexicographic rank of the tuple
+};
+
 // Heap order: larger bound first, then the lexicographically first tuple.
-bool LowerPriority(const Tuple& a, const Tuple& b) {
+bool LowerPriority(const Entry& a, const Entry& b) {
   return a.ub_theta < b.ub_theta || (a.ub_theta == b.ub_theta && a.order > b.order);
 }
 
@@ -131,19 +137,21 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, 
   }
 
   // Every tuple, lexicographically, with a first bound from the axis directions.
-  std::vector<Tuple> heap;
+  std::vector<Tuple> tuples;
+  tuples.reserve(static_cast<size_t>(num_tuples));
+  std::vector<Entry> heap;
   heap.reserve(static_cast<size_t>(num_tuples));
   std::array<int32_t, kMaxContacts> sorted{};
   const auto sorted_span = absl::MakeConstSpan(sorted.data(), m);
   bool cancelled = false;
-  int64_t order = 0;
+  int32_t order = 0;  // num_tuples <= kMaxCoarseTuples
   ForEachTuple(later, m, [&](const std::array<int, kMaxContacts>& c) {
     if ((order & 4095) == 0 && stop != nullptr && stop->StopRequested()) {
       cancelled = true;
       return false;
     }
     Tuple t;
-    t.order = order++;
+    Entry e{0.0, order++};
     for (int i = 0; i < m; ++i) {
       sorted[i] = faces[c[i]];
       t.local[i] = static_cast<int16_t>(c[i]);
@@ -151,13 +159,14 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, 
     t.penalty = objective.Penalty(objective.SortedReachability(sorted_span));
     const double bound = table.UpperBound(c.data(), m);
     if (bound <= kForceClosureMargin) {
-      t.ub_theta = -t.penalty;
+      e.ub_theta = -t.penalty;
       t.directions = -1;
     } else {
-      t.ub_theta = bound - t.penalty;
+      e.ub_theta = bound - t.penalty;
       t.directions = table.num_directions();
     }
-    heap.push_back(t);
+    tuples.push_back(t);
+    heap.push_back(e);
     return true;
   });
   if (cancelled) return absl::CancelledError("the coarse search was stopped");
@@ -178,16 +187,18 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, 
   std::array<int, kMaxContacts> local{};
   std::array<int, kMaxContacts> labels{};
   int64_t popped = 0;
+  int64_t dropped = 0;  // popped and proven by a bound not to change the answer
   while (!heap.empty()) {
     if ((++popped & 4095) == 0 && stop != nullptr && stop->StopRequested()) {
       return absl::CancelledError("the coarse search was stopped");
     }
-    Tuple top = heap.front();
+    Entry top = heap.front();
     if (top.ub_theta < threshold) break;  // nothing left can enter the best `count`
     std::pop_heap(heap.begin(), heap.end(), LowerPriority);
     heap.pop_back();
+    Tuple& tuple = tuples[top.order];
     for (int i = 0; i < m; ++i) {
-      local[i] = top.local[i];
+      local[i] = tuple.local[i];
       sorted[i] = faces[local[i]];
       labels[i] = label[local[i]];
     }
@@ -197,24 +208,39 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, 
     int64_t key = 0;
     for (int i = 0; i < m; ++i) key = key * clusters + labels[i];
     const auto existing = by_key.find(key);
-    if (existing != by_key.end() && accepted[existing->second].theta >= top.ub_theta) continue;
-    if (top.directions >= 0 && top.directions < table.num_directions()) {
-      // Directions were added since this bound was computed: tighten it and requeue.
-      const double bound = table.UpperBound(local.data(), m);
+    if (existing != by_key.end() && accepted[existing->second].theta >= top.ub_theta) {
+      ++dropped;
+      continue;
+    }
+    if (tuple.directions >= 0 && tuple.directions < table.num_directions()) {
+      // Directions were added since this bound was computed: tighten it and requeue, unless
+      // it falls below what the tuple must beat, which only rises: then it never enters.
+      const double must_beat = existing == by_key.end()
+                                   ? threshold
+                                   : std::max(threshold, accepted[existing->second].theta);
+      const double floor = must_beat + tuple.penalty;
+      double bound = table.UpperBoundUnlessBelow(local.data(), m, floor);
+      if (bound - tuple.penalty < must_beat ||
+          (existing != by_key.end() && accepted[existing->second].theta >= bound - tuple.penalty)) {
+        ++dropped;
+        continue;
+      }
+      // Stopped early but kept (the two sides round differently): the whole bound is needed.
+      if (bound < floor) bound = table.UpperBound(local.data(), m);
       if (bound <= kForceClosureMargin) {
-        top.ub_theta = -top.penalty;
-        top.directions = -1;
+        top.ub_theta = -tuple.penalty;
+        tuple.directions = -1;
       } else {
-        top.ub_theta = bound - top.penalty;
-        top.directions = table.num_directions();
+        top.ub_theta = bound - tuple.penalty;
+        tuple.directions = table.num_directions();
       }
       heap.push_back(top);
       std::push_heap(heap.begin(), heap.end(), LowerPriority);
       continue;
     }
     ObjectiveValue value;
-    if (top.directions < 0) {
-      value = ObjectiveValue{-top.penalty, 0.0, objective.SortedReachability(sorted_span), false};
+    if (tuple.directions < 0) {
+      value = ObjectiveValue{-tuple.penalty, 0.0, objective.SortedReachability(sorted_span), false};
       objective.NoteSettled(sorted_span, value);
       ++objective.mutable_counters().bounded;
     } else {
@@ -236,7 +262,7 @@ absl::StatusOr<std::vector<GraspFaces>> SearchTuples(LevelObjective& objective, 
       update_threshold();
     }
   }
-  objective.mutable_counters().bounded += static_cast<int64_t>(heap.size());
+  objective.mutable_counters().bounded += static_cast<int64_t>(heap.size()) + dropped;
   std::sort(accepted.begin(), accepted.end(), Before);
   if (static_cast<int>(accepted.size()) > count) accepted.resize(count);
   std::vector<GraspFaces> out;

@@ -36,4 +36,17 @@ double SupportTable::UpperBound(const int* local, int m) const {
   return bound;
 }
 
+double SupportTable::UpperBoundUnlessBelow(const int* local, int m, double floor) const {
+  double bound = std::numeric_limits<double>::infinity();
+  const size_t stride = faces_.size();
+  for (int d = num_dirs_ - 1; d >= 0; --d) {
+    const double* row = values_.data() + static_cast<size_t>(d) * stride;
+    double h = row[local[0]];
+    for (int i = 1; i < m; ++i) h = std::max(h, row[local[i]]);
+    bound = std::min(bound, h);
+    if (bound < floor) return bound;
+  }
+  return bound;
+}
+
 }  // namespace graspd

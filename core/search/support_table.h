@@ -32,6 +32,9 @@ class SupportTable {
 
   // min over directions of max over the contacts' faces (local indices); +inf with none.
   double UpperBound(const int* local, int m) const;
+  // UpperBound, or a value below `floor` as soon as the bound is known to be below it (the
+  // newest directions first: in a best-first search they are the likeliest to prune).
+  double UpperBoundUnlessBelow(const int* local, int m, double floor) const;
 
  private:
   std::vector<int32_t> faces_;
