@@ -36,6 +36,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/sort_by_bounded_key.h"
 
 namespace graspd {
 namespace {
@@ -66,20 +67,22 @@ struct EdgeUse {
 };
 
 std::vector<EdgeUse> SortedEdgeUses(const TriangleMesh& mesh, const std::vector<int32_t>& faces) {
-  std::vector<EdgeUse> uses;
-  uses.reserve(faces.size() * 3);
-  for (int32_t fi : faces) {
-    const auto& f = mesh.faces[fi];
-    for (int k = 0; k < 3; ++k) {
-      const int32_t a = f[k];
-      const int32_t b = f[(k + 1) % 3];
-      uses.push_back(a < b ? EdgeUse{a, b, fi, true} : EdgeUse{b, a, fi, false});
-    }
-  }
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.lo != y.lo ? x.lo < y.lo : (x.hi != y.hi ? x.hi < y.hi : x.face < y.face);
-  });
-  return uses;
+  return SortedByBoundedKey<EdgeUse>(
+      static_cast<int32_t>(mesh.vertices.size()),
+      [&](auto emit) {
+        for (int32_t fi : faces) {
+          const auto& f = mesh.faces[fi];
+          for (int k = 0; k < 3; ++k) {
+            const int32_t a = f[k];
+            const int32_t b = f[(k + 1) % 3];
+            emit(a < b ? EdgeUse{a, b, fi, true} : EdgeUse{b, a, fi, false});
+          }
+        }
+      },
+      [](const EdgeUse& u) { return u.lo; },
+      [](const EdgeUse& x, const EdgeUse& y) {
+        return x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
+      });
 }
 
 struct EdgeSummary {

@@ -21,6 +21,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/cgal/orientation.h"
+#include "core/common/sort_by_bounded_key.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/gltf/gltf_reader.h"
 #include "core/mesh/io/compressed_input.h"
@@ -138,16 +139,20 @@ absl::Status AsReadIn(const absl::Status& status, MeshFormat format, bool detect
 }
 
 void CountEdges(const TriangleMesh& mesh, MeshLoadReport* report) {
-  std::vector<std::pair<int32_t, int32_t>> edges;
-  edges.reserve(mesh.faces.size() * 3);
-  for (const auto& f : mesh.faces) {
-    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-    for (int k = 0; k < 3; ++k) {
-      const int32_t a = f[k], b = f[(k + 1) % 3];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
+  using Edge = std::pair<int32_t, int32_t>;  // (lo, hi)
+  const std::vector<Edge> edges = SortedByBoundedKey<Edge>(
+      static_cast<int32_t>(mesh.vertices.size()),
+      [&](auto emit) {
+        for (const auto& f : mesh.faces) {
+          if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+          for (int k = 0; k < 3; ++k) {
+            const int32_t a = f[k], b = f[(k + 1) % 3];
+            emit(Edge(std::min(a, b), std::max(a, b)));
+          }
+        }
+      },
+      [](const Edge& e) { return e.first; },
+      [](const Edge& x, const Edge& y) { return x.second < y.second; });
   for (size_t i = 0; i < edges.size();) {
     size_t j = i + 1;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
