@@ -1,5 +1,5 @@
 add_library(graspd_quality STATIC contact_wrenches.cc grasp_quality.cc objective.cc)
-target_link_libraries(graspd_quality PUBLIC graspd_common)
+target_link_libraries(graspd_quality PUBLIC graspd_common graspd_core_types)
 graspd_set_warnings(graspd_quality)
 
 # The qhull oracle: linked by tests and benchmarks only, never by the solver.

@@ -5,19 +5,9 @@
 #include "absl/types/span.h"
 #include "core/common/eigen_types.h"
 #include "core/quality/contact_wrenches.h"
+#include "core/quality/objective_parameters.h"
 
 namespace graspd {
-
-// What Q, R and theta depend on: the friction model and Eq. 2's alpha and r (normalised units).
-struct ObjectiveParameters {
-  FrictionModel friction;    // ValidateFrictionModel's ranges
-  double alpha = 4.0;        // penalty factor of Eq. 2: positive, at most 1000
-  double reach_bound = 0.5;  // r of Eq. 2: positive, at most 100
-};
-
-// The one place these rules live (the solver, the service and graspctl all use it):
-// InvalidArgument naming the parameter, its value and the allowed range.
-absl::Status ValidateObjectiveParameters(const ObjectiveParameters& params);
 
 // R(g) = (1/m) sum_i ||p_i - psi||, psi the centroid of the contacts.
 double Reachability(absl::Span<const Vec3> contacts);

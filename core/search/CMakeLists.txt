@@ -1,6 +1,6 @@
 add_library(graspd_search STATIC
-  solver_parameters.cc level_objective.cc support_table.cc hill_climbing.cc kmeans.cc
+  level_objective.cc support_table.cc hill_climbing.cc kmeans.cc
   initialization.cc multilevel_solver.cc executor.cc restarts.cc coarse_search.cc budget_planner.cc)
-target_link_libraries(graspd_search PUBLIC graspd_hierarchy graspd_quality absl::flat_hash_map
+target_link_libraries(graspd_search PUBLIC graspd_core_types graspd_hierarchy graspd_quality absl::flat_hash_map
   Threads::Threads)
 graspd_set_warnings(graspd_search)

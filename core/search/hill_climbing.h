@@ -11,10 +11,9 @@
 #include "absl/status/statusor.h"
 #include "core/common/stop_token.h"
 #include "core/search/level_objective.h"
+#include "core/search/solver_reports.h"
 
 namespace graspd {
-
-using GraspFaces = std::vector<int32_t>;  // one face per contact, contact order kept
 
 struct HillClimbResult {
   GraspFaces grasp;

@@ -14,6 +14,7 @@
 #include "core/mesh/contact_surface.h"
 #include "core/quality/grasp_quality.h"
 #include "core/search/solver_parameters.h"
+#include "core/search/solver_reports.h"
 
 namespace graspd {
 
@@ -24,19 +25,6 @@ struct ObjectiveValue {
   double q = 0.0;
   double reachability = 0.0;
   bool force_closed = false;
-};
-
-// Counters every search reports.
-struct EvaluationCounters {
-  int64_t full_evaluations = 0;  // exact Q computations (the expensive part)
-  int64_t lut_hits = 0;          // grasps found in the look-up table
-  int64_t bounded = 0;           // grasps settled by a support-function bound alone
-  EvaluationCounters& operator+=(const EvaluationCounters& o) {
-    full_evaluations += o.full_evaluations;
-    lut_hits += o.lut_hits;
-    bounded += o.bounded;
-    return *this;
-  }
 };
 
 class LevelObjective {

@@ -17,22 +17,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-absl::string_view InitMethodName(InitMethod method) {
-  switch (method) {
-    case InitMethod::kRandom:
-      return "random";
-    case InitMethod::kKMeans:
-      return "kmeans";
-    case InitMethod::kGiven:
-      return "given";
-    case InitMethod::kCoarseBest:
-      return "coarse";
-    case InitMethod::kPolish:
-      return "polish";
-  }
-  return "unknown";
-}
-
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,
                             const ObjectiveValue& value, double reach_bound) {
   const ContactSurface& surface = hierarchy.level(level).contacts;

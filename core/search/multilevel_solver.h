@@ -19,45 +19,9 @@
 #include "core/search/hill_climbing.h"
 #include "core/search/level_objective.h"
 #include "core/search/solver_parameters.h"
+#include "core/search/solver_reports.h"
 
 namespace graspd {
-
-// kCoarseBest: a best grasp of the top level per k-means cluster combination (coarse_search.h).
-// kPolish: not an initialisation but a budget's refinement of its best answer on level 0 with
-// larger neighbourhoods (budget_planner.h); it only appears in results.
-enum class InitMethod { kRandom, kKMeans, kGiven, kCoarseBest, kPolish };
-
-// "random", "kmeans", "given", "coarse", "polish": the names graspctl and the logs use.
-absl::string_view InitMethodName(InitMethod method);
-
-// A grasp with everything a caller needs, in both frames.
-struct GraspReport {
-  int level = 0;
-  GraspFaces faces;              // face indices of `level`
-  std::vector<Vec3> contacts_N;  // midpoints, level 0's normalised frame
-  std::vector<Vec3> contacts_O;  // the same points in the caller's frame
-  std::vector<Vec3> normals;     // inward unit normals (identical in both frames)
-  double q = 0.0;
-  double reachability = 0.0;  // normalised units
-  double theta = 0.0;
-  bool force_closed = false;
-  bool reachable = false;  // reachability <= r
-};
-
-// Sent through the callback after every level is refined.
-struct LevelReport {
-  int run = 0;    // restart index
-  int level = 0;  // 0 = input mesh
-  int num_levels = 0;
-  int level_faces = 0;
-  GraspReport grasp;
-  int steps = 0;                      // hill-climbing scans on this level (Alg. 2 iterations)
-  int moves = 0;                      // accepted moves on this level
-  std::vector<GraspFaces> path;       // grasp on this level before refinement and after each move
-  EvaluationCounters level_counters;  // this level only
-  EvaluationCounters counters;        // cumulative over the run
-  double elapsed_seconds = 0.0;       // since the run started
-};
 
 using LevelCallback = std::function<void(const LevelReport&)>;
 
@@ -70,23 +34,6 @@ struct SolveOptions {
   // -1 = the top level.
   int start_level = -1;
   const StopToken* stop = nullptr;
-};
-
-struct RunResult {
-  int run = 0;
-  uint64_t seed = 0;
-  InitMethod start = InitMethod::kRandom;  // where the initial grasp came from
-  GraspFaces initial_top;                  // the initial grasp, on level start_level
-  int start_level = 0;                     // the first level climbed (the top level mostly)
-  std::vector<LevelReport> levels;         // top level first, level 0 last
-  // On level 0. ReachMode::kPaper: the climb's end. kStrict: the climb's end if it is
-  // reachable, else the best reachable grasp settled on level 0, else the best reachable grasp
-  // of a second level-0 climb under a steep penalty (kReachRepairAlpha); final_grasp.reachable
-  // is false only when neither found one.
-  GraspReport final_grasp;
-  EvaluationCounters counters;
-  double seconds = 0.0;
-  bool stopped = false;  // the stop token fired: final_grasp is the best so far
 };
 
 // One run from one initial grasp. InvalidArgument for bad parameters or initial faces,

@@ -6,8 +6,8 @@
 
 #include "absl/status/status.h"
 #include "absl/types/span.h"
-#include "core/quality/contact_wrenches.h"
-#include "core/quality/objective.h"
+#include "core/quality/friction_model.h"
+#include "core/quality/objective_parameters.h"
 
 namespace graspd {
 
