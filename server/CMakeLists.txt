@@ -1,12 +1,7 @@
-# server/: the transport-independent parts of the graspd service (content hashing, the
-# blob-store interface, the mesh store, the hierarchy cache, the worker pool). No gRPC here;
-# the gRPC shell links this target.
+# server/: the transport-independent parts of the graspd service (the blob-store interface, the
+# mesh store, the hierarchy cache, the worker pool). No gRPC here; the gRPC shell links this
+# target. The mesh-id hash they store uploads under is core/common's graspd_content_hash.
 find_package(OpenSSL REQUIRED)
-
-# The mesh-id convention (SHA-256 of the bytes), on its own so clients can compute ids too.
-add_library(graspd_content_hash STATIC content_hash.cc)
-target_link_libraries(graspd_content_hash PUBLIC absl::strings PRIVATE OpenSSL::Crypto)
-graspd_set_warnings(graspd_content_hash)
 
 add_library(graspd_server_core STATIC
   memory_blob_store.cc hierarchy_cache.cc mesh_store.cc worker_pool.cc)

@@ -5,9 +5,9 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/content_hash.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/normalizing_frame.h"
-#include "server/content_hash.h"
 
 namespace graspd::server {
 

@@ -8,7 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "server/content_hash.h"
+#include "core/common/content_hash.h"
 
 namespace graspd::server {
 namespace {

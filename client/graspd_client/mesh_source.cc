@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "server/content_hash.h"
+#include "core/common/content_hash.h"
 
 namespace graspd::client {
 
@@ -13,7 +13,7 @@ MeshSource::MeshSource(std::string bytes, std::string file_name, v1::MeshFormat 
     : bytes_(std::move(bytes)),
       file_name_(std::move(file_name)),
       format_(format),
-      id_(server::Sha256Hex(bytes_)) {}
+      id_(Sha256Hex(bytes_)) {}
 
 absl::StatusOr<MeshSource> MeshSource::FromFile(const std::string& path, v1::MeshFormat format) {
   std::ifstream in(path, std::ios::binary);

@@ -26,6 +26,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
+#include "core/common/content_hash.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
 #include "core/search/executor.h"
@@ -33,7 +34,6 @@
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
-#include "server/content_hash.h"
 #include "server/request_log.h"
 #include "tests/core/mesh/mesh_test_util.h"
 #include "tests/graspd_process.h"

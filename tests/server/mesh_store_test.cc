@@ -7,8 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/common/content_hash.h"
 #include "gtest/gtest.h"
-#include "server/content_hash.h"
 #include "tests/test_support.h"
 
 namespace graspd::server {

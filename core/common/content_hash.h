@@ -7,10 +7,10 @@
 
 #include "absl/strings/string_view.h"
 
-namespace graspd::server {
+namespace graspd {
 
 // The SHA-256 digest of `bytes` as 64 lowercase hexadecimal digits. Thread-safe.
 // Aborts only if OpenSSL cannot compute a digest at all (an installation fault).
 std::string Sha256Hex(absl::string_view bytes);
 
-}  // namespace graspd::server
+}  // namespace graspd

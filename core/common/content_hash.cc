@@ -1,11 +1,11 @@
-#include "server/content_hash.h"
+#include "core/common/content_hash.h"
 
 #include <openssl/evp.h>
 
 #include <cstdio>
 #include <cstdlib>
 
-namespace graspd::server {
+namespace graspd {
 
 std::string Sha256Hex(absl::string_view bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
@@ -23,4 +23,4 @@ std::string Sha256Hex(absl::string_view bytes) {
   return hex;
 }
 
-}  // namespace graspd::server
+}  // namespace graspd

@@ -1,11 +1,11 @@
 // Sha256Hex against the FIPS 180-2 / NIST example vectors (an independent oracle).
-#include "server/content_hash.h"
+#include "core/common/content_hash.h"
 
 #include <string>
 
 #include "gtest/gtest.h"
 
-namespace graspd::server {
+namespace graspd {
 namespace {
 
 TEST(Sha256HexTest, EmptyString) {
@@ -33,4 +33,4 @@ TEST(Sha256HexTest, HashesEmbeddedNulBytes) {
 }
 
 }  // namespace
-}  // namespace graspd::server
+}  // namespace graspd
