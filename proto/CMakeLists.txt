@@ -38,3 +38,6 @@ target_include_directories(graspd_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR
 target_link_libraries(graspd_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 set_source_files_properties(linked_descriptors.cc PROPERTIES
   COMPILE_OPTIONS "-Wall;-Wextra;-Werror;-Wno-missing-field-initializers")
+
+# The two-way conversions between these messages and the core value types.
+add_subdirectory(conversions)

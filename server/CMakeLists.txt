@@ -23,7 +23,8 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
   server_stats.cc security.cc listen_address.cc)
 target_link_libraries(graspd_service
-  PUBLIC graspd_server_core graspd_plan_certification graspd_proto gRPC::grpc++ absl::str_format
+  PUBLIC graspd_server_core graspd_plan_certification graspd_proto graspd_proto_conversions
+    gRPC::grpc++ absl::str_format
     PRIVATE OpenSSL::Crypto absl::flat_hash_map)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
