@@ -28,6 +28,18 @@ function(graspd_set_warnings target)
   endif()
 endfunction()
 
+# Every include is rooted at the repository top: #include "core/common/triangle_mesh.h". There
+# is no directory-wide include path: each library of ours declares the root for itself and for
+# the targets that link it, so a target reaches our headers only through a target it links.
+function(graspd_include_root target)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  else()
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  endif()
+endfunction()
+
 if(GRASPD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -61,9 +73,6 @@ find_package(Qhull REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # gzip uploads (core/mesh/io/compressed_input)
-
-# Every include is rooted at the repository top: #include "core/common/triangle_mesh.h".
-include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(core)
 add_subdirectory(proto)

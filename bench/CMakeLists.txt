@@ -3,6 +3,7 @@
 add_library(graspd_bench_support STATIC bench_meshes.cc)
 target_link_libraries(graspd_bench_support PUBLIC graspd_mesh)
 target_compile_definitions(graspd_bench_support PRIVATE GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+graspd_include_root(graspd_bench_support)
 graspd_set_warnings(graspd_bench_support)
 
 # Fast Q_mu evaluator vs the qhull oracle (core/quality).

@@ -9,6 +9,7 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(graspd_client STATIC graspd_client/mesh_source.cc graspd_client/graspd_client.cc)
 target_link_libraries(graspd_client PUBLIC graspd_core_types graspd_proto_conversions graspd_proto
   graspd_content_hash gRPC::grpc++ absl::status absl::statusor absl::span)
+graspd_include_root(graspd_client)
 graspd_set_warnings(graspd_client)
 add_library(graspd::client ALIAS graspd_client)
 
@@ -24,6 +25,7 @@ add_library(graspctl_lib STATIC
 target_link_libraries(graspctl_lib PUBLIC graspd_core graspd_client graspd_plan_certification
   nlohmann_json::nlohmann_json
   absl::str_format graspd_viewer_bundle)
+graspd_include_root(graspctl_lib)
 graspd_set_warnings(graspctl_lib)
 
 add_executable(graspctl graspctl/main.cc)

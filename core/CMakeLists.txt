@@ -10,6 +10,7 @@ add_library(graspd_core_types STATIC
   mesh/mesh_format.cc quality/friction_model.cc quality/objective_parameters.cc
   search/solver_parameters.cc search/solver_reports.cc)
 target_link_libraries(graspd_core_types PUBLIC graspd_common)
+graspd_include_root(graspd_core_types)
 graspd_set_warnings(graspd_core_types)
 add_library(graspd::core_types ALIAS graspd_core_types)
 

@@ -35,6 +35,7 @@ protobuf_generate(
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 
 target_include_directories(graspd_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+graspd_include_root(graspd_proto)  # proto/linked_descriptors.h
 target_link_libraries(graspd_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 set_source_files_properties(linked_descriptors.cc PROPERTIES
   COMPILE_OPTIONS "-Wall;-Wextra;-Werror;-Wno-missing-field-initializers")

@@ -8,6 +8,7 @@ add_library(graspd_server_core STATIC
 target_link_libraries(graspd_server_core
   PUBLIC graspd_core graspd_content_hash absl::synchronization absl::flat_hash_map absl::status
     absl::statusor absl::strings Threads::Threads)
+graspd_include_root(graspd_server_core)
 graspd_set_warnings(graspd_server_core)
 add_library(graspd::server_core ALIAS graspd_server_core)
 
@@ -16,6 +17,7 @@ add_library(graspd::server_core ALIAS graspd_server_core)
 add_library(graspd_plan_certification STATIC plan_certification.cc)
 target_link_libraries(graspd_plan_certification PUBLIC graspd_core absl::status absl::statusor
   absl::strings)
+graspd_include_root(graspd_plan_certification)
 graspd_set_warnings(graspd_plan_certification)
 
 # The gRPC shell: message conversions and the GraspPlanner service (callback API).
@@ -26,6 +28,7 @@ target_link_libraries(graspd_service
   PUBLIC graspd_server_core graspd_plan_certification graspd_proto graspd_proto_conversions
     gRPC::grpc++ absl::str_format
     PRIVATE OpenSSL::Crypto absl::flat_hash_map)
+graspd_include_root(graspd_service)
 graspd_set_warnings(graspd_service)
 add_library(graspd::service ALIAS graspd_service)
 
@@ -37,6 +40,7 @@ target_include_directories(graspd_redis_store SYSTEM PRIVATE ${HIREDIS_INCLUDE_D
 target_link_libraries(graspd_redis_store
   PUBLIC graspd_server_core absl::status absl::statusor absl::strings absl::str_format
     absl::synchronization PRIVATE ${HIREDIS_LIBRARIES})
+graspd_include_root(graspd_redis_store)
 graspd_set_warnings(graspd_redis_store)
 
 # /metrics: GetServerStatsResponse as Prometheus text (pure), and the civetweb HTTP server
@@ -45,6 +49,7 @@ graspd_set_warnings(graspd_redis_store)
 # without that: find the header and library directly.
 add_library(graspd_metrics_exposition STATIC metrics_exposition.cc)
 target_link_libraries(graspd_metrics_exposition PUBLIC graspd_proto absl::strings)
+graspd_include_root(graspd_metrics_exposition)
 graspd_set_warnings(graspd_metrics_exposition)
 find_path(CIVETWEB_INCLUDE_DIR civetweb.h)
 find_library(CIVETWEB_LIBRARY civetweb)
@@ -55,6 +60,7 @@ add_library(graspd_metrics_http_server STATIC metrics_http_server.cc)
 target_include_directories(graspd_metrics_http_server SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(graspd_metrics_http_server PUBLIC absl::status absl::statusor
   PRIVATE ${CIVETWEB_LIBRARY} absl::strings Threads::Threads)
+graspd_include_root(graspd_metrics_http_server)
 graspd_set_warnings(graspd_metrics_http_server)
 
 # graspd: the server binary.

@@ -8,4 +8,5 @@ add_library(graspd_mesh STATIC
   midpoint_subdivision.cc)
 target_link_libraries(graspd_mesh PUBLIC graspd_common graspd_core_types
   PRIVATE graspd_cgal graspd_mesh_io graspd_mesh_gltf)
+graspd_include_root(graspd_mesh)
 graspd_set_warnings(graspd_mesh)

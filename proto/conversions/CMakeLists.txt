@@ -5,5 +5,6 @@
 add_library(graspd_proto_conversions STATIC value_conversions.cc)
 target_link_libraries(graspd_proto_conversions PUBLIC graspd_core_types graspd_proto
   absl::status absl::statusor absl::strings)
+graspd_include_root(graspd_proto_conversions)
 graspd_set_warnings(graspd_proto_conversions)
 add_library(graspd::proto_conversions ALIAS graspd_proto_conversions)

@@ -6,4 +6,5 @@ add_library(graspd_mesh_io STATIC
   soup_to_mesh.cc)
 target_link_libraries(graspd_mesh_io PUBLIC graspd_common absl::status absl::statusor
   absl::strings absl::span PRIVATE ZLIB::ZLIB)
+graspd_include_root(graspd_mesh_io)
 graspd_set_warnings(graspd_mesh_io)

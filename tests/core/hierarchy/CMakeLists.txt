@@ -1,6 +1,7 @@
 # tests for core/hierarchy (and the per-level mesh parts it builds on)
 add_library(graspd_hierarchy_test_meshes STATIC test_meshes.cc)
 target_link_libraries(graspd_hierarchy_test_meshes PUBLIC graspd_test_support)
+graspd_include_root(graspd_hierarchy_test_meshes)
 graspd_set_warnings(graspd_hierarchy_test_meshes)
 
 graspd_add_test(hierarchy_mesh_parts_test SOURCES mesh_parts_test.cc

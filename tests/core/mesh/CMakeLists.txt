@@ -2,6 +2,7 @@
 add_library(graspd_mesh_test_util STATIC mesh_test_util.cc)
 target_link_libraries(graspd_mesh_test_util PUBLIC graspd_mesh graspd_test_support GTest::gtest
   PRIVATE assimp::assimp)
+graspd_include_root(graspd_mesh_test_util)
 graspd_set_warnings(graspd_mesh_test_util)
 
 graspd_add_test(mesh_format_test SOURCES mesh_format_test.cc LIBS graspd_mesh)

@@ -1,5 +1,6 @@
 add_library(graspd_search_test_support STATIC search_test_support.cc)
 target_link_libraries(graspd_search_test_support PUBLIC graspd_test_support)
+graspd_include_root(graspd_search_test_support)
 
 graspd_add_test(solver_parameters_test SOURCES solver_parameters_test.cc LIBS graspd_core)
 graspd_add_test(hill_climbing_test SOURCES hill_climbing_test.cc LIBS graspd_search_test_support)

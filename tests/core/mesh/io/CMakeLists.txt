@@ -1,6 +1,7 @@
 # tests for core/mesh/io (the OBJ, PLY, STL and OFF readers and the soup -> mesh step)
 add_library(graspd_mesh_io_test_util STATIC soup_writers.cc reader_test_util.cc)
 target_link_libraries(graspd_mesh_io_test_util PUBLIC graspd_mesh_io GTest::gtest)
+graspd_include_root(graspd_mesh_io_test_util)
 graspd_set_warnings(graspd_mesh_io_test_util)
 
 graspd_add_test(decimal_numbers_test SOURCES decimal_numbers_test.cc LIBS graspd_mesh_io)
