@@ -5,7 +5,7 @@ find_package(gRPC CONFIG REQUIRED)
 
 # graspd::client: talks to graspd.v1.GraspPlanner. It links the core value types and their proto
 # conversions, and the mesh-id hash, but neither the solver nor the mesh readers (no CGAL, no
-# assimp).
+# assimp): tests/build/link_dependencies_test checks that it stays so.
 add_library(graspd_client STATIC graspd_client/mesh_source.cc graspd_client/graspd_client.cc)
 target_link_libraries(graspd_client PUBLIC graspd_core_types graspd_proto_conversions graspd_proto
   graspd_content_hash gRPC::grpc++ absl::status absl::statusor absl::span)

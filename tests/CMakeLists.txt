@@ -57,6 +57,7 @@ target_link_libraries(graspd_test_support PUBLIC graspd_core nlohmann_json::nloh
 # Absolute paths reach one file each (test_support.cc, graspd_process.cc), not every test: an
 # absolute path in a -D defeats the compiler cache across clones (scripts/compiler-cache.sh).
 target_compile_definitions(graspd_test_support PRIVATE GRASPD_TEST_DATA_DIR="${GRASPD_TEST_DATA_DIR}")
+graspd_include_root(graspd_test_support)
 graspd_set_warnings(graspd_test_support)
 
 # A real graspd process for integration tests (tests/graspd_process.h).
@@ -64,6 +65,7 @@ add_library(graspd_test_process STATIC graspd_process.cc)
 target_link_libraries(graspd_test_process PUBLIC GTest::gtest)
 target_compile_definitions(graspd_test_process PRIVATE GRASPD_BINARY="$<TARGET_FILE:graspd>")
 add_dependencies(graspd_test_process graspd)
+graspd_include_root(graspd_test_process)
 graspd_set_warnings(graspd_test_process)
 
 add_subdirectory(core)
@@ -73,6 +75,7 @@ add_subdirectory(client)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(clients)
+add_subdirectory(build)
 
 # Style: every C++ file is formatted with the checked-in .clang-format.
 find_program(CLANG_FORMAT clang-format)
