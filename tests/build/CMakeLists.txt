@@ -6,15 +6,18 @@
 # - ldd on graspd-load (what it really loads) and on client_link_probe, an executable that links
 #   graspd::client alone (everything it declares).
 
-# Linked with --no-as-needed (the toolchain drops unused shared libraries by default), so that
-# its ldd lists every shared library graspd::client brings, used or not.
+# Linked with --no-as-needed (this toolchain drops unused shared libraries: graspd-load with
+# graspd_core linked loads no gmp), so that its ldd lists every shared library graspd::client
+# brings, used or not.
 add_executable(client_link_probe client_link_probe.cc)
 target_link_libraries(client_link_probe PRIVATE graspd::client)
 target_link_options(client_link_probe PRIVATE LINKER:--no-as-needed)
 graspd_set_warnings(client_link_probe)
 
-# Appends to `out` every entry reachable from `entries` (targets by name, aliases resolved,
-# then what they link), depth first; `seen` guards against cycles.
+# Appends to the list `out` every entry reachable from `entries` (targets by name, aliases
+# resolved, then what they link), depth first; an entry already in `out` is not walked again.
+# Imported targets found in another directory (gRPC::grpc++, protobuf::libprotobuf) are not
+# visible here: they are listed but not walked (neither links CGAL or assimp).
 function(graspd_link_closure entries out)
   set(result ${${out}})
   foreach(entry IN LISTS entries)
