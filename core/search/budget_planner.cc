@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/out_of_range.h"
 #include "core/common/status_macros.h"
 #include "core/search/coarse_search.h"
 #include "core/search/initialization.h"
@@ -117,14 +118,11 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
 
 absl::Status ValidatePlanBudget(const PlanBudget& budget) {
   if (!std::isfinite(budget.seconds) || budget.seconds < 0 || budget.seconds > 3600) {
-    return absl::InvalidArgumentError(absl::StrCat("budget seconds = ", budget.seconds,
-                                                   " is out of range: it must be from 0 (no time "
-                                                   "limit) to 3600."));
+    return OutOfRangeError("budget seconds", budget.seconds, "from 0 (no time limit) to 3600");
   }
   if (budget.evaluations < 0 || budget.evaluations > 1'000'000'000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("budget evaluations = ", budget.evaluations,
-                     " is out of range: it must be from 0 (no evaluation limit) to 10^9."));
+    return OutOfRangeError("budget evaluations", budget.evaluations,
+                           "from 0 (no evaluation limit) to 10^9");
   }
   return absl::OkStatus();
 }

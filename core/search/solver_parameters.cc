@@ -4,43 +4,35 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/out_of_range.h"
 
 namespace graspd {
-namespace {
-
-absl::Status OutOfRange(absl::string_view name, double value, absl::string_view allowed) {
-  return absl::InvalidArgumentError(
-      absl::StrCat(name, " = ", value, " is out of range: it must be ", allowed, "."));
-}
-
-}  // namespace
 
 absl::Status ValidateSolverParameters(const SolverParameters& p) {
   if (p.contacts < 2 || p.contacts > 8) {
-    return OutOfRange("contacts (m)", p.contacts, "an integer from 2 to 8");
+    return OutOfRangeError("contacts (m)", p.contacts, "an integer from 2 to 8");
   }
   if (absl::Status s = ValidateObjectiveParameters(p.objective()); !s.ok()) return s;
   if (p.coarsening_steps < 0 || p.coarsening_steps > 20) {
-    return OutOfRange("coarsening_steps (u)", p.coarsening_steps, "an integer from 0 to 20");
+    return OutOfRangeError("coarsening_steps (u)", p.coarsening_steps, "an integer from 0 to 20");
   }
   if (p.top_faces < 4 || p.top_faces > 10'000'000) {
-    return OutOfRange("top_faces (o)", static_cast<double>(p.top_faces),
-                      "an integer from 4 to 10,000,000");
+    return OutOfRangeError("top_faces (o)", p.top_faces, "an integer from 4 to 10,000,000");
   }
-  if (p.eta < 1 || p.eta > 4) return OutOfRange("eta", p.eta, "an integer from 1 to 4");
+  if (p.eta < 1 || p.eta > 4) return OutOfRangeError("eta", p.eta, "an integer from 1 to 4");
   if (p.reach_mode != ReachMode::kStrict && p.reach_mode != ReachMode::kPaper) {
-    return OutOfRange("reach_mode", static_cast<int>(p.reach_mode), "STRICT or PAPER");
+    return OutOfRangeError("reach_mode", static_cast<int>(p.reach_mode), "STRICT or PAPER");
   }
   if (p.max_moved_contacts < 0 || p.max_moved_contacts > kMaxContacts) {
-    return OutOfRange("max_moved_contacts", p.max_moved_contacts,
-                      "an integer from 0 (automatic) to 8");
+    return OutOfRangeError("max_moved_contacts", p.max_moved_contacts,
+                           "an integer from 0 (automatic) to 8");
   }
   if (p.max_candidates_per_step < 1 || p.max_candidates_per_step > 10'000'000'000) {
-    return OutOfRange("max_candidates_per_step", static_cast<double>(p.max_candidates_per_step),
-                      "an integer from 1 to 10^10");
+    return OutOfRangeError("max_candidates_per_step", p.max_candidates_per_step,
+                           "an integer from 1 to 10^10");
   }
   if (p.max_steps_per_level < 1) {
-    return OutOfRange("max_steps_per_level", p.max_steps_per_level, "at least 1");
+    return OutOfRangeError("max_steps_per_level", p.max_steps_per_level, "at least 1");
   }
   return absl::OkStatus();
 }
