@@ -20,13 +20,23 @@ target_link_libraries(graspd_plan_certification PUBLIC graspd_core absl::status 
 graspd_include_root(graspd_plan_certification)
 graspd_set_warnings(graspd_plan_certification)
 
-# The gRPC shell: message conversions and the GraspPlanner service (callback API).
-find_package(gRPC CONFIG REQUIRED)
-add_library(graspd_service STATIC proto_conversions.cc grasp_planner_service.cc request_log.cc
-  server_stats.cc security.cc listen_address.cc)
-target_link_libraries(graspd_service
+# The Plan and EvaluateGrasp pipelines on messages and core types, without gRPC (tests run
+# them directly), with the message conversions, the request log and the counters they use.
+add_library(graspd_server_pipeline STATIC proto_conversions.cc plan_pipeline.cc
+  evaluate_pipeline.cc service_common.cc request_log.cc server_stats.cc)
+target_link_libraries(graspd_server_pipeline
   PUBLIC graspd_server_core graspd_plan_certification graspd_proto graspd_proto_conversions
-    gRPC::grpc++ absl::str_format
+    absl::str_format absl::flat_hash_map)
+graspd_include_root(graspd_server_pipeline)
+graspd_set_warnings(graspd_server_pipeline)
+
+# The gRPC shell: the GraspPlanner service (callback API), one reactor per RPC in rpc/.
+find_package(gRPC CONFIG REQUIRED)
+add_library(graspd_service STATIC grasp_planner_service.cc rpc/service_context.cc
+  rpc/upload_mesh.cc rpc/plan.cc rpc/evaluate_grasp.cc rpc/get_mesh.cc rpc/get_server_stats.cc
+  security.cc listen_address.cc)
+target_link_libraries(graspd_service
+  PUBLIC graspd_server_pipeline graspd_proto gRPC::grpc++ absl::str_format
     PRIVATE OpenSSL::Crypto absl::flat_hash_map)
 graspd_include_root(graspd_service)
 graspd_set_warnings(graspd_service)

@@ -5,7 +5,9 @@
 // LevelUpdates: a slow reader blocks the solver (backpressure) instead of buffering without
 // bound. Client cancellation and deadlines stop the solver through a StopToken. Every call
 // gets a request id (the client's x-request-id metadata if sane, else a new one), sent back as
-// x-request-id metadata and logged with the call's one line (server/request_log.h).
+// x-request-id metadata and logged with the call's one line (server/request_log.h). Each
+// RPC's reactor is in server/rpc/; the work they hand to the pool, in plan_pipeline.h and
+// evaluate_pipeline.h.
 //
 //   MeshStore meshes;
 //   HierarchyCache hierarchies(512 << 20);
@@ -18,23 +20,21 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <set>
-#include <string>
-#include <utility>
+#include <memory>
 
-#include "absl/base/thread_annotations.h"
-#include "absl/container/flat_hash_map.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/mutex.h"
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "server/drain_gate.h"
 #include "server/hierarchy_cache.h"
+#include "server/hierarchy_keys.h"
 #include "server/mesh_store.h"
 #include "server/security.h"
 #include "server/server_stats.h"
 #include "server/worker_pool.h"
 
 namespace graspd::server {
+
+struct ServiceContext;  // server/rpc/service_context.h, internal
 
 struct GraspPlannerServiceOptions {
   size_t max_upload_bytes = size_t{64} << 20;  // UploadMesh: larger uploads are refused
@@ -60,6 +60,7 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
  public:
   GraspPlannerService(MeshStore* meshes, HierarchyCache* hierarchies, WorkerPool* pool,
                       GraspPlannerServiceOptions options);
+  ~GraspPlannerService() override;
 
   grpc::ServerReadReactor<v1::UploadMeshRequest>* UploadMesh(
       grpc::CallbackServerContext* context, v1::UploadMeshResponse* response) override;
@@ -75,20 +76,11 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
                                            const v1::GetServerStatsRequest* request,
                                            v1::GetServerStatsResponse* response) override;
 
-  // For the reactors (internal).
-  MeshStore& meshes() { return *meshes_; }
-  HierarchyCache& hierarchies() { return *hierarchies_; }
-  WorkerPool& pool() { return *pool_; }
-  const GraspPlannerServiceOptions& options() const { return options_; }
-  void Log(absl::string_view line) const { options_.log(line); }
   // Every GraspPlanner call holds a ticket of this gate; once it drains, new calls are
   // UNAVAILABLE. The server's shutdown drains it (server/main.cc).
   DrainGate& drain() { return drain_; }
-  // Remembers that a hierarchy (u, o) was asked for on `mesh_id`, for GetMesh.
-  void NoteHierarchy(const std::string& mesh_id, int coarsening_steps, int64_t top_faces);
-  // Request counters and plan time histograms (server/server_stats.h).
-  ServerStats& stats() const { return stats_; }
-  // Everything GetServerStats reports, now (also for the periodic stats log line).
+  // Everything GetServerStats reports, now (also for the periodic stats log line and
+  // /metrics).
   void CollectStats(v1::GetServerStatsResponse* out) const;
 
  private:
@@ -97,11 +89,10 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
   WorkerPool* pool_;
   GraspPlannerServiceOptions options_;
   DrainGate drain_;
-  mutable ServerStats stats_;  // thread-safe counters, recorded to from const paths
-
-  absl::Mutex keys_mu_;
-  absl::flat_hash_map<std::string, std::set<std::pair<int, int64_t>>> hierarchy_keys_
-      ABSL_GUARDED_BY(keys_mu_);
+  ServerStats stats_;  // thread-safe counters
+  HierarchyKeys hierarchy_keys_;
+  // What the reactors get (server/rpc/service_context.h): refers to the members above.
+  std::unique_ptr<ServiceContext> context_;
 };
 
 }  // namespace graspd::server

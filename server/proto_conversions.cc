@@ -58,9 +58,4 @@ void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out) {
   out->set_bytes(static_cast<int64_t>(record.upload_bytes));
 }
 
-grpc::Status ToGrpcStatus(const absl::Status& status) {
-  if (status.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
-}
-
 }  // namespace graspd::server

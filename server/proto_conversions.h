@@ -17,7 +17,6 @@
 #include "core/search/restarts.h"
 #include "core/search/solver_parameters.h"
 #include "graspd/v1/graspd.pb.h"
-#include "grpcpp/support/status.h"
 #include "proto/conversions/value_conversions.h"
 #include "server/mesh_store.h"
 #include "server/plan_certification.h"
@@ -52,8 +51,5 @@ void OptimalityToProto(const PlanCertification& certification, v1::Optimality* o
 
 // Stats of a stored mesh, its normalised frame's centre included.
 void MeshStatsToProto(const MeshRecord& record, v1::MeshStats* out);
-
-// absl and gRPC status codes are the same numbers; the message is kept.
-grpc::Status ToGrpcStatus(const absl::Status& status);
 
 }  // namespace graspd::server

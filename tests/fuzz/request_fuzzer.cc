@@ -174,7 +174,7 @@ void FuzzEvaluate(const graspd::v1::EvaluateGraspRequest& request) {
     return;
   }
   if (request.contacts_case() != graspd::v1::EvaluateGraspRequest::kPoints) return;
-  // The service's checks of point contacts (grasp_planner_service.cc, Evaluate).
+  // The service's checks of point contacts (evaluate_pipeline.cc, EvaluateGrasp).
   const graspd::v1::PointContacts& points = request.points();
   const int n = points.positions_size();
   if (n < 2 || n > 8 || points.normals_size() != n) return;

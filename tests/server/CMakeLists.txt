@@ -11,6 +11,11 @@ graspd_add_test(server_worker_pool_test SOURCES worker_pool_test.cc LIBS graspd_
 graspd_add_test(server_plan_certification_test SOURCES plan_certification_test.cc
   LIBS graspd_plan_certification graspd_search_test_support TIMEOUT 300)
 graspd_add_test(server_request_log_test SOURCES request_log_test.cc LIBS graspd_service)
+# The Plan and EvaluateGrasp pipelines on the service's stores and pool, without gRPC.
+graspd_add_test(server_plan_pipeline_test SOURCES plan_pipeline_test.cc
+  LIBS graspd_server_pipeline graspd_test_support TIMEOUT 180)
+graspd_add_test(server_evaluate_pipeline_test SOURCES evaluate_pipeline_test.cc
+  LIBS graspd_server_pipeline graspd_test_support TIMEOUT 120)
 graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS graspd_service)
 # Integration test: starts the real graspd binary and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
