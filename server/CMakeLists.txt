@@ -73,9 +73,17 @@ target_link_libraries(graspd_metrics_http_server PUBLIC absl::status absl::statu
 graspd_include_root(graspd_metrics_http_server)
 graspd_set_warnings(graspd_metrics_http_server)
 
-# graspd: the server binary.
+# The whole server (pool, caches, service, health, reflection, /metrics), started by graspd's
+# main() and in-process by the tests.
+add_library(graspd_server STATIC graspd_server.cc)
+target_link_libraries(graspd_server
+  PUBLIC graspd_service graspd_redis_store graspd_metrics_http_server
+  PRIVATE graspd_metrics_exposition gRPC::grpc++_reflection absl::time)
+graspd_set_warnings(graspd_server)
+add_library(graspd::server ALIAS graspd_server)
+
+# graspd: the server binary (its flags, read and checked).
 add_executable(graspd main.cc)
-target_link_libraries(graspd PRIVATE graspd_service graspd_redis_store graspd_metrics_exposition
-  graspd_metrics_http_server gRPC::grpc++_reflection
-  absl::flags absl::flags_parse absl::flags_usage)
+target_link_libraries(graspd PRIVATE graspd_server absl::flags absl::flags_parse
+  absl::flags_usage)
 graspd_set_warnings(graspd)

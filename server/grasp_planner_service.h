@@ -77,7 +77,7 @@ class GraspPlannerService final : public v1::GraspPlanner::CallbackService {
                                            v1::GetServerStatsResponse* response) override;
 
   // Every GraspPlanner call holds a ticket of this gate; once it drains, new calls are
-  // UNAVAILABLE. The server's shutdown drains it (server/main.cc).
+  // UNAVAILABLE. The server's shutdown drains it (GraspdServer::Drain).
   DrainGate& drain() { return drain_; }
   // Everything GetServerStats reports, now (also for the periodic stats log line and
   // /metrics).

@@ -40,8 +40,12 @@
 // --keepalive_timeout_seconds (dead clients and half-open TCP are reaped), even when no call
 // is open; a connection without calls for --max_connection_idle_seconds gets a GOAWAY (gRPC
 // clients reconnect transparently on their next call). Clients may send keepalive pings of
-// their own, also without calls, as often as every kMinClientPingIntervalMs; faster pings are
-// answered with GOAWAY(too_many_pings) after gRPC's default two strikes.
+// their own, also without calls, as often as every kMinClientPingIntervalMs (10 s,
+// server/graspd_server.cc); faster pings are answered with GOAWAY(too_many_pings) after gRPC's
+// default two strikes.
+//
+// main() only reads and checks the flags (and the files they name); the server itself is
+// server/graspd_server.h.
 #include <signal.h>
 
 #include <algorithm>
@@ -64,23 +68,13 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
-#include "absl/synchronization/notification.h"
-#include "absl/time/clock.h"
-#include "absl/time/time.h"
-#include "grpcpp/ext/proto_server_reflection_plugin.h"
-#include "grpcpp/grpcpp.h"
-#include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
-#include "proto/linked_descriptors.h"
-#include "server/grasp_planner_service.h"
-#include "server/hierarchy_cache.h"
+#include "server/graspd_server.h"
 #include "server/listen_address.h"
 #include "server/mesh_store.h"
-#include "server/metrics_exposition.h"
 #include "server/metrics_http_server.h"
 #include "server/redis_blob_store.h"
 #include "server/security.h"
-#include "server/worker_pool.h"
 
 ABSL_FLAG(std::string, address, "127.0.0.1:50051",
           "host:port to listen on; port 0 picks a free port (see --port_file)");
@@ -145,8 +139,6 @@ constexpr int kMaxQueue = 1'000'000;
 constexpr int64_t kMaxInlineBytes = int64_t{1} << 30;  // gRPC messages are limited to 2 GiB
 constexpr int64_t kMaxFaces = INT32_MAX;               // face indices are int32
 constexpr double kMaxGraceSeconds = 24 * 3600;
-// Client keepalive pings may come this often, also without calls (more often: GOAWAY).
-constexpr int kMinClientPingIntervalMs = 10'000;
 
 // Every flag out of its range, one message each (empty: all fine). Checked instead of clamped:
 // a server silently running with other limits than asked for is worse than one that refuses.
@@ -225,7 +217,7 @@ std::vector<std::string> FlagErrors(const std::vector<char*>& positional) {
 struct Security {
   std::shared_ptr<grpc::ServerCredentials> credentials;  // insecure unless TLS
   std::string description;                               // for the start-up line
-  std::unique_ptr<graspd::server::BearerTokenAuth> auth;
+  std::vector<std::string> tokens;                       // bearer tokens; empty: none
 };
 
 // Reads and checks every security file (readable, PEM that loads, key matching the
@@ -299,42 +291,44 @@ Security LoadSecurity(std::vector<std::string>* errors) {
       errors->push_back(absl::StrCat("$GRASPD_AUTH_TOKEN ", parsed.status().message()));
     }
   }
-  if (!tokens.empty()) {
-    security.auth = std::make_unique<graspd::server::BearerTokenAuth>(tokens);
-  }
+  security.tokens = std::move(tokens);
   return security;
 }
 
-bool WritePortFile(const std::string& path, int port) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << port << "\n";
-    if (!out.good()) return false;
+// Every value was range-checked by FlagErrors.
+graspd::server::GraspdServerOptions ServerOptions(Security security) {
+  graspd::server::GraspdServerOptions options{
+      .address = absl::GetFlag(FLAGS_address),
+      .workers = absl::GetFlag(FLAGS_workers),
+      .queue = static_cast<size_t>(absl::GetFlag(FLAGS_queue)),
+      .cache_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)),
+      .mesh_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_mesh_bytes)),
+      .max_upload_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_upload_bytes)),
+      .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes)),
+      .max_faces = absl::GetFlag(FLAGS_max_faces),
+      .stats_log_seconds = absl::GetFlag(FLAGS_stats_log_seconds),
+      .credentials = std::move(security.credentials),
+      .security_description = std::move(security.description),
+      .auth_tokens = std::move(security.tokens),
+      .health_address = absl::GetFlag(FLAGS_health_address),
+      .metrics_address = absl::GetFlag(FLAGS_metrics_address),
+      .metrics_port_file = absl::GetFlag(FLAGS_metrics_port_file),
+      .port_file = absl::GetFlag(FLAGS_port_file),
+      .max_concurrent_streams = absl::GetFlag(FLAGS_max_concurrent_streams),
+      .keepalive_seconds = absl::GetFlag(FLAGS_keepalive_seconds),
+      .keepalive_timeout_seconds = absl::GetFlag(FLAGS_keepalive_timeout_seconds),
+      .max_connection_idle_seconds = absl::GetFlag(FLAGS_max_connection_idle_seconds)};
+  if (const std::string address = absl::GetFlag(FLAGS_redis); !address.empty()) {
+    graspd::server::RedisBlobStoreOptions redis = *graspd::server::ParseRedisAddress(address);
+    const std::chrono::milliseconds timeout(absl::GetFlag(FLAGS_redis_timeout_ms));
+    redis.connect_timeout = timeout;
+    redis.command_timeout = timeout;
+    redis.ttl = std::chrono::seconds(absl::GetFlag(FLAGS_redis_ttl_seconds));
+    redis.max_entry_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_redis_max_entry_bytes));
+    redis.pool_size = static_cast<size_t>(absl::GetFlag(FLAGS_workers));
+    options.redis = std::move(redis);
   }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
-}
-
-}  // namespace
-
-namespace {
-
-// The shared store as two GetServerStats tiers. Redis keeps no byte count we could read
-// cheaply, so bytes_used and capacity_bytes stay 0.
-void AddRedisTier(const char* name, const graspd::server::RedisTierStats& stats,
-                  graspd::v1::GetServerStatsResponse* out) {
-  graspd::v1::CacheTierStats* tier = out->add_cache_tiers();
-  tier->set_name(name);
-  tier->set_hits(stats.hits);
-  tier->set_misses(stats.misses);
-  tier->set_builds(stats.puts);
-  tier->set_build_failures(stats.errors);
-  tier->set_evictions(stats.discarded);
-}
-void AddRedisTiers(const graspd::server::RedisStoreStats& stats,
-                   graspd::v1::GetServerStatsResponse* out) {
-  AddRedisTier("redis_mesh", stats.mesh, out);
-  AddRedisTier("redis_hierarchy", stats.hierarchy, out);
+  return options;
 }
 
 }  // namespace
@@ -371,204 +365,21 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  using graspd::server::GraspPlannerService;
-  // Every value below was range-checked by FlagErrors.
-  graspd::server::WorkerPool pool(
-      {.threads = absl::GetFlag(FLAGS_workers),
-       .queue_capacity = static_cast<size_t>(absl::GetFlag(FLAGS_queue))});
-  // The shared tier (--redis), behind both local caches; it outlives them. Connects lazily.
-  std::unique_ptr<graspd::server::RedisBlobStore> redis;
-  if (const std::string address = absl::GetFlag(FLAGS_redis); !address.empty()) {
-    graspd::server::RedisBlobStoreOptions options = *graspd::server::ParseRedisAddress(address);
-    const std::chrono::milliseconds timeout(absl::GetFlag(FLAGS_redis_timeout_ms));
-    options.connect_timeout = timeout;
-    options.command_timeout = timeout;
-    options.ttl = std::chrono::seconds(absl::GetFlag(FLAGS_redis_ttl_seconds));
-    options.max_entry_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_redis_max_entry_bytes));
-    options.pool_size = static_cast<size_t>(absl::GetFlag(FLAGS_workers));
-    redis = std::make_unique<graspd::server::RedisBlobStore>(std::move(options));
-    std::cerr << "graspd: shared cache redis " << redis->address() << " (ttl "
-              << absl::GetFlag(FLAGS_redis_ttl_seconds) << " s, entries up to "
-              << absl::GetFlag(FLAGS_redis_max_entry_bytes) << " bytes)" << std::endl;
-  }
-  graspd::server::MeshStore meshes(
-      {.capacity_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_mesh_bytes)),
-       .max_faces = absl::GetFlag(FLAGS_max_faces),
-       .max_decompressed_bytes = absl::GetFlag(FLAGS_max_upload_bytes),
-       .shared = redis.get()});
-  graspd::server::HierarchyCache hierarchies(static_cast<size_t>(absl::GetFlag(FLAGS_cache_bytes)),
-                                             redis.get());
-  GraspPlannerService service(
-      &meshes, &hierarchies, &pool,
-      {.max_upload_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_upload_bytes)),
-       .max_inline_bytes = static_cast<size_t>(absl::GetFlag(FLAGS_max_inline_bytes)),
-       .extra_stats =
-           [&redis](graspd::v1::GetServerStatsResponse* out) {
-             if (redis != nullptr) AddRedisTiers(redis->stats(), out);
-           },
-       .auth = security.auth.get()});
-
-  // Keeps graspd.proto and health.proto linked in so reflection can describe both.
-  for (const google::protobuf::FileDescriptor* file : graspd::proto::LinkedFileDescriptors()) {
-    (void)file;
-  }
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(absl::GetFlag(FLAGS_address), security.credentials, &port);
-  // An inline mesh plus the rest of its PlanRequest (and any upload chunk up to 1 MiB).
-  builder.SetMaxReceiveMessageSize(
-      static_cast<int>(absl::GetFlag(FLAGS_max_inline_bytes) + (int64_t{1} << 20)));
-  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
-                             absl::GetFlag(FLAGS_max_concurrent_streams));
-  // Keepalive (see the top of this file): reap dead peers, tolerate well-behaved client pings.
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
-                             absl::GetFlag(FLAGS_keepalive_seconds) * 1000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
-                             absl::GetFlag(FLAGS_keepalive_timeout_seconds) * 1000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);  // server pings: no cap
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
-                             kMinClientPingIntervalMs);
-  if (const int idle = absl::GetFlag(FLAGS_max_connection_idle_seconds); idle > 0) {
-    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, idle * 1000);
-  }
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (server == nullptr || port == 0) {
-    std::cerr << "graspd: cannot listen on " << absl::GetFlag(FLAGS_address) << "\n";
-    pool.Shutdown();
+  absl::StatusOr<std::unique_ptr<graspd::server::GraspdServer>> server =
+      graspd::server::GraspdServer::Start(ServerOptions(std::move(security)));
+  if (!server.ok()) {
+    std::cerr << "graspd: " << server.status().message() << "\n";
     return 1;
   }
-  // --health_address: a second server holding only the default health service (and
-  // reflection, a global plugin), plaintext, for probes that cannot do TLS or send tokens. It
-  // mirrors the main server's health: SERVING now, NOT_SERVING from the start of a drain.
-  std::unique_ptr<grpc::Server> health_server;
-  if (const std::string address = absl::GetFlag(FLAGS_health_address); !address.empty()) {
-    grpc::ServerBuilder health_builder;
-    int health_port = 0;
-    health_builder.AddListeningPort(address, grpc::InsecureServerCredentials(), &health_port);
-    health_server = health_builder.BuildAndStart();
-    if (health_server == nullptr || health_port == 0) {
-      std::cerr << "graspd: cannot listen on --health_address " << address << "\n";
-      server->Shutdown();
-      pool.Shutdown();
-      return 1;
-    }
-    std::cerr << "graspd: health (plaintext, no token) on port " << health_port << std::endl;
-  }
-  // --metrics_address: Prometheus text on GET /metrics, the numbers GetServerStats reports.
-  std::unique_ptr<graspd::server::MetricsHttpServer> metrics_server;
-  if (const std::string address = absl::GetFlag(FLAGS_metrics_address); !address.empty()) {
-    absl::StatusOr<std::unique_ptr<graspd::server::MetricsHttpServer>> started =
-        graspd::server::MetricsHttpServer::Start(
-            {.address = address,
-             .path = "/metrics",
-             .content_type = graspd::server::kPrometheusContentType,
-             .body = [&service] {
-               graspd::v1::GetServerStatsResponse stats;
-               service.CollectStats(&stats);
-               return graspd::server::RenderPrometheusMetrics(stats);
-             }});
-    const std::string metrics_port_file = absl::GetFlag(FLAGS_metrics_port_file);
-    if (!started.ok() ||
-        (!metrics_port_file.empty() && !WritePortFile(metrics_port_file, (*started)->port()))) {
-      std::cerr << "graspd: "
-                << (started.ok()
-                        ? absl::StrCat("--metrics_port_file: cannot write ", metrics_port_file)
-                        : absl::StrCat("--metrics_address: ", started.status().message()))
-                << "\n";
-      server->Shutdown();
-      if (health_server != nullptr) health_server->Shutdown();
-      pool.Shutdown();
-      return 1;
-    }
-    metrics_server = std::move(*started);
-    std::cerr << "graspd: metrics (Prometheus, plaintext HTTP, no token) on port "
-              << metrics_server->port() << " path /metrics" << std::endl;
-  }
-  // Last, once every port listens: whoever waits for the file may then use them all.
-  const std::string port_file = absl::GetFlag(FLAGS_port_file);
-  if (!port_file.empty() && !WritePortFile(port_file, port)) {
-    std::cerr << "graspd: cannot write " << port_file << "\n";
-    if (metrics_server != nullptr) metrics_server->Stop();
-    server->Shutdown();
-    if (health_server != nullptr) health_server->Shutdown();
-    pool.Shutdown();
-    return 1;
-  }
-  // Probes may ask for the whole server ("") or for the service by name.
-  for (grpc::Server* s : {server.get(), health_server.get()}) {
-    grpc::HealthCheckServiceInterface* health = s != nullptr ? s->GetHealthCheckService() : nullptr;
-    if (health != nullptr) {
-      health->SetServingStatus(graspd::v1::GraspPlanner::service_full_name(), true);
-    }
-  }
-  std::cerr << "graspd listening on port " << port << " (" << pool.threads() << " workers, "
-            << security.description
-            << (security.auth != nullptr
-                    ? absl::StrCat(", bearer token required: ", security.auth->size(), " accepted")
-                    : "")
-            << ")" << std::endl;
-  if (security.auth != nullptr && security.description == "plaintext") {
-    std::cerr << "graspd: warning: bearer tokens travel unencrypted without --tls_cert_file "
-                 "(fine only behind a TLS-terminating proxy or on a trusted network)"
-              << std::endl;
-  }
-
-  // The periodic stats line, until the server has stopped.
-  absl::Notification stop_stats_log;
-  std::thread stats_log_thread([&] {
-    const int period = absl::GetFlag(FLAGS_stats_log_seconds);
-    if (period <= 0) return;
-    while (!stop_stats_log.WaitForNotificationWithTimeout(absl::Seconds(period))) {
-      graspd::v1::GetServerStatsResponse stats;
-      service.CollectStats(&stats);
-      std::cerr << graspd::server::FormatStatsLine(stats) << std::endl;
-    }
-  });
-
   std::thread signal_thread([&] {
     int signal_number = 0;
     sigwait(&signals, &signal_number);
     std::cerr << "graspd: signal " << signal_number << ", draining" << std::endl;
-    for (grpc::Server* s : {server.get(), health_server.get()}) {
-      grpc::HealthCheckServiceInterface* health =
-          s != nullptr ? s->GetHealthCheckService() : nullptr;
-      if (health != nullptr) health->Shutdown();  // NOT_SERVING while draining
-    }
-    // Drain: new calls are refused (UNAVAILABLE) while the ones in flight run on, for up to
-    // --grace_seconds; then Shutdown cancels whatever is left and closes the connections at
-    // once (Shutdown with a later deadline would also wait for idle clients to answer
-    // gRPC's graceful-GOAWAY ping, seconds per idle channel).
-    const auto drain_start = std::chrono::steady_clock::now();
-    service.drain().StartDraining();
-    const bool idle = service.drain().WaitUntilIdle(
-        absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_grace_seconds)));
-    const int64_t cancelled = service.drain().in_flight();
-    if (!idle) {
-      // Stop the plans still running (within one hill-climbing step) so that they end with
-      // UNAVAILABLE "retry" of our own; Shutdown then cancels whatever is left.
-      service.drain().CutOff();
-      service.drain().WaitUntilIdle(absl::Now() + absl::Seconds(2));
-    }
-    server->Shutdown(std::chrono::system_clock::now());
-    std::cerr
-        << "graspd: drained in "
-        << std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count()
-        << " s" << (idle ? "" : absl::StrCat(", cancelled ", cancelled, " calls still running"))
-        << std::endl;
+    (*server)->Drain(absl::GetFlag(FLAGS_grace_seconds));
   });
-  server->Wait();
+  (*server)->Wait();
   signal_thread.join();
-  if (metrics_server != nullptr) metrics_server->Stop();  // its callback reads the service
-  if (health_server != nullptr) health_server->Shutdown(std::chrono::system_clock::now());
-  stop_stats_log.Notify();
-  stats_log_thread.join();
-  pool.Shutdown();
-  server.reset();  // before the service it serves
+  server->reset();
   std::cerr << "graspd: stopped" << std::endl;
   return 0;
 }
