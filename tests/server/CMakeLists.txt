@@ -17,9 +17,10 @@ graspd_add_test(server_plan_pipeline_test SOURCES plan_pipeline_test.cc
 graspd_add_test(server_evaluate_pipeline_test SOURCES evaluate_pipeline_test.cc
   LIBS graspd_server_pipeline graspd_test_support TIMEOUT 120)
 graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS graspd_service)
-# Integration test: starts the real graspd binary and talks to it over gRPC.
+# Integration test: starts graspd (in-process through graspd_server; the real binary for the
+# tests of signals and flags) and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
-  LIBS graspd_service graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180
+  LIBS graspd_server graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180
   SLOW_MATCHING "^GrpcServiceBackpressureTest.ASlowReaderGetsEveryUpdate")
 # PlanRequest.certify against the real graspd binary.
 graspd_add_test(server_plan_certify_test SOURCES plan_certify_test.cc

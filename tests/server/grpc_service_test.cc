@@ -1,6 +1,8 @@
-// Integration test of the graspd binary: starts the real server on a free 127.0.0.1 port and
-// talks to it through the generated C++ stub. Every wait is bounded; the child is killed when
-// a test ends without having stopped it.
+// Integration test of the graspd server: starts it on a free 127.0.0.1 port, in this process
+// through the server library (server/graspd_server.h) unless a test is about the process
+// (signals, start-up flags: those run the real graspd binary), and talks to it through the
+// generated C++ stub. Every wait is bounded; a child is killed when a test ends without having
+// stopped it.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -26,6 +28,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
+#include "absl/synchronization/mutex.h"
 #include "core/common/content_hash.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
@@ -34,6 +37,7 @@
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "server/graspd_server.h"
 #include "server/request_log.h"
 #include "tests/core/mesh/mesh_test_util.h"
 #include "tests/graspd_process.h"
@@ -77,7 +81,70 @@ void SetDeadline(grpc::ClientContext* context) {
   context->set_deadline(std::chrono::system_clock::now() + kCallTimeout);
 }
 
-// The graspd process of one test (2 workers unless told otherwise) and a stub on it.
+// The request log lines of `rpc` in `log` (lines of "graspd rpc=...").
+std::vector<std::string> RequestLinesOf(const std::string& log, const std::string& rpc) {
+  std::vector<std::string> lines;
+  for (absl::string_view line : absl::StrSplit(log, '\n')) {
+    if (absl::StartsWith(line, "graspd rpc=" + rpc + " ")) lines.emplace_back(line);
+  }
+  return lines;
+}
+
+// What the tests start graspd with in-process: a free port, 2 workers, else graspd's defaults.
+GraspdServerOptions TestOptions() { return {.address = "127.0.0.1:0", .workers = 2}; }
+
+// The graspd server of one test, in this process, and a stub on it.
+class InProcessServer {
+ public:
+  // Starts the server. With `capture_log` its request log is kept for Log() instead of going
+  // to the test's stderr.
+  ::testing::AssertionResult Start(GraspdServerOptions options = TestOptions(),
+                                   bool capture_log = false) {
+    if (capture_log) {
+      options.request_log = [this](absl::string_view line) {
+        absl::MutexLock lock(&log_mu_);
+        absl::StrAppend(&log_, line, "\n");
+      };
+    }
+    absl::StatusOr<std::unique_ptr<GraspdServer>> started = GraspdServer::Start(options);
+    if (!started.ok()) return ::testing::AssertionFailure() << started.status();
+    server_ = std::move(*started);
+    channel_ = grpc::CreateChannel(target(), grpc::InsecureChannelCredentials());
+    stub_ = v1::GraspPlanner::NewStub(channel_);
+    return ::testing::AssertionSuccess();
+  }
+
+  v1::GraspPlanner::Stub& stub() { return *stub_; }
+  std::string target() const { return "127.0.0.1:" + std::to_string(server_->port()); }
+
+  // A stub on a channel of its own: its own connection (no subchannel shared with stub()'s),
+  // with `args` added.
+  std::unique_ptr<v1::GraspPlanner::Stub> NewStub(grpc::ChannelArguments args = {}) const {
+    args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+    return v1::GraspPlanner::NewStub(
+        grpc::CreateCustomChannel(target(), grpc::InsecureChannelCredentials(), args));
+  }
+
+  // The request log so far (Start with capture_log), and its lines of `rpc`. Every line of a
+  // request is written before the request's status is sent.
+  std::string Log() const {
+    absl::MutexLock lock(&log_mu_);
+    return log_;
+  }
+  std::vector<std::string> RequestLines(const std::string& rpc) const {
+    return RequestLinesOf(Log(), rpc);
+  }
+
+ private:
+  mutable absl::Mutex log_mu_;
+  std::string log_ ABSL_GUARDED_BY(log_mu_);
+  std::unique_ptr<GraspdServer> server_;  // after the log it writes to
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::GraspPlanner::Stub> stub_;
+};
+
+// The graspd process of one test (2 workers unless told otherwise) and a stub on it: for the
+// tests of the process itself (signals, exit codes).
 class ServerProcess {
  public:
   // Starts graspd and waits for its port. With `capture_log` its stderr goes to a file that
@@ -114,11 +181,7 @@ class ServerProcess {
   // `rpc`. Every line of a request is written before the request's status is sent.
   std::string Log() const { return process_.Log(); }
   std::vector<std::string> RequestLines(const std::string& rpc) const {
-    std::vector<std::string> lines;
-    for (absl::string_view line : absl::StrSplit(Log(), '\n')) {
-      if (absl::StartsWith(line, "graspd rpc=" + rpc + " ")) lines.emplace_back(line);
-    }
-    return lines;
+    return RequestLinesOf(Log(), rpc);
   }
 
  private:
@@ -171,6 +234,13 @@ std::vector<int32_t> Faces(const v1::Grasp& grasp) {
 }
 
 class GrpcServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(server_.Start()); }
+  InProcessServer server_;
+};
+
+// The same on a graspd process.
+class GrpcServiceProcessTest : public ::testing::Test {
  protected:
   void SetUp() override { ASSERT_TRUE(server_.Start()); }
   ServerProcess server_;
@@ -480,8 +550,10 @@ TEST_F(GrpcServiceTest, ACancelledPlanStopsAndFreesTheWorkers) {
 }
 
 TEST(GrpcServiceLimitsTest, AnUploadOverTheByteLimitIsRefusedWithTheLimit) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({"--max_upload_bytes", "1000"}));
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.max_upload_bytes = 1000;
+  ASSERT_TRUE(server.Start(options));
   v1::UploadMeshResponse response;
   const grpc::Status status = Upload(server.stub(), SpotBytes(), "spot.obj", &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
@@ -489,8 +561,11 @@ TEST(GrpcServiceLimitsTest, AnUploadOverTheByteLimitIsRefusedWithTheLimit) {
 }
 
 TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({"--workers", "1", "--queue", "0"}));
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 0;
+  ASSERT_TRUE(server.Start(options));
   v1::UploadMeshResponse uploaded;
   ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
   v1::PlanRequest request;
@@ -529,7 +604,7 @@ TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {
   EXPECT_EQ(busy->Finish().error_code(), grpc::StatusCode::CANCELLED);
 }
 
-TEST_F(GrpcServiceTest, SigtermStopsTheServerWithExitCodeZero) {
+TEST_F(GrpcServiceProcessTest, SigtermStopsTheServerWithExitCodeZero) {
   {
     v1::GetMeshRequest request;
     request.set_mesh_id(std::string(64, 'd'));
@@ -558,8 +633,10 @@ constexpr int kConcurrentCalls = 8;
 // 8 workers, so that all the calls really run at the same time (their loads and builds overlap)
 // instead of queueing behind two workers and finding the result cached.
 TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalUploadsLoadTheMeshOnce) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({"--workers", std::to_string(kConcurrentCalls)}, true));
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.workers = kConcurrentCalls;
+  ASSERT_TRUE(server.Start(options, true));
   const std::string bytes = BunnyBytes();
   std::vector<grpc::Status> statuses(kConcurrentCalls);
   std::vector<v1::UploadMeshResponse> responses(kConcurrentCalls);
@@ -596,8 +673,10 @@ TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalUploadsLoadTheMeshOnce) {
 }
 
 TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalPlansBuildTheHierarchyOnce) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({"--workers", std::to_string(kConcurrentCalls)}, true));
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.workers = kConcurrentCalls;
+  ASSERT_TRUE(server.Start(options, true));
   v1::UploadMeshResponse uploaded;
   ASSERT_TRUE(Upload(server.stub(), BunnyBytes(), "bunny.obj", &uploaded).ok());
 
@@ -678,7 +757,7 @@ TEST(GrpcServiceConcurrencyTest, ConcurrentIdenticalPlansBuildTheHierarchyOnce) 
 // window is kept small (no BDP growth): with gRPC's defaults the transport alone takes this
 // whole stream (~120 KB) while the client sleeps, and the server's queue would never fill.
 TEST(GrpcServiceBackpressureTest, ASlowReaderGetsTheNewestUpdateOfEveryRunAndTheSolverNeverWaits) {
-  ServerProcess server;
+  InProcessServer server;
   ASSERT_TRUE(server.Start());
   v1::UploadMeshResponse uploaded;
   ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
@@ -912,8 +991,10 @@ TEST_F(GrpcServiceTest, ATruncatedAsciiPlyIsInvalidArgument) {
 }
 
 TEST(GrpcServiceLimitsTest, AMeshOverTheFaceLimitIsRefusedWithTheLimitAndSmallerOnesPlan) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({"--max_faces", "1000"}));
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.max_faces = 1000;
+  ASSERT_TRUE(server.Start(options));
   v1::UploadMeshResponse response;
   const grpc::Status refused = Upload(server.stub(), SpotBytes(), "spot.obj", &response);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
@@ -965,8 +1046,8 @@ TEST(GrpcServiceFlagsTest, OutOfRangeFlagsAreReportedAndExitTwoBeforeServing) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(GrpcServiceRequestIdTest, TheClientsRequestIdIsEchoedAndLoggedAndAMissingOneIsMade) {
-  ServerProcess server;
-  ASSERT_TRUE(server.Start({}, true));
+  InProcessServer server;
+  ASSERT_TRUE(server.Start(TestOptions(), true));
   v1::UploadMeshResponse uploaded;
   ASSERT_TRUE(Upload(server.stub(), SpotBytes(), "spot.obj", &uploaded).ok());
   v1::PlanRequest request;
