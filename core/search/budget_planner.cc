@@ -148,7 +148,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
                                               const LevelCallback& on_level,
                                               const BestCallback& on_best) {
   const Clock::time_point start = Clock::now();
-  RETURN_IF_ERROR(ValidateSolverParameters(params));
+  RETURN_IF_ERROR(ValidateSolverParameters(params));  // once: the runs do not check again
   RETURN_IF_ERROR(ValidatePlanBudget(options.budget));
   if (!options.budget.active()) {
     return absl::InvalidArgumentError("a budget needs seconds or evaluations (or both) above 0");
@@ -274,7 +274,8 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         // The whole budget's stop (a run is not cut by its phase's end), but run 0 only stops
         // for the caller: however small the budget, the answer is a complete run's.
         solve.stop = i == 0 ? options.stop : &budget_stop;
-        absl::StatusOr<RunResult> run = SolveMultilevelFrom(hierarchy, params, initial, solve);
+        absl::StatusOr<RunResult> run =
+            internal::SolveMultilevelFromValidated(hierarchy, params, initial, solve);
         std::lock_guard<std::mutex> lock(state.mu);
         if (!run.ok()) {
           state.NoteError(i, run.status());

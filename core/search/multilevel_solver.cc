@@ -78,8 +78,18 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
                                               const GraspFaces& initial_top,
                                               const SolveOptions& options,
                                               const LevelCallback& on_level) {
-  const auto start = std::chrono::steady_clock::now();
   RETURN_IF_ERROR(ValidateSolverParameters(params));
+  return internal::SolveMultilevelFromValidated(hierarchy, params, initial_top, options, on_level);
+}
+
+namespace internal {
+
+absl::StatusOr<RunResult> SolveMultilevelFromValidated(const MeshHierarchy& hierarchy,
+                                                       const SolverParameters& params,
+                                                       const GraspFaces& initial_top,
+                                                       const SolveOptions& options,
+                                                       const LevelCallback& on_level) {
+  const auto start = std::chrono::steady_clock::now();
   const int top = options.start_level < 0 ? hierarchy.num_levels() - 1 : options.start_level;
   if (top >= hierarchy.num_levels()) {
     return absl::InvalidArgumentError(absl::StrCat("start level ", options.start_level,
@@ -145,6 +155,8 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
   return run;
 }
 
+}  // namespace internal
+
 absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
                                           const SolverParameters& params,
                                           const SolveOptions& options,
@@ -183,12 +195,13 @@ absl::StatusOr<RunResult> SolveMultilevel(const MeshHierarchy& hierarchy,
                        CoarseStarts(hierarchy, params, options.seed, 1, options.stop));
       SolveOptions from = options;
       from.start_level = starts.level;
-      return SolveMultilevelFrom(hierarchy, params, starts.grasps.front(), from, on_level);
+      return internal::SolveMultilevelFromValidated(hierarchy, params, starts.grasps.front(), from,
+                                                    on_level);
     }
   }
   SolveOptions from = options;
   from.start_level = -1;
-  return SolveMultilevelFrom(hierarchy, params, initial, from, on_level);
+  return internal::SolveMultilevelFromValidated(hierarchy, params, initial, from, on_level);
 }
 
 }  // namespace graspd

@@ -54,6 +54,16 @@ absl::StatusOr<RunResult> SolveMultilevelFrom(const MeshHierarchy& hierarchy,
                                               const SolveOptions& options,
                                               const LevelCallback& on_level = nullptr);
 
+namespace internal {
+// SolveMultilevelFrom for `params` that already passed ValidateSolverParameters: callers that
+// run many solves on one set of parameters (RunRestarts, PlanWithinBudget) check them once.
+absl::StatusOr<RunResult> SolveMultilevelFromValidated(const MeshHierarchy& hierarchy,
+                                                       const SolverParameters& params,
+                                                       const GraspFaces& initial_top,
+                                                       const SolveOptions& options,
+                                                       const LevelCallback& on_level = nullptr);
+}  // namespace internal
+
 // A grasp of `level` with its metrics, contacts mapped to the caller's frame; reachable iff
 // value.reachability <= reach_bound.
 GraspReport MakeGraspReport(const MeshHierarchy& hierarchy, int level, const GraspFaces& faces,

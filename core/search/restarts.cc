@@ -14,7 +14,7 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
                                            const SolverParameters& params,
                                            const RestartOptions& options, Executor& executor,
                                            const LevelCallback& on_level) {
-  RETURN_IF_ERROR(ValidateSolverParameters(params));
+  RETURN_IF_ERROR(ValidateSolverParameters(params));  // once: the runs do not check again
   if (options.restarts < 1 || options.restarts > 10'000) {
     return absl::InvalidArgumentError(absl::StrCat(
         "restarts = ", options.restarts, " is out of range: it must be from 1 to 10,000."));
@@ -75,7 +75,8 @@ absl::StatusOr<RestartsResult> RunRestarts(const MeshHierarchy& hierarchy,
       solve.run = static_cast<int>(i);
       solve.stop = options.stop;
       solve.start_level = start_level;
-      results[i] = SolveMultilevelFrom(hierarchy, params, starts[i], solve, on_level);
+      results[i] =
+          internal::SolveMultilevelFromValidated(hierarchy, params, starts[i], solve, on_level);
     });
   }
   executor.RunAll(std::move(tasks));

@@ -195,6 +195,23 @@ TEST(Restarts, RunsEveryStartAndPicksTheBestInlineOrThreaded) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// The runs of RunRestarts skip the check (it checked once); every public entry point still
+// makes it, for embedders that call them directly.
+TEST(MultilevelSolver, EveryPublicEntryPointValidatesTheParameters) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters bad;
+  bad.contacts = 1;
+  const std::string expected(ValidateSolverParameters(bad).message());
+  ASSERT_FALSE(expected.empty());
+  const auto run = SolveMultilevel(h, bad, {.seed = 1});
+  EXPECT_EQ(run.status(), absl::InvalidArgumentError(expected));
+  const auto from = SolveMultilevelFrom(h, bad, {0, 1, 2}, {.seed = 1});
+  EXPECT_EQ(from.status(), absl::InvalidArgumentError(expected));
+  InlineExecutor executor;
+  const auto restarts = RunRestarts(h, bad, {.seed = 1, .restarts = 2}, executor);
+  EXPECT_EQ(restarts.status(), absl::InvalidArgumentError(expected));
+}
+
 TEST(Restarts, StopSkipsRunsThatHaveNotStarted) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   RestartOptions options;
