@@ -68,6 +68,12 @@ add_dependencies(graspd_test_process graspd)
 graspd_include_root(graspd_test_process)
 graspd_set_warnings(graspd_test_process)
 
+# graspd in the test's process, through the server library (tests/in_process_graspd.h).
+add_library(graspd_test_in_process STATIC in_process_graspd.cc)
+target_link_libraries(graspd_test_in_process PUBLIC graspd_server GTest::gtest
+  absl::synchronization)
+graspd_set_warnings(graspd_test_in_process)
+
 add_subdirectory(core)
 add_subdirectory(cli)
 add_subdirectory(viewer)

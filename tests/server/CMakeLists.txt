@@ -20,11 +20,12 @@ graspd_add_test(server_listen_address_test SOURCES listen_address_test.cc LIBS g
 # Integration test: starts graspd (in-process through graspd_server; the real binary for the
 # tests of signals and flags) and talks to it over gRPC.
 graspd_add_test(server_grpc_service_test SOURCES grpc_service_test.cc
-  LIBS graspd_server graspd_test_support graspd_test_process graspd_mesh_test_util TIMEOUT 180
+  LIBS graspd_test_in_process graspd_test_support graspd_test_process graspd_mesh_test_util
+    TIMEOUT 180
   SLOW_MATCHING "^GrpcServiceBackpressureTest.ASlowReaderGetsEveryUpdate")
-# PlanRequest.certify against the real graspd binary.
+# PlanRequest.certify against graspd in-process.
 graspd_add_test(server_plan_certify_test SOURCES plan_certify_test.cc
-  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+  LIBS graspd_test_in_process graspd_test_support TIMEOUT 300)
 # TLS, mutual TLS and bearer tokens against the real graspd binary (certificates made at test
 # time by tests/make_test_certs.sh with the openssl CLI).
 graspd_add_test(server_tls_auth_test SOURCES tls_auth_test.cc
@@ -60,12 +61,12 @@ graspd_add_test(server_fault_test SOURCES fault_test.cc
   LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
 target_compile_definitions(server_fault_test PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
 add_dependencies(server_fault_test graspctl)
-# The planner's answer through a real graspd: reach modes, work caps, budgets (issue 11).
+# The planner's answer through graspd in-process: reach modes, work caps, budgets (issue 11).
 graspd_add_test(server_plan_answer_test SOURCES plan_answer_test.cc
-  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
-# Fair scheduling: a small plan behind a 10,000-restart plan on the real graspd binary.
+  LIBS graspd_test_in_process graspd_test_support TIMEOUT 300)
+# Fair scheduling: a small plan behind a 10,000-restart plan on graspd in-process.
 graspd_add_test(server_fair_scheduling_test SOURCES fair_scheduling_test.cc
-  LIBS graspd_service graspd_test_support graspd_test_process TIMEOUT 300)
+  LIBS graspd_test_in_process graspd_test_support TIMEOUT 300)
 # /metrics: the Prometheus text of GetServerStatsResponse (no server), and graspd
 # --metrics_address scraped over a raw socket.
 graspd_add_test(server_metrics_exposition_test SOURCES metrics_exposition_test.cc

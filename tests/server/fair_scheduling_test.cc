@@ -1,6 +1,6 @@
-// Fair scheduling against the real graspd binary (issue 13): a 1-restart plan arriving while a
-// 10,000-restart plan holds every worker is answered while the big plan still runs, instead of
-// after it, and the big plan goes on.
+// Fair scheduling in graspd (issue 13; the server in-process, tests/in_process_graspd.h): a
+// 1-restart plan arriving while a 10,000-restart plan holds every worker is answered while the big
+// plan still runs, instead of after it, and the big plan goes on.
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -10,7 +10,7 @@
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
-#include "tests/graspd_process.h"
+#include "tests/in_process_graspd.h"
 #include "tests/server/stub_upload.h"
 #include "tests/test_support.h"
 
@@ -27,8 +27,11 @@ v1::PlanRequest PlanOn(const std::string& mesh_id, int restarts, uint64_t seed) 
 }
 
 TEST(FairSchedulingTest, ASmallPlanBehindATenThousandRestartPlanIsAnsweredWhileItRuns) {
-  graspd::testing::GraspdProcess server;
-  ASSERT_TRUE(server.Start({"--workers", "2", "--queue", "4"}));
+  graspd::testing::InProcessGraspd server;
+  GraspdServerOptions options = graspd::testing::InProcessGraspd::DefaultOptions();
+  options.workers = 2;
+  options.queue = 4;
+  ASSERT_TRUE(server.Start(options));
   auto stub = v1::GraspPlanner::NewStub(
       grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
   v1::UploadMeshResponse uploaded;

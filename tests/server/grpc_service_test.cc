@@ -28,7 +28,6 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
-#include "absl/synchronization/mutex.h"
 #include "core/common/content_hash.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
@@ -41,6 +40,7 @@
 #include "server/request_log.h"
 #include "tests/core/mesh/mesh_test_util.h"
 #include "tests/graspd_process.h"
+#include "tests/in_process_graspd.h"
 #include "tests/server/stub_upload.h"
 #include "tests/server/wait_util.h"
 #include "tests/test_support.h"
@@ -91,7 +91,7 @@ std::vector<std::string> RequestLinesOf(const std::string& log, const std::strin
 }
 
 // What the tests start graspd with in-process: a free port, 2 workers, else graspd's defaults.
-GraspdServerOptions TestOptions() { return {.address = "127.0.0.1:0", .workers = 2}; }
+GraspdServerOptions TestOptions() { return graspd::testing::InProcessGraspd::DefaultOptions(); }
 
 // The graspd server of one test, in this process, and a stub on it.
 class InProcessServer {
@@ -100,22 +100,16 @@ class InProcessServer {
   // to the test's stderr.
   ::testing::AssertionResult Start(GraspdServerOptions options = TestOptions(),
                                    bool capture_log = false) {
-    if (capture_log) {
-      options.request_log = [this](absl::string_view line) {
-        absl::MutexLock lock(&log_mu_);
-        absl::StrAppend(&log_, line, "\n");
-      };
+    ::testing::AssertionResult started = server_.Start(std::move(options), capture_log);
+    if (started) {
+      channel_ = grpc::CreateChannel(target(), grpc::InsecureChannelCredentials());
+      stub_ = v1::GraspPlanner::NewStub(channel_);
     }
-    absl::StatusOr<std::unique_ptr<GraspdServer>> started = GraspdServer::Start(options);
-    if (!started.ok()) return ::testing::AssertionFailure() << started.status();
-    server_ = std::move(*started);
-    channel_ = grpc::CreateChannel(target(), grpc::InsecureChannelCredentials());
-    stub_ = v1::GraspPlanner::NewStub(channel_);
-    return ::testing::AssertionSuccess();
+    return started;
   }
 
   v1::GraspPlanner::Stub& stub() { return *stub_; }
-  std::string target() const { return "127.0.0.1:" + std::to_string(server_->port()); }
+  std::string target() const { return server_.address(); }
 
   // A stub on a channel of its own: its own connection (no subchannel shared with stub()'s),
   // with `args` added.
@@ -127,18 +121,13 @@ class InProcessServer {
 
   // The request log so far (Start with capture_log), and its lines of `rpc`. Every line of a
   // request is written before the request's status is sent.
-  std::string Log() const {
-    absl::MutexLock lock(&log_mu_);
-    return log_;
-  }
+  std::string Log() const { return server_.Log(); }
   std::vector<std::string> RequestLines(const std::string& rpc) const {
     return RequestLinesOf(Log(), rpc);
   }
 
  private:
-  mutable absl::Mutex log_mu_;
-  std::string log_ ABSL_GUARDED_BY(log_mu_);
-  std::unique_ptr<GraspdServer> server_;  // after the log it writes to
+  graspd::testing::InProcessGraspd server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
 };

@@ -1,5 +1,6 @@
-// The answer a real graspd gives (issues 11, 12): reach modes, work caps, budget planning and its
-// streamed best updates, soft-finger contacts, and the request values it refuses.
+// The answer graspd gives (issues 11, 12; the server in-process, tests/in_process_graspd.h): reach
+// modes, work caps, budget planning and its streamed best updates, soft-finger contacts, and the
+// request values it refuses.
 #include <chrono>
 #include <optional>
 #include <string>
@@ -8,7 +9,7 @@
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
-#include "tests/graspd_process.h"
+#include "tests/in_process_graspd.h"
 #include "tests/server/stub_upload.h"
 #include "tests/test_support.h"
 
@@ -24,7 +25,7 @@ struct Streamed {
 class PlanAnswerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_TRUE(server_.Start({"--workers", "2"}));
+    ASSERT_TRUE(server_.Start());  // 2 workers
     stub_ = v1::GraspPlanner::NewStub(
         grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials()));
     v1::UploadMeshResponse uploaded;
@@ -63,7 +64,7 @@ class PlanAnswerTest : public ::testing::Test {
     return stub_->EvaluateGrasp(&context, request, response);
   }
 
-  graspd::testing::GraspdProcess server_;
+  graspd::testing::InProcessGraspd server_;
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
   std::string mesh_id_;
 };

@@ -1,6 +1,7 @@
-// PlanRequest.certify against the real graspd binary: the streamed bound updates and the
-// result's optimality, exact certification of two soft fingers, the budget's monotonicity and
-// validation, certify after budget planning, and a cancelled certification freeing its worker.
+// PlanRequest.certify against graspd (in-process, tests/in_process_graspd.h): the streamed bound
+// updates and the result's optimality, exact certification of two soft fingers, the budget's
+// monotonicity and validation, certify after budget planning, and a cancelled certification freeing
+// its worker.
 #include <chrono>
 #include <memory>
 #include <string>
@@ -11,7 +12,7 @@
 #include "graspd/v1/graspd.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
-#include "tests/graspd_process.h"
+#include "tests/in_process_graspd.h"
 #include "tests/server/stub_upload.h"
 #include "tests/test_support.h"
 
@@ -30,7 +31,7 @@ struct PlanOutcome {
 class PlanCertifyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_TRUE(server_.Start({"--workers", "2"}));
+    ASSERT_TRUE(server_.Start());  // 2 workers
     stub_ = v1::GraspPlanner::NewStub(
         grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials()));
   }
@@ -59,7 +60,7 @@ class PlanCertifyTest : public ::testing::Test {
     return outcome;
   }
 
-  graspd::testing::GraspdProcess server_;
+  graspd::testing::InProcessGraspd server_;
   std::unique_ptr<v1::GraspPlanner::Stub> stub_;
 };
 
@@ -119,8 +120,10 @@ TEST_F(PlanCertifyTest, ACertifiedPlanStreamsTighteningBoundsAndReportsTheLastOn
 }
 
 TEST(PlanCertifyLogTest, ThePlanLogLineSaysWhatWasCertifiedAndTheGap) {
-  graspd::testing::GraspdProcess server;
-  ASSERT_TRUE(server.Start({"--workers", "1"}, /*capture_log=*/true));
+  graspd::testing::InProcessGraspd server;
+  server::GraspdServerOptions options = graspd::testing::InProcessGraspd::DefaultOptions();
+  options.workers = 1;
+  ASSERT_TRUE(server.Start(options, /*capture_log=*/true));
   auto stub = v1::GraspPlanner::NewStub(
       grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
   v1::UploadMeshResponse uploaded;
