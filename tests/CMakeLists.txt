@@ -3,7 +3,8 @@ set(GRASPD_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 
 # Test tiers, as ctest labels (README "Tests"; `ctest -L unit`, `-LE slow`, ...):
 #   unit         in one process, no server: core/, the server's parts, proto, style;
-#   integration  starts processes: a real graspd, graspctl, the clients in other languages;
+#   integration  starts a server or processes: graspd (a real process, or in the test's own
+#                through the server library), graspctl, the clients in other languages;
 #   slow         a minute or more even on an idle machine (long randomised comparisons, the
 #                paper experiments): the quick tier (scripts/test.sh --quick) leaves them out,
 #                and they run once, in the release preset, not again under ASan.
@@ -14,13 +15,13 @@ set(GRASPD_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 #
 # graspd_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2 [TIMEOUT seconds] [LABELS l1 l2]
 #                 [SLOW_MATCHING regex])
-# A test that links graspd_test_process (a real graspd) is integration, any other unit unless
-# LABELS says integration. SLOW_MATCHING labels slow those of its GoogleTest cases whose full
+# A test that links graspd_test_process (a real graspd) or graspd_test_in_process (graspd in
+# the test's process) is integration, any other unit unless LABELS says integration. SLOW_MATCHING labels slow those of its GoogleTest cases whose full
 # name matches (LABELS slow: all of them).
 function(graspd_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT;SLOW_MATCHING" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT "integration" IN_LIST ARG_LABELS)
-    if("graspd_test_process" IN_LIST ARG_LIBS)
+    if("graspd_test_process" IN_LIST ARG_LIBS OR "graspd_test_in_process" IN_LIST ARG_LIBS)
       list(APPEND ARG_LABELS integration)
     else()
       list(APPEND ARG_LABELS unit)
