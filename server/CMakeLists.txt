@@ -29,6 +29,7 @@ target_link_libraries(graspd_server_pipeline
     absl::str_format absl::flat_hash_map)
 graspd_include_root(graspd_server_pipeline)
 graspd_set_warnings(graspd_server_pipeline)
+add_library(graspd::server_pipeline ALIAS graspd_server_pipeline)
 
 # The gRPC shell: the GraspPlanner service (callback API), one reactor per RPC in rpc/.
 find_package(gRPC CONFIG REQUIRED)
@@ -79,6 +80,7 @@ add_library(graspd_server STATIC graspd_server.cc)
 target_link_libraries(graspd_server
   PUBLIC graspd_service graspd_redis_store graspd_metrics_http_server
   PRIVATE graspd_metrics_exposition gRPC::grpc++_reflection absl::time)
+graspd_include_root(graspd_server)
 graspd_set_warnings(graspd_server)
 add_library(graspd::server ALIAS graspd_server)
 

@@ -73,6 +73,7 @@ graspd_set_warnings(graspd_test_process)
 add_library(graspd_test_in_process STATIC in_process_graspd.cc)
 target_link_libraries(graspd_test_in_process PUBLIC graspd_server GTest::gtest
   absl::synchronization)
+graspd_include_root(graspd_test_in_process)
 graspd_set_warnings(graspd_test_in_process)
 
 add_subdirectory(core)
