@@ -1,8 +1,8 @@
 // MeshHierarchy::Serialize / Deserialize.
 //
-// Layout (version 1, little-endian, no padding):
+// Layout (version 2, little-endian, no padding):
 //   char[8]  magic "GRSPHIER"
-//   u32      version (1)
+//   u32      version (2)
 //   i32      options.coarsening_steps
 //   i64      options.top_faces
 //   f64[3]   frame.center, f64 frame.scale
@@ -32,7 +32,11 @@ static_assert(std::endian::native == std::endian::little,
               "the hierarchy blob is written in native order, which must be little-endian");
 
 constexpr char kMagic[8] = {'G', 'R', 'S', 'P', 'H', 'I', 'E', 'R'};
-constexpr uint32_t kVersion = 1;
+// Version 1 blobs hold levels of CGAL's simplifier; version 2 those of the edge collapser
+// (core/hierarchy/edge_collapse.h), the same layout. A version 1 blob is refused, so a shared
+// cache filled by an older build is rebuilt (and overwritten) rather than serving other levels,
+// and so other grasps, than a fresh build of the same mesh.
+constexpr uint32_t kVersion = 2;
 constexpr size_t kChecksumBytes = sizeof(uint64_t);
 
 uint64_t Fnv1a64(const char* data, size_t n) {

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/cgal/quadric_simplification.h"
+#include "core/hierarchy/edge_collapse.h"
 
 namespace graspd {
 namespace {
@@ -36,6 +37,22 @@ absl::Status ValidateMesh(const TriangleMesh& mesh) {
     }
   }
   return absl::OkStatus();
+}
+
+// One coarser level of about `target` faces (see LevelSimplifier). A partial result of the
+// edge collapser (stopped above the target window) is finished by CGAL rather than redone.
+absl::StatusOr<TriangleMesh> SimplifyLevel(const TriangleMesh& previous, int64_t target,
+                                           double limit, const HierarchyOptions& options) {
+  if (options.simplify_override != nullptr) return options.simplify_override(previous, target);
+  if (options.simplifier == LevelSimplifier::kEdgeCollapse) {
+    absl::StatusOr<TriangleMesh> fast = SimplifyByEdgeCollapse(previous, target);
+    if (fast.ok()) {
+      const int64_t got = fast->num_faces();
+      if (static_cast<double>(got) <= limit) return fast;
+      if (got < previous.num_faces()) return SimplifyByQuadrics(*fast, target);
+    }
+  }
+  return SimplifyByQuadrics(previous, target);
 }
 
 // Everything a level derives from its mesh: contacts and adjacency, its own matching frame and
@@ -82,14 +99,14 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
       for (int l = 1; l <= u; ++l) {
         const int64_t target = l == u ? o : TargetFaces(f0, gamma, l);
         const TriangleMesh& previous = coarse.empty() ? level0.mesh_N : coarse.back();
-        absl::StatusOr<TriangleMesh> coarser = SimplifyByQuadrics(previous, target);
+        const double limit = static_cast<double>(target) * (1.0 + kTargetSlack) + kTargetSlackFaces;
+        absl::StatusOr<TriangleMesh> coarser = SimplifyLevel(previous, target, limit, options);
         if (!coarser.ok()) {
           h.stop_reason_ = absl::StrCat("level ", l, ": ", coarser.status().message());
           break;
         }
         const int64_t got = coarser->num_faces();
         const int64_t had = previous.num_faces();
-        const double limit = static_cast<double>(target) * (1.0 + kTargetSlack) + kTargetSlackFaces;
         if (static_cast<double>(got) > limit ||
             static_cast<double>(got) > kMinReduction * static_cast<double>(had)) {
           h.stop_reason_ = absl::StrCat("level ", l, ": the simplifier reached ", got,

@@ -18,9 +18,21 @@
 
 namespace graspd {
 
+// Which quadric simplifier builds the levels. Both collapse edges by Garland-Heckbert plane
+// quadrics with the same placement and validity rules: kEdgeCollapse (core/hierarchy/
+// edge_collapse.h, the default) on flat arrays in passes, kCgal with CGAL's
+// Surface_mesh_simplification, several times slower, kept for comparison. CGAL also takes over
+// from kEdgeCollapse for inputs that need repair and for levels it cannot bring to target.
+enum class LevelSimplifier { kEdgeCollapse, kCgal };
+// Benchmarks only: a simplifier to use instead (same contract as SimplifyByQuadrics).
+using SimplifyFunction = absl::StatusOr<TriangleMesh> (*)(const TriangleMesh& mesh,
+                                                          int64_t target_faces);
+
 struct HierarchyOptions {
   int coarsening_steps = 4;  // u: levels above level 0 wanted (0 = level 0 only)
   int64_t top_faces = 100;   // o: faces wanted at the top level
+  LevelSimplifier simplifier = LevelSimplifier::kEdgeCollapse;
+  SimplifyFunction simplify_override = nullptr;  // benchmarks only: replaces `simplifier`
 };
 
 // One level. Everything geometric is in level 0's normalised frame, where Q, R, theta live.

@@ -107,7 +107,7 @@ uint64_t Fnv1a64(const std::string& s, size_t n) {
 
 TEST(HierarchySerializationTest, UnknownVersionIsAFailedPrecondition) {
   std::string blob = Spot().Serialize();
-  const uint32_t version = 2;
+  const uint32_t version = 3;
   std::memcpy(blob.data() + 8, &version, sizeof(version));  // after the 8-byte magic
   const uint64_t sum = Fnv1a64(blob, blob.size() - 8);      // a well-formed future blob
   std::memcpy(blob.data() + blob.size() - 8, &sum, sizeof(sum));

@@ -1,4 +1,5 @@
-// MeshHierarchy::Build (Eq. 3), per-level data and face matching (Eq. 5).
+// MeshHierarchy::Build (Eq. 3), per-level data and face matching (Eq. 5), and the level
+// simplifier it uses (SimplifyByEdgeCollapse).
 #include "core/hierarchy/mesh_hierarchy.h"
 
 #include <cmath>
@@ -6,6 +7,8 @@
 #include <map>
 #include <string>
 
+#include "core/hierarchy/edge_collapse.h"
+#include "core/mesh/contact_surface.h"
 #include "core/mesh/mesh_loader.h"
 #include "gtest/gtest.h"
 #include "tests/core/hierarchy/test_meshes.h"
@@ -15,9 +18,11 @@ namespace graspd {
 namespace {
 
 using testing::ConsistentlyOriented;
+using testing::CountBoundaryEdges;
 using testing::Icosphere;
 using testing::LoadTestMesh;
 using testing::SignedVolume6;
+using testing::Torus;
 
 // Eq. 3 face targets, computed independently of the implementation.
 int64_t Eq3Target(int64_t f0, int u, int64_t o, int l) {
@@ -286,6 +291,126 @@ TEST(MeshHierarchyTest, ByteSizeGrowsWithTheMesh) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_GT(a->ByteSize(), 320u * 100);
   EXPECT_GT(b->ByteSize(), 4 * a->ByteSize());
+}
+
+// Every face usable, every vertex used, an oriented edge-manifold.
+void ExpectCleanMesh(const TriangleMesh& m) {
+  std::vector<bool> used(m.vertices.size(), false);
+  for (const auto& f : m.faces) {
+    for (int32_t v : f) used[v] = true;
+  }
+  for (size_t v = 0; v < used.size(); ++v) EXPECT_TRUE(used[v]) << "unused vertex " << v;
+  EXPECT_EQ(ContactSurface(m).num_usable(), m.num_faces());
+  EXPECT_TRUE(ConsistentlyOriented(m));
+}
+
+// V - E + F of a mesh with every edge in one or two faces.
+int64_t EulerCharacteristic(const TriangleMesh& m) {
+  const int64_t boundary = CountBoundaryEdges(m);
+  const int64_t edges = (3 * static_cast<int64_t>(m.num_faces()) + boundary) / 2;
+  return m.num_vertices() - edges + m.num_faces();
+}
+
+TEST(EdgeCollapseTest, ClosedSphereReachesTargetAndStaysASphere) {
+  const TriangleMesh sphere = Icosphere(4);  // 5120 faces
+  for (int64_t target : {2000, 500, 100}) {
+    EdgeCollapseStats stats;
+    absl::StatusOr<TriangleMesh> out = SimplifyByEdgeCollapse(sphere, target, &stats);
+    ASSERT_TRUE(out.ok()) << out.status();
+    EXPECT_LE(out->num_faces(), target);
+    EXPECT_GE(out->num_faces(), target - 1);
+    ExpectCleanMesh(*out);
+    EXPECT_EQ(CountBoundaryEdges(*out), 0);
+    EXPECT_EQ(EulerCharacteristic(*out), 2);
+    EXPECT_GT(SignedVolume6(*out), 0.0);
+    for (const Vec3& v : out->vertices) EXPECT_NEAR(v.norm(), 1.0, 0.15);
+    EXPECT_EQ(stats.collapses, (sphere.num_faces() - out->num_faces()) / 2);
+    EXPECT_GE(stats.passes, 1);
+  }
+}
+
+TEST(EdgeCollapseTest, OpenMeshKeepsItsBorderAndOrientation) {
+  const TriangleMesh sphere = Icosphere(4);
+  TriangleMesh cap;
+  cap.vertices = sphere.vertices;  // unused vertices stay: the result is compact
+  for (const auto& f : sphere.faces) {
+    const Vec3 c = (sphere.vertices[f[0]] + sphere.vertices[f[1]] + sphere.vertices[f[2]]) / 3;
+    if (c.z() > 0.2) cap.faces.push_back(f);
+  }
+  const int64_t target = cap.num_faces() / 5;
+  absl::StatusOr<TriangleMesh> out = SimplifyByEdgeCollapse(cap, target);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_LE(out->num_faces(), target);
+  EXPECT_GE(out->num_faces(), target - 1);
+  ExpectCleanMesh(*out);
+  EXPECT_GT(CountBoundaryEdges(*out), 0);
+  EXPECT_EQ(EulerCharacteristic(*out), 1);  // still a disc
+  const ContactSurface s(*out);
+  for (int f = 0; f < s.num_faces(); ++f) EXPECT_LT(s.inward_normal(f).dot(s.midpoint(f)), 0.0);
+}
+
+TEST(EdgeCollapseTest, TorusKeepsItsHole) {
+  absl::StatusOr<TriangleMesh> out = SimplifyByEdgeCollapse(Torus(40, 20), 400);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_LE(out->num_faces(), 400);
+  EXPECT_GE(out->num_faces(), 399);
+  ExpectCleanMesh(*out);
+  EXPECT_EQ(EulerCharacteristic(*out), 0);
+  EXPECT_GT(SignedVolume6(*out), 0.0);
+}
+
+TEST(EdgeCollapseTest, IsDeterministic) {
+  const TriangleMesh mesh = LoadTestMesh("spot.obj");
+  absl::StatusOr<TriangleMesh> a = SimplifyByEdgeCollapse(mesh, 1000);
+  absl::StatusOr<TriangleMesh> b = SimplifyByEdgeCollapse(mesh, 1000);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->faces, b->faces);
+  EXPECT_EQ(a->vertices, b->vertices);
+}
+
+TEST(EdgeCollapseTest, TetrahedraCannotLoseAFace) {
+  TriangleMesh tet;
+  tet.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  tet.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  absl::StatusOr<TriangleMesh> out = SimplifyByEdgeCollapse(tet, 4);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->num_faces(), 4);
+  // An octahedron goes down to a tetrahedron at most, never to a flat double triangle.
+  absl::StatusOr<TriangleMesh> oct = SimplifyByEdgeCollapse(testing::Octahedron(), 4);
+  ASSERT_TRUE(oct.ok()) << oct.status();
+  EXPECT_GE(oct->num_faces(), 4);
+  ExpectCleanMesh(*oct);
+  EXPECT_EQ(EulerCharacteristic(*oct), 2);
+}
+
+TEST(EdgeCollapseTest, RefusesBadTargetsAndNonManifoldInput) {
+  EXPECT_EQ(SimplifyByEdgeCollapse(Icosphere(1), 3).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  TriangleMesh bad = Icosphere(1);
+  bad.faces.push_back({0, 1, 99});
+  EXPECT_EQ(SimplifyByEdgeCollapse(bad, 10).status().code(), absl::StatusCode::kInvalidArgument);
+  TriangleMesh doubled = Icosphere(2);
+  doubled.faces.push_back(doubled.faces[0]);  // a directed edge used twice: CGAL repairs it
+  EXPECT_EQ(SimplifyByEdgeCollapse(doubled, 100).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  // ...and the hierarchy still builds its levels from it, by CGAL.
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(doubled, {.coarsening_steps = 2});
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_EQ(h->num_levels(), 3) << h->stop_reason();
+}
+
+TEST(EdgeCollapseTest, CgalBuildsTheSameKindOfHierarchy) {
+  // The comparison path: the same Eq. 3 targets, met as closely.
+  const TriangleMesh mesh = LoadTestMesh("spot.obj");
+  absl::StatusOr<MeshHierarchy> fast = MeshHierarchy::Build(mesh, {});
+  absl::StatusOr<MeshHierarchy> cgal =
+      MeshHierarchy::Build(mesh, {.simplifier = LevelSimplifier::kCgal});
+  ASSERT_TRUE(fast.ok() && cgal.ok());
+  ASSERT_EQ(fast->num_levels(), cgal->num_levels());
+  for (int l = 1; l < fast->num_levels(); ++l) {
+    EXPECT_EQ(fast->level(l).target_faces, cgal->level(l).target_faces);
+    EXPECT_NEAR(fast->level(l).mesh_N.num_faces(), cgal->level(l).mesh_N.num_faces(), 2);
+  }
 }
 
 }  // namespace

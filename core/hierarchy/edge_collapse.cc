@@ -1,0 +1,477 @@
+// Garland & Heckbert 1997 (the paper's [35]) on flat arrays, in passes.
+//
+// The metric and rules are those of the CGAL path (core/cgal/quadric_simplification.cc):
+// every vertex starts with the plane quadrics of its faces (unit normals, unweighted) plus,
+// along open borders, a perpendicular plane weighted 100; a collapsed edge goes to its summed
+// quadric's minimiser (the best point on the edge when the 3x3 system is singular or badly
+// conditioned) and costs the quadric there. A collapse is refused if it breaks the link
+// condition (the edge's endpoints share other neighbours than the edge's opposite vertices, or
+// would fold a tetrahedron flat), joins two border vertices through the interior, flips a
+// surrounding face's normal (a non-positive dot product of the old and new normals, as
+// Bounded_normal_change_filter), or leaves a vertex of more than 20 neighbours. Vertices whose
+// faces do not form one fan (or half-fan at a border) are never moved.
+//
+// Instead of one priority queue updated after every collapse (what dominates CGAL's time),
+// the collapses are made in passes: each pass builds vertex -> face rows of the current mesh,
+// costs every edge afresh, orders the cheapest ones (about twice as many as collapses are still
+// needed) by (cost, vertex pair) and collapses them in that order, skipping an edge whose
+// endpoint an earlier collapse of the pass already moved or removed (its cost is stale) and
+// checking every rule on the faces as they are at that moment. Passes repeat until the target
+// is met (target or target - 1 faces) or no edge can be collapsed. The order is a total order
+// on doubles, so the result depends only on the input; and, as with CGAL's, a perturbation of
+// the input in its last bits (a mesh placed 1e9 away from the origin, then normalised) leaves
+// the choices unchanged (tests/core/mesh/placement_exactness_test.cc).
+//
+// Cost: ~1.5 us per collapse on the bunny (one thread), against ~15 us for CGAL's.
+#include "core/hierarchy/edge_collapse.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace graspd {
+namespace {
+
+constexpr size_t kMaxValence = 20;
+constexpr double kBorderWeight = 100.0;
+// The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
+constexpr double kSingular = 1e-10;
+
+// Symmetric 4x4 [A b; b^T c]: q(p) = p^T A p + 2 b.p + c.
+struct Quadric {
+  double xx = 0, xy = 0, xz = 0, xw = 0, yy = 0, yz = 0, yw = 0, zz = 0, zw = 0, ww = 0;
+
+  void AddPlane(const Vec3& n, double d, double w) {
+    xx += w * n.x() * n.x();
+    xy += w * n.x() * n.y();
+    xz += w * n.x() * n.z();
+    xw += w * n.x() * d;
+    yy += w * n.y() * n.y();
+    yz += w * n.y() * n.z();
+    yw += w * n.y() * d;
+    zz += w * n.z() * n.z();
+    zw += w * n.z() * d;
+    ww += w * d * d;
+  }
+  Quadric operator+(const Quadric& o) const {
+    Quadric q;
+    q.xx = xx + o.xx;
+    q.xy = xy + o.xy;
+    q.xz = xz + o.xz;
+    q.xw = xw + o.xw;
+    q.yy = yy + o.yy;
+    q.yz = yz + o.yz;
+    q.yw = yw + o.yw;
+    q.zz = zz + o.zz;
+    q.zw = zw + o.zw;
+    q.ww = ww + o.ww;
+    return q;
+  }
+  double Eval(const Vec3& p) const {
+    const double x = p.x(), y = p.y(), z = p.z();
+    return xx * x * x + 2 * xy * x * y + 2 * xz * x * z + 2 * xw * x + yy * y * y + 2 * yz * y * z +
+           2 * yw * y + zz * z * z + 2 * zw * z + ww;
+  }
+};
+
+// The minimiser of q, or the best point of the segment [a, b] when q's 3x3 part is singular.
+Vec3 Placement(const Quadric& q, const Vec3& a, const Vec3& b) {
+  // Cofactors of the symmetric 3x3 part: A^-1 = C / det.
+  const double c00 = q.yy * q.zz - q.yz * q.yz, c01 = q.xz * q.yz - q.xy * q.zz,
+               c02 = q.xy * q.yz - q.xz * q.yy, c11 = q.xx * q.zz - q.xz * q.xz,
+               c12 = q.xy * q.xz - q.xx * q.yz, c22 = q.xx * q.yy - q.xy * q.xy;
+  const double det = q.xx * c00 + q.xy * c01 + q.xz * c02;
+  const double t = (q.xx + q.yy + q.zz) / 3.0;
+  if (std::abs(det) > kSingular * t * t * t) {
+    const double inv = 1.0 / det;
+    const Vec3 p(-(c00 * q.xw + c01 * q.yw + c02 * q.zw) * inv,
+                 -(c01 * q.xw + c11 * q.yw + c12 * q.zw) * inv,
+                 -(c02 * q.xw + c12 * q.yw + c22 * q.zw) * inv);
+    if (p.allFinite()) return p;
+  }
+  // q(a + s d) = qa + s * lin + s^2 * quad along the segment.
+  const Vec3 d = b - a;
+  const double quad = q.Eval(b) - 2 * q.Eval(0.5 * (a + b)) + q.Eval(a);  // s^2 coefficient / 2
+  const double fa = q.Eval(a), fb = q.Eval(b);
+  if (quad > 0) {
+    const double s = 0.5 - (fb - fa) / (4 * quad);  // vertex of the parabola through a, mid, b
+    if (s > 0 && s < 1) return a + s * d;
+  }
+  if (fa == fb) return 0.5 * (a + b);
+  return fa < fb ? a : b;
+}
+
+bool ExactlyDegenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = (b - a).cross(c - a);
+  return n.x() == 0.0 && n.y() == 0.0 && n.z() == 0.0;
+}
+
+uint64_t Key(uint32_t a, uint32_t b) {
+  return a < b ? (static_cast<uint64_t>(a) << 32) | b : (static_cast<uint64_t>(b) << 32) | a;
+}
+
+struct Candidate {
+  double cost;
+  uint64_t key;  // the vertex pair, smaller index high
+  Vec3 place;
+  bool operator<(const Candidate& o) const {
+    return cost < o.cost || (cost == o.cost && key < o.key);
+  }
+};
+
+class Collapser {
+ public:
+  Collapser(std::vector<Vec3> positions, std::vector<std::array<uint32_t, 3>> faces)
+      : pos_(std::move(positions)), faces_(std::move(faces)), quadrics_(pos_.size()) {}
+
+  // False if some directed edge is used twice.
+  bool Init() {
+    BuildRows();
+    for (uint32_t v = 0; v < pos_.size(); ++v) {
+      scratch_.clear();
+      for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
+        const uint32_t w = Next(faces_[rows_[i]], v);
+        if (std::find(scratch_.begin(), scratch_.end(), w) != scratch_.end()) return false;
+        scratch_.push_back(w);
+      }
+    }
+    for (const auto& t : faces_) {
+      const Vec3 n = (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]).normalized();
+      const double d = -n.dot(pos_[t[0]]);
+      for (uint32_t v : t) quadrics_[v].AddPlane(n, d, 1.0);
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t a = t[i], b = t[(i + 1) % 3];
+        // a -> b is on an open border iff no face has b -> a.
+        bool paired = false;
+        for (uint32_t j = row_start_[b]; j < row_start_[b + 1] && !paired; ++j) {
+          paired = Next(faces_[rows_[j]], b) == a;
+        }
+        if (paired) continue;
+        const Vec3 m = (pos_[b] - pos_[a]).cross(n);
+        if (m.squaredNorm() == 0.0) continue;
+        const Vec3 mn = m.normalized();
+        const double md = -mn.dot(pos_[a]);
+        quadrics_[a].AddPlane(mn, md, kBorderWeight);
+        quadrics_[b].AddPlane(mn, md, kBorderWeight);
+      }
+    }
+    return true;
+  }
+
+  // The vertex after v in face t (v must be in t).
+  static uint32_t Next(const std::array<uint32_t, 3>& t, uint32_t v) {
+    return t[0] == v ? t[1] : t[1] == v ? t[2] : t[0];
+  }
+
+  void Run(size_t target, EdgeCollapseStats* stats) {
+    bool first = true;
+    while (faces_.size() > target) {
+      if (!first) BuildRows();
+      ClassifyVertices();
+      if (first) {
+        stats->locked_vertices = std::count(complex_.begin(), complex_.end(), 1);
+        first = false;
+      }
+      const size_t collapsed = Pass(target);
+      ++stats->passes;
+      stats->collapses += static_cast<int64_t>(collapsed);
+      if (collapsed == 0) break;
+      Compact();
+    }
+  }
+
+  TriangleMesh Extract() const {
+    TriangleMesh out;
+    std::vector<int32_t> vmap(pos_.size(), -1);
+    out.faces.reserve(faces_.size());
+    for (const auto& t : faces_) {
+      if (ExactlyDegenerate(pos_[t[0]], pos_[t[1]], pos_[t[2]])) continue;
+      std::array<int32_t, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        int32_t& m = vmap[t[k]];
+        if (m < 0) {
+          m = static_cast<int32_t>(out.vertices.size());
+          out.vertices.push_back(pos_[t[k]]);
+        }
+        tri[k] = m;
+      }
+      out.faces.push_back(tri);
+    }
+    // Exact sizes: a level's ByteSize is then the same after a serialisation round trip.
+    out.vertices.shrink_to_fit();
+    out.faces.shrink_to_fit();
+    return out;
+  }
+
+ private:
+  // Vertex -> faces rows of the current faces.
+  void BuildRows() {
+    row_start_.assign(pos_.size() + 1, 0);
+    for (const auto& t : faces_) {
+      for (uint32_t v : t) ++row_start_[v + 1];
+    }
+    for (size_t v = 0; v < pos_.size(); ++v) row_start_[v + 1] += row_start_[v];
+    rows_.resize(faces_.size() * 3);
+    std::vector<uint32_t> fill(row_start_.begin(), row_start_.end() - 1);
+    for (size_t f = 0; f < faces_.size(); ++f) {
+      for (uint32_t v : faces_[f]) rows_[fill[v]++] = static_cast<uint32_t>(f);
+    }
+  }
+
+  // The undirected edges of the current faces (edges_, each once, with edge_faces_) and per
+  // vertex border_ (on an open edge) and complex_ (its faces are not one fan or half-fan, or it
+  // is on an edge of more than two faces), from the vertex -> face rows.
+  void ClassifyVertices() {
+    const size_t nv = pos_.size();
+    border_.assign(nv, 0);
+    complex_.assign(nv, 0);
+    edges_.clear();
+    edge_faces_.clear();
+    for (size_t v = 0; v < nv; ++v) {
+      const uint32_t nf = row_start_[v + 1] - row_start_[v];
+      if (nf == 0) continue;
+      scratch_.clear();
+      scratch_count_.clear();
+      for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
+        for (uint32_t w : faces_[rows_[i]]) {
+          if (w == v) continue;
+          const auto it = std::find(scratch_.begin(), scratch_.end(), w);
+          if (it == scratch_.end()) {
+            scratch_.push_back(w);
+            scratch_count_.push_back(1);
+          } else {
+            ++scratch_count_[it - scratch_.begin()];
+          }
+        }
+      }
+      for (size_t k = 0; k < scratch_.size(); ++k) {
+        const uint32_t c = scratch_count_[k];
+        if (c == 1) border_[v] = 1;
+        if (c > 2) complex_[v] = 1;
+        if (v < scratch_[k]) {
+          edges_.push_back(Key(static_cast<uint32_t>(v), scratch_[k]));
+          edge_faces_.push_back(static_cast<uint8_t>(std::min<uint32_t>(c, 3)));
+        }
+      }
+      // One fan: as many neighbours as faces; one half-fan: one more (two border edges).
+      if (scratch_.size() != nf + (border_[v] ? 1u : 0u)) complex_[v] = 1;
+    }
+  }
+
+  // The neighbours of v (unsorted, unique) and how many live faces each shares with v, from
+  // the current faces: collapses earlier in the pass rewrite faces in place and mark removed
+  // ones dead, so the rows of vertices they did not remove stay exact once dead faces are
+  // skipped.
+  void Neighbours(uint32_t v, std::vector<uint32_t>* out, std::vector<uint32_t>* count) const {
+    out->clear();
+    count->clear();
+    for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
+      if (dead_[rows_[i]]) continue;
+      for (uint32_t w : faces_[rows_[i]]) {
+        if (w == v) continue;
+        const auto it = std::find(out->begin(), out->end(), w);
+        if (it == out->end()) {
+          out->push_back(w);
+          count->push_back(1);
+        } else {
+          ++(*count)[it - out->begin()];
+        }
+      }
+    }
+  }
+
+  static bool Contains(const std::array<uint32_t, 3>& t, uint32_t v) {
+    return t[0] == v || t[1] == v || t[2] == v;
+  }
+
+  // Whether collapsing u and v into `place` keeps the mesh valid, on the current faces.
+  bool Valid(uint32_t u, uint32_t v, const Vec3& place) {
+    Neighbours(u, &nu_, &cu_);
+    Neighbours(v, &nv_, &cv_);
+    const auto uv = std::find(nu_.begin(), nu_.end(), v);
+    if (uv == nu_.end()) return false;
+    const uint32_t edge_faces = cu_[uv - nu_.begin()];
+    if (edge_faces > 2) return false;
+    const bool border = edge_faces == 1;
+    const bool u_border = std::find(cu_.begin(), cu_.end(), 1u) != cu_.end();
+    const bool v_border = std::find(cv_.begin(), cv_.end(), 1u) != cv_.end();
+    if (!border && u_border && v_border) return false;  // would pinch the surface
+    size_t common = 0;
+    for (uint32_t w : nu_) common += std::find(nv_.begin(), nv_.end(), w) != nv_.end();
+    // Link condition: the only shared neighbours are the opposite vertices of the edge's
+    // faces (u and v themselves are in each other's lists, not in common).
+    if (common != edge_faces) return false;
+    if (nu_.size() + nv_.size() - common - 2 > kMaxValence) return false;
+    // A face (u, a, b) and a face (v, a, b) would become the same face.
+    for (uint32_t i = row_start_[u]; i < row_start_[u + 1]; ++i) {
+      const auto& t = faces_[rows_[i]];
+      if (dead_[rows_[i]] || Contains(t, v)) continue;
+      for (uint32_t j = row_start_[v]; j < row_start_[v + 1]; ++j) {
+        const auto& s = faces_[rows_[j]];
+        if (dead_[rows_[j]] || Contains(s, u)) continue;
+        int same = 0;
+        for (uint32_t x : t) same += x != u && Contains(s, x);
+        if (same == 2) return false;
+      }
+    }
+    // No surrounding face may flip or become degenerate.
+    for (uint32_t x : {u, v}) {
+      for (uint32_t i = row_start_[x]; i < row_start_[x + 1]; ++i) {
+        const auto& t = faces_[rows_[i]];
+        if (dead_[rows_[i]] || (Contains(t, u) && Contains(t, v))) continue;
+        std::array<Vec3, 3> p = {pos_[t[0]], pos_[t[1]], pos_[t[2]]};
+        const Vec3 before = (p[1] - p[0]).cross(p[2] - p[0]);
+        for (int k = 0; k < 3; ++k) {
+          if (t[k] == x) p[k] = place;
+        }
+        const Vec3 after = (p[1] - p[0]).cross(p[2] - p[0]);
+        if (!(before.dot(after) > 0.0)) return false;
+      }
+    }
+    return true;
+  }
+
+  // One pass of independent collapses; returns how many were made.
+  size_t Pass(size_t target) {
+    const size_t excess = faces_.size() - target;  // faces to remove
+    cands_.clear();
+    for (size_t i = 0; i < edges_.size(); ++i) {
+      const uint32_t a = static_cast<uint32_t>(edges_[i] >> 32);
+      const uint32_t b = static_cast<uint32_t>(edges_[i]);
+      if (complex_[a] || complex_[b] || edge_faces_[i] > 2) continue;
+      if (edge_faces_[i] == 2 && border_[a] && border_[b]) continue;  // would pinch the surface
+      const Quadric q = quadrics_[a] + quadrics_[b];
+      const Vec3 p = Placement(q, pos_[a], pos_[b]);
+      cands_.push_back({std::max(0.0, q.Eval(p)), edges_[i], p});
+    }
+    if (cands_.empty()) return 0;
+    locked_.assign(pos_.size(), 0);
+    dead_.assign(faces_.size(), 0);
+    removed_faces_ = 0;
+    // The cheapest `excess` candidates (about twice the collapses still needed, at least 1/32
+    // of all) are ordered and tried in order until the excess is gone; the others wait for a
+    // pass with fresh costs. When nearly all of those fail their checks (late passes, where
+    // the cheapest edges are often ones no collapse is allowed on), the next as many are
+    // ordered and tried, and so on.
+    const size_t chunk = std::min(cands_.size(), std::max<size_t>(excess, cands_.size() / 32));
+    const size_t enough = std::max<size_t>(1, chunk / 8);
+    size_t collapsed = 0;
+    for (size_t begin = 0;
+         begin < cands_.size() && removed_faces_ < excess && collapsed < enough;) {
+      const size_t end = std::min(cands_.size(), begin + chunk);
+      const auto first = cands_.begin() + static_cast<std::ptrdiff_t>(begin);
+      const auto last = cands_.begin() + static_cast<std::ptrdiff_t>(end);
+      std::nth_element(first, last - 1, cands_.end());
+      std::sort(first, last);
+      collapsed += TakeCollapses(begin, end, excess);
+      begin = end;
+    }
+    return collapsed;
+  }
+
+  // Collapses candidates [begin, end) in order while faces are in excess. Only the endpoints
+  // of a collapse are locked for the rest of the pass (their costs are stale); every check
+  // reads the current faces.
+  size_t TakeCollapses(size_t begin, size_t end, size_t excess) {
+    size_t collapsed = 0;
+    for (size_t c = begin; c < end && removed_faces_ < excess; ++c) {
+      const Candidate& cand = cands_[c];
+      const uint32_t a = static_cast<uint32_t>(cand.key >> 32);
+      const uint32_t b = static_cast<uint32_t>(cand.key);
+      if (locked_[a] || locked_[b]) continue;
+      if (!Valid(a, b, cand.place)) continue;
+      // Keep a (the smaller index), remove b: b's faces become a's, a's row gains them.
+      locked_[a] = locked_[b] = 1;
+      for (uint32_t i = row_start_[b]; i < row_start_[b + 1]; ++i) {
+        const uint32_t f = rows_[i];
+        if (dead_[f]) continue;
+        auto& t = faces_[f];
+        if (Contains(t, a)) {
+          dead_[f] = 1;
+          ++removed_faces_;
+          continue;
+        }
+        for (uint32_t& x : t) {
+          if (x == b) x = a;
+        }
+      }
+      pos_[a] = cand.place;
+      quadrics_[a] = quadrics_[a] + quadrics_[b];
+      ++collapsed;
+    }
+    return collapsed;
+  }
+
+  void Compact() {
+    size_t w = 0;
+    for (size_t f = 0; f < faces_.size(); ++f) {
+      if (!dead_[f]) faces_[w++] = faces_[f];
+    }
+    faces_.resize(w);
+  }
+
+  std::vector<Vec3> pos_;
+  std::vector<std::array<uint32_t, 3>> faces_;
+  std::vector<Quadric> quadrics_;
+  std::vector<uint32_t> row_start_, rows_;
+  std::vector<uint64_t> edges_;
+  std::vector<uint8_t> edge_faces_;
+  std::vector<uint8_t> border_, complex_;
+  std::vector<uint32_t> scratch_, scratch_count_;
+  std::vector<Candidate> cands_;
+  std::vector<uint8_t> locked_, dead_;
+  size_t removed_faces_ = 0;
+  std::vector<uint32_t> nu_, cu_, nv_, cv_;  // scratch of Valid
+};
+
+}  // namespace
+
+absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, int64_t target_faces,
+                                                    EdgeCollapseStats* stats) {
+  EdgeCollapseStats local;
+  if (stats == nullptr) stats = &local;
+  *stats = EdgeCollapseStats{};
+  if (target_faces < 4) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("target_faces must be at least 4, got ", target_faces));
+  }
+  const int64_t nv = mesh.num_vertices();
+  std::vector<std::array<uint32_t, 3>> faces;
+  faces.reserve(mesh.faces.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    for (int32_t v : t) {
+      if (v < 0 || v >= nv) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("face ", f, " references vertex ", v, " of ", nv));
+      }
+    }
+    // Zero-area faces carry no quadric and would only block collapses.
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
+        ExactlyDegenerate(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]])) {
+      continue;
+    }
+    faces.push_back(
+        {static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
+  }
+  if (faces.empty()) return absl::FailedPreconditionError("the mesh has no non-degenerate faces");
+  Collapser collapser(mesh.vertices, std::move(faces));
+  if (!collapser.Init()) {
+    return absl::FailedPreconditionError("the mesh is not an oriented edge-manifold");
+  }
+  collapser.Run(static_cast<size_t>(target_faces), stats);
+  TriangleMesh out = collapser.Extract();
+  for (const Vec3& p : out.vertices) {
+    if (!p.allFinite()) return absl::InternalError("simplification produced a non-finite vertex");
+  }
+  if (out.faces.empty()) return absl::InternalError("simplification left no faces");
+  return out;
+}
+
+}  // namespace graspd
