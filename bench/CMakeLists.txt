@@ -12,8 +12,17 @@ target_link_libraries(quality_benchmark PRIVATE benchmark::benchmark graspd_qhul
   graspd_test_support)
 graspd_set_warnings(quality_benchmark)
 
+# meshoptimizer's simplifier (Debian's libmeshoptimizer-dev), measured against the hierarchy's
+# own (hierarchy_benchmark, solver_benchmark --simplifier); benchmarks only.
+find_package(meshoptimizer CONFIG REQUIRED)
+add_library(graspd_bench_meshopt STATIC meshopt_simplification.cc)
+target_link_libraries(graspd_bench_meshopt PUBLIC graspd_common
+  PRIVATE graspd_cgal meshoptimizer::meshoptimizer)
+graspd_set_warnings(graspd_bench_meshopt)
+
 add_executable(solver_benchmark solver_benchmark.cc)
-target_link_libraries(solver_benchmark PRIVATE graspd_core graspd_bench_support)
+target_link_libraries(solver_benchmark PRIVATE graspd_core graspd_bench_support
+  graspd_bench_meshopt)
 graspd_set_warnings(solver_benchmark)
 
 # 2..8 contacts: the automatic neighbourhood against K-contact moves and the full product.
@@ -50,7 +59,8 @@ graspd_set_warnings(best_known)
 
 # Mesh hierarchy build times and scaling (core/hierarchy); see the usage at the top of the file.
 add_executable(hierarchy_benchmark hierarchy_benchmark.cc)
-target_link_libraries(hierarchy_benchmark PRIVATE graspd_hierarchy graspd_cgal graspd_bench_support)
+target_link_libraries(hierarchy_benchmark PRIVATE graspd_hierarchy graspd_cgal graspd_bench_support
+  graspd_bench_meshopt)
 target_compile_definitions(hierarchy_benchmark PRIVATE GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 graspd_set_warnings(hierarchy_benchmark)
 

@@ -11,6 +11,12 @@
 //                                            --repeats (default 7); every bundled mesh without
 //                                            --mesh
 //   --repeats N                              builds per size (default 7, 3 in --scaling)
+//   --simplifier edge|cgal|meshopt|compare   the levels' simplifier: edge (the default, core/
+//                                            hierarchy/edge_collapse.h), cgal (CGAL's, as
+//                                            before), meshopt (meshoptimizer, bench only);
+//                                            compare alternates builds with all three in one
+//                                            run and prints medians and ratios to cgal (bunny,
+//                                            --scaling, --mesh)
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -27,13 +33,16 @@
 #include <vector>
 
 #include "bench/bench_meshes.h"
+#include "bench/meshopt_simplification.h"
 #include "core/cgal/quadric_simplification.h"
+#include "core/hierarchy/edge_collapse.h"
 #include "core/hierarchy/mesh_hierarchy.h"
 #include "core/mesh/mesh_loader.h"
 
 namespace {
 
 using graspd::HierarchyOptions;
+using graspd::LevelSimplifier;
 using graspd::MeshHierarchy;
 using graspd::TriangleMesh;
 using Clock = std::chrono::steady_clock;
@@ -54,8 +63,23 @@ double ProcessCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-MeshHierarchy BuildOrDie(const TriangleMesh& mesh) {
-  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(mesh, HierarchyOptions{});
+// The simplifiers --simplifier chooses from, and which one it chose (or all, side by side).
+struct Simplifier {
+  const char* name;
+  HierarchyOptions options;
+};
+const Simplifier kSimplifiers[] = {
+    {"edge", {.simplifier = LevelSimplifier::kEdgeCollapse}},
+    {"cgal", {.simplifier = LevelSimplifier::kCgal}},
+    {"meshopt", {.simplify_override = &graspd::bench::SimplifyLevelWithMeshopt}},
+};
+constexpr int kNumSimplifiers = 3;
+int g_simplifier = 0;
+bool g_compare = false;
+
+MeshHierarchy BuildOrDie(const TriangleMesh& mesh,
+                         const HierarchyOptions& options = kSimplifiers[g_simplifier].options) {
+  absl::StatusOr<MeshHierarchy> h = MeshHierarchy::Build(mesh, options);
   if (!h.ok()) {
     std::fprintf(stderr, "build failed: %s\n", std::string(h.status().message()).c_str());
     std::exit(1);
@@ -76,6 +100,35 @@ struct Timing {
   double wall = 0;  // median seconds
   double cpu = 0;   // median process CPU seconds
 };
+
+// Every simplifier on `mesh`, builds alternating (edge, cgal, meshopt, edge, ...) so that all
+// see the same machine load; prints medians, ratios to cgal and every hierarchy's levels.
+void CompareBuilds(const TriangleMesh& mesh, int repeats) {
+  std::vector<double> wall[kNumSimplifiers], cpu[kNumSimplifiers];
+  MeshHierarchy last[kNumSimplifiers];
+  for (int r = 0; r < repeats; ++r) {
+    for (int k = 0; k < kNumSimplifiers; ++k) {
+      const double c0 = ProcessCpuSeconds();
+      const auto t0 = Clock::now();
+      MeshHierarchy h = BuildOrDie(mesh, kSimplifiers[k].options);
+      wall[k].push_back(Seconds(t0, Clock::now()));
+      cpu[k].push_back(ProcessCpuSeconds() - c0);
+      if (r + 1 == repeats) last[k] = std::move(h);
+    }
+  }
+  for (int k = 0; k < kNumSimplifiers; ++k) {
+    std::printf(
+        "  %-7s build: median %.1f ms wall (min %.1f, max %.1f), median CPU %.1f ms over %d "
+        "runs, ByteSize %.1f MB; cgal / %s: wall %.2fx, CPU %.2fx\n",
+        kSimplifiers[k].name, 1e3 * Median(wall[k]),
+        1e3 * *std::min_element(wall[k].begin(), wall[k].end()),
+        1e3 * *std::max_element(wall[k].begin(), wall[k].end()), 1e3 * Median(cpu[k]), repeats,
+        last[k].ByteSize() / 1e6, kSimplifiers[k].name, Median(wall[1]) / Median(wall[k]),
+        Median(cpu[1]) / Median(cpu[k]));
+    std::printf("  %-7s", kSimplifiers[k].name);
+    PrintLevels(last[k]);
+  }
+}
 
 // Medians of `repeats` builds of `mesh`.
 Timing TimeBuilds(const TriangleMesh& mesh, int repeats, MeshHierarchy* last) {
@@ -113,9 +166,9 @@ void StageBreakdown(const TriangleMesh& mesh_O) {
       const auto b = Clock::now();
       const double c1 = ProcessCpuSeconds();
       if (!alt.ok() || (split && !stats.split)) continue;
-      std::printf("  simplify %d -> %d (target %lld) %s: %.1f ms wall, %.1f ms CPU",
+      std::printf("  simplify %d -> %d (target %lld) %-10s: %.1f ms wall, %.1f ms CPU",
                   levels.back().num_faces(), alt->num_faces(), static_cast<long long>(target),
-                  split ? "two halves" : "serial    ", 1e3 * Seconds(a, b), 1e3 * (c1 - c0));
+                  split ? "cgal split" : "cgal", 1e3 * Seconds(a, b), 1e3 * (c1 - c0));
       if (split) {
         std::printf(" (cut %lld edges, stitched %lld faces)",
                     static_cast<long long>(stats.cut_edges),
@@ -123,7 +176,32 @@ void StageBreakdown(const TriangleMesh& mesh_O) {
       }
       std::printf("\n");
     }
-    absl::StatusOr<TriangleMesh> next = graspd::SimplifyByQuadrics(levels.back(), target);
+    for (int k : {0, 2}) {
+      const double c0 = ProcessCpuSeconds();
+      const auto a = Clock::now();
+      graspd::EdgeCollapseStats edge_stats;
+      absl::StatusOr<TriangleMesh> fast =
+          k == 0 ? graspd::SimplifyByEdgeCollapse(levels.back(), target, &edge_stats)
+                 : graspd::bench::SimplifyOntoInputVertices(levels.back(), target);
+      const auto b = Clock::now();
+      const double c1 = ProcessCpuSeconds();
+      if (fast.ok()) {
+        std::printf("  simplify %d -> %d (target %lld) %-10s: %.1f ms wall, %.1f ms CPU",
+                    levels.back().num_faces(), fast->num_faces(), static_cast<long long>(target),
+                    kSimplifiers[k].name, 1e3 * Seconds(a, b), 1e3 * (c1 - c0));
+        if (k == 0) {
+          std::printf(" (%d passes, %lld collapses, %lld vertices locked)", edge_stats.passes,
+                      static_cast<long long>(edge_stats.collapses),
+                      static_cast<long long>(edge_stats.locked_vertices));
+        }
+        std::printf("\n");
+      } else {
+        std::printf("  %s: %s\n", kSimplifiers[k].name,
+                    std::string(fast.status().message()).c_str());
+      }
+    }
+    // The next level as the default build makes it.
+    absl::StatusOr<TriangleMesh> next = graspd::SimplifyByEdgeCollapse(levels.back(), target);
     if (!next.ok()) break;
     levels.push_back(*std::move(next));
   }
@@ -145,6 +223,7 @@ int Bunny(int repeats) {
   const TriangleMesh mesh = LoadOrDie("stanford-bunny.obj");
   std::printf("bunny: %d faces, %d vertices (load %.1f ms)\n", mesh.num_faces(),
               mesh.num_vertices(), 1e3 * Seconds(t0, Clock::now()));
+  if (g_compare) CompareBuilds(mesh, repeats);
   MeshHierarchy h;
   std::vector<double> times, cpu;
   for (int r = 0; r < repeats; ++r) {
@@ -155,9 +234,10 @@ int Bunny(int repeats) {
     cpu.push_back(ProcessCpuSeconds() - c0);
   }
   std::printf(
-      "  build (u=4, o=100): median %.1f ms wall over %d runs (min %.1f, max %.1f); "
+      "  build (u=4, o=100, %s): median %.1f ms wall over %d runs (min %.1f, max %.1f); "
       "median CPU %.1f ms\n",
-      1e3 * Median(times), repeats, 1e3 * *std::min_element(times.begin(), times.end()),
+      kSimplifiers[g_simplifier].name, 1e3 * Median(times), repeats,
+      1e3 * *std::min_element(times.begin(), times.end()),
       1e3 * *std::max_element(times.begin(), times.end()), 1e3 * Median(cpu));
   PrintLevels(h);
   std::printf("  ByteSize %.1f MB, serialised %.1f MB\n", h.ByteSize() / 1e6,
@@ -200,6 +280,11 @@ int Scaling(int repeats) {
     TriangleMesh mesh = LoadOrDie(s.mesh);
     for (int k = 0; k <= s.max_subdiv; ++k) {
       if (k > 0) mesh = SubdivideMidpoint(mesh);
+      if (g_compare) {
+        std::printf("%-16s x4^%d %10d\n", s.mesh, k, mesh.num_faces());
+        CompareBuilds(mesh, repeats);
+        continue;
+      }
       MeshHierarchy h;
       const Timing t = TimeBuilds(mesh, repeats, &h);
       std::printf("%-16s x4^%d %10d %16.1f %16.1f\n", s.mesh, k, mesh.num_faces(), 1e3 * t.wall,
@@ -219,6 +304,10 @@ int One(const std::string& mesh_name, int subdiv, bool build, bool stages, int r
     return 0;
   }
   if (!build) return 0;
+  if (g_compare) {
+    CompareBuilds(mesh, repeats);
+    return 0;
+  }
   MeshHierarchy h;
   const Timing t = TimeBuilds(mesh, repeats, &h);
   std::printf("  build: median %.1f ms wall, %.1f ms CPU over %d runs, ByteSize %.1f MB\n",
@@ -280,11 +369,23 @@ int main(int argc, char** argv) {
       subdiv = std::atoi(argv[++i]);
     } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
+    } else if (a == "--simplifier" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      g_compare = v == "compare";
+      g_simplifier = -1;
+      for (int k = 0; k < kNumSimplifiers; ++k) {
+        if (v == kSimplifiers[k].name || g_compare) g_simplifier = g_compare ? 0 : k;
+      }
+      if (g_simplifier < 0) {
+        std::fprintf(stderr, "--simplifier must be edge, cgal, meshopt or compare\n");
+        return 2;
+      }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--scaling | --load [--mesh NAME] | --mesh NAME [--subdiv K] "
-                   "[--no-build | --stages]] [--repeats N]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--scaling | --load [--mesh NAME] | --mesh NAME [--subdiv K] "
+          "[--no-build | --stages]] [--repeats N] [--simplifier edge|cgal|meshopt|compare]\n",
+          argv[0]);
       return 2;
     }
   }

@@ -1,8 +1,11 @@
 // Solver vs. the random-sampling baseline on one mesh, side by side in one process, one core.
 // Prints per-seed rows and medians. Usage:
 //   solver_benchmark [MESH] [--subdiv K] [--seeds N] [--samples N] [--r R]
+//                    [--simplifier edge|cgal|meshopt]
 // MESH is a bundled mesh name (default stanford-bunny.obj) or a path; --subdiv K splits every
 // face into 4, K times (the scaling study); --samples 0 skips the sampling baseline.
+// --simplifier picks the hierarchy's level simplifier (default edge, as in production; cgal the
+// one used before; meshopt meshoptimizer's, bench only).
 // Defaults: 20 seeds, 50,000 reachable samples, r = 0.133 (paper Sec. V-E).
 #include <algorithm>
 #include <chrono>
@@ -12,6 +15,7 @@
 #include <vector>
 
 #include "bench/bench_meshes.h"
+#include "bench/meshopt_simplification.h"
 #include "core/baselines/random_sampling.h"
 #include "core/search/multilevel_solver.h"
 
@@ -31,6 +35,7 @@ int main(int argc, char** argv) {
   int seeds = 20;
   int64_t samples = 50'000;
   double r = 0.133;
+  graspd::HierarchyOptions hierarchy_options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seeds" && i + 1 < argc) {
@@ -41,6 +46,16 @@ int main(int argc, char** argv) {
       subdiv = std::atoi(argv[++i]);
     } else if (a == "--r" && i + 1 < argc) {
       r = std::atof(argv[++i]);
+    } else if (a == "--simplifier" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v == "cgal") {
+        hierarchy_options.simplifier = graspd::LevelSimplifier::kCgal;
+      } else if (v == "meshopt") {
+        hierarchy_options.simplify_override = &graspd::bench::SimplifyLevelWithMeshopt;
+      } else if (v != "edge") {
+        std::fprintf(stderr, "--simplifier must be edge, cgal or meshopt\n");
+        return 2;
+      }
     } else {
       mesh_path = a;
     }
@@ -48,8 +63,10 @@ int main(int argc, char** argv) {
   const graspd::TriangleMesh mesh = graspd::bench::Subdivided(mesh_path, subdiv);
   graspd::SolverParameters params;
   params.reach_bound = r;
+  hierarchy_options.coarsening_steps = params.coarsening_steps;
+  hierarchy_options.top_faces = params.top_faces;
   const auto build_start = std::chrono::steady_clock::now();
-  auto hierarchy = graspd::MeshHierarchy::Build(mesh, {params.coarsening_steps, params.top_faces});
+  auto hierarchy = graspd::MeshHierarchy::Build(mesh, hierarchy_options);
   if (!hierarchy.ok()) {
     std::fprintf(stderr, "%s\n", std::string(hierarchy.status().message()).c_str());
     return 1;

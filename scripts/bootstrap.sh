@@ -7,6 +7,7 @@ PACKAGES=(
   ccache  # scripts/compiler-cache.sh: rebuilds compile only what changed
   libabsl-dev libeigen3-dev libassimp-dev libcgal-dev libqhull-dev libnanoflann-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
+  libmeshoptimizer-dev  # bench/ only: meshoptimizer's simplifier, measured against ours
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev
   python3 python3-grpcio python3-protobuf libhiredis-dev redis-server
   libcivetweb-dev  # graspd --metrics_address: the Prometheus /metrics HTTP endpoint
