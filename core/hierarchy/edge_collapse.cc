@@ -13,7 +13,7 @@
 //
 // Instead of one priority queue updated after every collapse (what dominates CGAL's time),
 // the collapses are made in passes: each pass builds vertex -> face rows of the current mesh,
-// costs every edge afresh, orders the cheapest ones (about twice as many as collapses are still
+// costs every edge afresh, orders the cheapest ones (half as many as collapses are still
 // needed) by (cost, vertex pair) and collapses them in that order, skipping an edge whose
 // endpoint an earlier collapse of the pass already moved or removed (its cost is stale) and
 // checking every rule on the faces as they are at that moment. Passes repeat until the target
@@ -39,6 +39,11 @@ namespace graspd {
 namespace {
 
 constexpr size_t kMaxValence = 20;
+// A pass orders the cheapest (faces in excess) / kChunkDivisor edges, i.e. half as many as
+// collapses are still needed on a closed mesh. Larger chunks mean fewer passes but collapses
+// further from the global cheapest-first order: on the bunny, median Q of 100 solver runs was
+// 0.0367 with divisor 1, 0.0485 with 4 (CGAL's levels: 0.0447), for 20 % more time than 1.
+constexpr size_t kChunkDivisor = 4;
 constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
@@ -354,12 +359,13 @@ class Collapser {
     locked_.assign(pos_.size(), 0);
     dead_.assign(faces_.size(), 0);
     removed_faces_ = 0;
-    // The cheapest `excess` candidates (about twice the collapses still needed, at least 1/32
-    // of all) are ordered and tried in order until the excess is gone; the others wait for a
-    // pass with fresh costs. When nearly all of those fail their checks (late passes, where
-    // the cheapest edges are often ones no collapse is allowed on), the next as many are
-    // ordered and tried, and so on.
-    const size_t chunk = std::min(cands_.size(), std::max<size_t>(excess, cands_.size() / 32));
+    // The cheapest excess / kChunkDivisor candidates (at least 1/32 of all) are ordered and
+    // tried in order until the excess is gone; the others wait for a pass with fresh costs.
+    // When nearly all of those fail their checks (late passes, where the cheapest edges are
+    // often ones no collapse is allowed on), the next as many are ordered and tried, and so on.
+    const size_t chunk =
+        std::min(cands_.size(),
+                 std::max<size_t>(std::max<size_t>(1, excess / kChunkDivisor), cands_.size() / 32));
     const size_t enough = std::max<size_t>(1, chunk / 8);
     size_t collapsed = 0;
     for (size_t begin = 0;
