@@ -18,6 +18,7 @@ find_package(meshoptimizer CONFIG REQUIRED)
 add_library(graspd_bench_meshopt STATIC meshopt_simplification.cc)
 target_link_libraries(graspd_bench_meshopt PUBLIC graspd_common
   PRIVATE graspd_cgal meshoptimizer::meshoptimizer)
+graspd_include_root(graspd_bench_meshopt)
 graspd_set_warnings(graspd_bench_meshopt)
 
 add_executable(solver_benchmark solver_benchmark.cc)
