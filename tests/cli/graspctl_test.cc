@@ -104,7 +104,17 @@ TEST(GraspctlPlan, PrintsEveryLevelAndWritesTheDocumentedJson) {
                           "force_closed", "evaluations", "seconds"}) {
     EXPECT_TRUE(final_grasp.contains(key)) << key;
   }
-  EXPECT_EQ(final_grasp["faces"], plan["levels"].back()["grasp_faces"]);
+  // Strict reach: the answer is the last climb's end when that is reachable, else the best
+  // reachable grasp the run evaluated (with the edge collapser's levels, this run's climbs end
+  // at R = 0.3007, just beyond r).
+  const auto& last_level = plan["levels"].back();
+  EXPECT_LE(final_grasp["R"].get<double>(), 0.3);
+  EXPECT_TRUE(final_grasp["reachable"].get<bool>());
+  if (last_level["R"].get<double>() <= 0.3) {
+    EXPECT_EQ(final_grasp["faces"], last_level["grasp_faces"]);
+  } else {
+    EXPECT_NE(final_grasp["faces"], last_level["grasp_faces"]);
+  }
   EXPECT_EQ(plan["runs"].size(), 2u);
   EXPECT_EQ(plan["parameters"]["r"], 0.3);
   // The best run really is the best.

@@ -119,12 +119,18 @@ test('plan on spot with restarts=2 streams every level of every run, top first, 
       assert.ok(u.grasp.faces.every((f) => f >= 0 && f < u.level_faces), `faces ${u.grasp.faces} on level ${u.level}`);
       assert.equal(u.path.length, u.moves + 1);
     }
-    // The run's last (level-0) update is its final grasp.
+    // Strict reach: the run's answer is its last (level-0) climb's end when that is reachable,
+    // else the best reachable grasp the run evaluated.
     const last = levels[levels.length - 1];
     const runResult = result.runs[run];
     assert.equal(runResult.run, run);
-    assert.deepEqual(last.grasp.faces, runResult.final_grasp.faces);
-    assert.equal(last.grasp.theta, runResult.final_grasp.theta);
+    assert.equal(runResult.final_grasp.reachable, true);
+    if (last.grasp.reachable) {
+      assert.deepEqual(last.grasp.faces, runResult.final_grasp.faces);
+      assert.equal(last.grasp.theta, runResult.final_grasp.theta);
+    } else {
+      assert.notDeepEqual(last.grasp.faces, runResult.final_grasp.faces);
+    }
   }
   assert.deepEqual(new Set(updates.map((u) => u.run)), new Set([0, 1]));
 

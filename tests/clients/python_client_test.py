@@ -99,9 +99,15 @@ class PythonClientTest(unittest.TestCase):
                 self.assertEqual(update.grasp.level, update.level)
                 self.assertEqual(len(update.grasp.faces), 3)
                 self.assertEqual(len(update.path), update.moves + 1)
-            self.assertEqual(list(levels[-1].grasp.faces),
-                             list(result.runs[run].final_grasp.faces))
-            self.assertEqual(levels[-1].grasp.theta, result.runs[run].final_grasp.theta)
+            # Strict reach: a run's answer is its last (level-0) climb's end when that is
+            # reachable, else the best reachable grasp the run evaluated.
+            last, final = levels[-1].grasp, result.runs[run].final_grasp
+            self.assertTrue(final.reachable)
+            if last.reachable:
+                self.assertEqual(list(last.faces), list(final.faces))
+                self.assertEqual(last.theta, final.theta)
+            else:
+                self.assertNotEqual(list(last.faces), list(final.faces))
 
         self.assertEqual([run.run for run in result.runs], list(range(restarts)))
         thetas = [run.final_grasp.theta for run in result.runs]

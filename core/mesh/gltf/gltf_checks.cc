@@ -15,6 +15,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "nlohmann/json.hpp"
 
 namespace graspd {
@@ -321,11 +322,12 @@ absl::Status CheckAccessors(const Json& doc, const AccessorIndex& accessors, int
   // Indices (3 per face) and a few attributes of up to 3 vertices per face, with room to spare.
   const double budget = 16.0 * static_cast<double>(std::max<int64_t>(max_faces, 0)) + 1e6;
   if (elements > budget) {
+    // Printed as whole numbers without a cast: declared counts go up to 2^64, past int64.
     return absl::ResourceExhaustedError(absl::StrCat(
-        "the glTF's primitives name accessors of ", static_cast<int64_t>(elements),
+        "the glTF's primitives name accessors of ", absl::StrFormat("%.0f", elements),
         " elements in all (an accessor counts once per primitive naming it: it is copied for "
         "each), more than the ",
-        static_cast<int64_t>(budget), " a mesh of at most ", max_faces,
+        absl::StrFormat("%.0f", budget), " a mesh of at most ", max_faces,
         " triangles needs; send a smaller mesh, or ask the operator to raise --max_faces"));
   }
   return absl::OkStatus();

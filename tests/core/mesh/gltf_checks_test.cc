@@ -130,6 +130,19 @@ TEST(GltfChecksTest, AccessorsCopiedPerPrimitiveMustFitTheFaceBudget) {
   EXPECT_TRUE(Check(many, 100'000).ok());
 }
 
+// A declared count past int64 (10^19 fits uint64) is refused with the number as written; it
+// was cast to int64 for the message (undefined behaviour, found by mesh_upload_fuzzer).
+TEST(GltfChecksTest, ACountPastInt64IsRefusedWithItsValue) {
+  std::string huge = Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])",
+                          R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])");
+  absl::StrReplaceAll(
+      {{R"("count": 3, "type": "VEC3")", R"("count": 10000000000000000000, "type": "VEC3")"}},
+      &huge);
+  const absl::Status s = Check(huge, 1000);
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
+  EXPECT_THAT(s.message(), AllOf(HasSubstr("10000000000000000000"), HasSubstr("1016000")));
+}
+
 TEST(GltfChecksTest, PrimitivesAreCapped) {
   const auto with_primitives = [](size_t n) {
     std::string primitives = "[{\"primitives\": [";
