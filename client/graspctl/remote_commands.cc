@@ -143,22 +143,6 @@ MeshSummary SummaryFromProto(const std::string& file, const v1::MeshStats& stats
   return mesh;
 }
 
-v1::InitMethod InitMethodToProto(InitMethod init) {
-  switch (init) {
-    case InitMethod::kKMeans:
-      return v1::INIT_METHOD_KMEANS;
-    case InitMethod::kGiven:
-      return v1::INIT_METHOD_GIVEN;
-    case InitMethod::kCoarseBest:
-      return v1::INIT_METHOD_COARSE_BEST;
-    case InitMethod::kPolish:  // never a request's
-      break;
-    case InitMethod::kRandom:
-      break;
-  }
-  return v1::INIT_METHOD_RANDOM;
-}
-
 bool WriteJsonOrSay(const std::string& command, const CommandLine& cl, const nlohmann::json& j) {
   if (!cl.Has("json")) return true;
   const std::string out = cl.GetString("json", "");
@@ -187,7 +171,7 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
 
   v1::PlanRequest request;
   client::SolverParametersToProto(params, request.mutable_parameters());
-  request.set_init_method(InitMethodToProto(options.init));
+  request.set_init_method(InitMethodForRequest(options.init));
   for (int32_t face : options.initial_faces) request.add_initial_faces(face);
   request.set_restarts(options.restarts);
   request.set_seed(options.seed);
@@ -471,7 +455,9 @@ std::vector<std::string> ServerAddresses(const CommandLine& cl) {
   }
   return addresses;
 }
-v1::InitMethod InitMethodForRequest(InitMethod init) { return InitMethodToProto(init); }
+// The request form's starts (random, k-means, given, coarse) map one to one; a polish is never
+// a request's start, and the server refuses it if one ever is.
+v1::InitMethod InitMethodForRequest(InitMethod init) { return wire::InitMethodToProto(init); }
 RestartsResult RestartsFromOutcome(const client::PlanOutcome& plan) {
   return RestartsFromProto(plan);
 }

@@ -24,19 +24,11 @@ void SupportTable::AddDirection(const Vec6& u, LevelObjective& objective) {
   ++num_dirs_;
 }
 
-double SupportTable::UpperBound(const int* local, int m) const {
-  double bound = std::numeric_limits<double>::infinity();
-  const size_t stride = faces_.size();
-  const double* row = values_.data();
-  for (int d = 0; d < num_dirs_; ++d, row += stride) {
-    double h = row[local[0]];
-    for (int i = 1; i < m; ++i) h = std::max(h, row[local[i]]);
-    bound = std::min(bound, h);
-  }
-  return bound;
-}
-
-double SupportTable::UpperBoundUnlessBelow(const int* local, int m, double floor) const {
+// min over directions of max over the contacts, newest directions first. A minimum does not
+// depend on the order it is taken in, so with or without the early exit the value is the same
+// double; the exit is a template parameter so that the hill climb's bound has no extra branch.
+template <bool kStopBelowFloor>
+double SupportTable::MinOverDirections(const int* local, int m, double floor) const {
   double bound = std::numeric_limits<double>::infinity();
   const size_t stride = faces_.size();
   for (int d = num_dirs_ - 1; d >= 0; --d) {
@@ -44,9 +36,17 @@ double SupportTable::UpperBoundUnlessBelow(const int* local, int m, double floor
     double h = row[local[0]];
     for (int i = 1; i < m; ++i) h = std::max(h, row[local[i]]);
     bound = std::min(bound, h);
-    if (bound < floor) return bound;
+    if (kStopBelowFloor && bound < floor) return bound;
   }
   return bound;
+}
+
+double SupportTable::UpperBound(const int* local, int m) const {
+  return MinOverDirections<false>(local, m, 0.0);
+}
+
+double SupportTable::UpperBoundUnlessBelow(const int* local, int m, double floor) const {
+  return MinOverDirections<true>(local, m, floor);
 }
 
 }  // namespace graspd

@@ -37,6 +37,9 @@ class SupportTable {
   double UpperBoundUnlessBelow(const int* local, int m, double floor) const;
 
  private:
+  template <bool kStopBelowFloor>
+  double MinOverDirections(const int* local, int m, double floor) const;
+
   std::vector<int32_t> faces_;
   std::vector<double> values_;  // [direction][face]
   int num_dirs_ = 0;
