@@ -46,6 +46,18 @@ int64_t MaxFinerCoarseTuples(const PlanBudget& budget) {
   return limit;
 }
 
+// The level the random start of the run k places after the fixed starts is drawn on: the levels
+// from the top down to level 1 in turn (by run index, so an evaluation budget's answer does not
+// depend on the workers). Runs from the top alone end in few distinct optima, since the descent
+// from 100 faces is deterministic; a start drawn on a finer level reaches basins the top level has
+// lost (on the fandisk at r = 0.5, random starts on the 336-face level found Q = 0.266 in 25 runs,
+// where 100 from the top stay at 0.221), and its run climbs fewer levels. Level 0 is left out: a
+// climb from a random grasp of the full mesh takes many small steps.
+int RandomStartLevel(const MeshHierarchy& hierarchy, int k) {
+  const int top = hierarchy.num_levels() - 1;
+  return top == 0 ? 0 : top - k % top;
+}
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -262,9 +274,17 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
           start_level = fixed_levels[i];
           seed = options.seed;
         } else {
+          start_level = RandomStartLevel(hierarchy, i - static_cast<int>(fixed_starts.size()));
           SeededRandom random(seed);
-          absl::StatusOr<GraspFaces> g = RandomGrasp(top_surface, params.contacts, random);
-          if (g.ok()) initial = std::move(*g);
+          absl::StatusOr<GraspFaces> g =
+              RandomGrasp(hierarchy.level(start_level).contacts, params.contacts, random);
+          if (g.ok()) {
+            initial = std::move(*g);
+          } else {  // too few usable faces there: the top level has enough (checked above)
+            start_level = top;
+            SeededRandom again(seed);
+            initial = RandomGrasp(top_surface, params.contacts, again).value();
+          }
         }
         SolveOptions solve;
         solve.init = kind;

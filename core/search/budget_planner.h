@@ -8,7 +8,9 @@
 // Starts, in run order: the caller's faces (if given), then a coarse level's best grasps per
 // k-means cluster combination (CoarseStarts: the top level, or at small r a finer one, searched
 // exhaustively; the finer the level, the larger the budget must be), then
-// seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys.
+// seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys, drawn on
+// the levels from the top down to level 1 in turn (the run k places after the fixed starts on
+// level top - k mod top) and refined down from there.
 #pragma once
 
 #include <cstdint>

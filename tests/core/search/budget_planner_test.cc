@@ -84,6 +84,34 @@ TEST(BudgetPlanner, BestUpdatesOnlyImproveAndTheLastIsTheAnswer) {
   }
 }
 
+// The run k places after the fixed starts (the coarse ones here), if random, starts on level
+// top - k mod top (the polish takes one place in that order) and climbs from there down.
+TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  const int top = h.num_levels() - 1;
+  ASSERT_GE(top, 2);
+  SolverParameters params;
+  params.reach_bound = 0.133;
+  ThreadExecutor threads(2);
+  auto plan = PlanWithinBudget(
+      h, params, {.seed = 3, .budget = {.evaluations = 25'000}, .workers = 2}, threads);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const auto fixed =
+      std::count_if(plan->runs.runs.begin(), plan->runs.runs.end(),
+                    [](const RunResult& r) { return r.start == InitMethod::kCoarseBest; });
+  int k = 0;
+  for (const RunResult& run : plan->runs.runs) {
+    if (run.start != InitMethod::kRandom) continue;
+    const int level = top - static_cast<int>(run.run - fixed) % top;
+    ASSERT_FALSE(run.levels.empty()) << "run " << run.run;
+    EXPECT_EQ(run.levels.front().level, level) << "run " << run.run;
+    EXPECT_EQ(static_cast<int>(run.levels.size()), level + 1) << "run " << run.run;
+    EXPECT_EQ(run.levels.back().level, 0) << "run " << run.run;
+    ++k;
+  }
+  EXPECT_GE(k, 2 * top) << "the budget bought too few random runs to see every level twice";
+}
+
 TEST(BudgetPlanner, ATimeBudgetEndsWithAnAnswerAndTheCallersStopWithAnError) {
   const MeshHierarchy& h = BundledHierarchy("stanford-bunny.obj");
   SolverParameters params;
