@@ -73,7 +73,11 @@ absl::StatusOr<std::shared_ptr<const MeshRecord>> MeshStore::Load(const std::str
 
 absl::StatusOr<MeshPutResult> MeshStore::Put(absl::string_view bytes, MeshFormat format,
                                              const StopToken* stop) {
-  std::string id = Sha256Hex(bytes);
+  return PutHashed(Sha256Hex(bytes), bytes, format, stop);
+}
+
+absl::StatusOr<MeshPutResult> MeshStore::PutHashed(std::string id, absl::string_view bytes,
+                                                   MeshFormat format, const StopToken* stop) {
   auto load = [&]() -> absl::StatusOr<std::shared_ptr<const MeshRecord>> {
     ASSIGN_OR_RETURN(std::shared_ptr<const MeshRecord> record, Load(id, bytes, format));
     // Valid bytes only, so other replicas can load them.

@@ -94,6 +94,10 @@ class MeshStore {
   // `stop` (optional) lets a caller waiting for a concurrent identical upload give up.
   absl::StatusOr<MeshPutResult> Put(absl::string_view bytes, MeshFormat format,
                                     const StopToken* stop = nullptr);
+  // Put for a caller that has hashed the bytes already (UploadMesh hashes each chunk as it
+  // arrives): `id` must be Sha256Hex(bytes).
+  absl::StatusOr<MeshPutResult> PutHashed(std::string id, absl::string_view bytes,
+                                          MeshFormat format, const StopToken* stop = nullptr);
 
   // The mesh stored under `id` (marked recently used), or nullptr if it was never uploaded
   // or has been evicted: the caller should ask the client to upload it again.

@@ -1,16 +1,22 @@
 // UploadMesh: a client stream of metadata, then the file's bytes in chunks, checked against
-// the limits as it comes; the mesh is loaded (or found already stored) on a pool worker.
+// the limits as it comes and hashed as it comes (the mesh id, the SHA-256 of the bytes, is ready
+// when the stream ends); the mesh is loaded (or found already stored) on a pool worker.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/content_hash.h"
 #include "server/proto_conversions.h"
 #include "server/rpc/service_context.h"
 
 namespace graspd::server {
 namespace {
+
+// The most an upload reserves before its bytes arrive; a larger one grows as they come.
+constexpr size_t kMaxReservedBytes = size_t{64} << 20;
 
 class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest> {
  public:
@@ -69,6 +75,12 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
                                  " bytes, more than this server's limit of ", limit,
                                  " bytes: send a smaller mesh")};
           }
+          // Room for what the client says it sends (at most the limit, checked above, and at
+          // most kMaxReservedBytes, whatever limit the server was given): the chunks are
+          // appended without reallocating. A stream that ends short of it is refused at its
+          // end, as without the reservation.
+          bytes_.reserve(
+              std::min({static_cast<size_t>(metadata_.total_bytes()), limit, kMaxReservedBytes}));
         }
         break;
       case v1::UploadMeshRequest::kChunk:
@@ -82,6 +94,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
                                " bytes: send a smaller mesh")};
         }
         bytes_.append(request_.chunk());
+        hasher_.Update(request_.chunk());
         break;
       default:
         return {grpc::StatusCode::INVALID_ARGUMENT,
@@ -114,7 +127,8 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
       absl::StatusOr<MeshFormat> format =
           MeshFormatFromProto(metadata_.format(), metadata_.file_name());
       if (!format.ok()) return ToGrpcStatus(format.status());
-      absl::StatusOr<MeshPutResult> put = service_.meshes.Put(bytes_, *format, &stop_);
+      absl::StatusOr<MeshPutResult> put =
+          service_.meshes.PutHashed(std::move(hasher_).HexDigest(), bytes_, *format, &stop_);
       if (!put.ok()) return ToGrpcStatus(put.status());
       const MeshRecord& record = *put->record;
       log_.mesh_id = record.id;
@@ -147,6 +161,7 @@ class UploadReactor final : public grpc::ServerReadReactor<v1::UploadMeshRequest
   bool has_metadata_ = false;
   v1::UploadMeshMetadata metadata_;
   std::string bytes_;
+  Sha256Hasher hasher_;  // of bytes_, chunk by chunk
   RequestLog log_;
   bool already_present_ = false;
   std::string load_ = "-";  // built / joined / cached once the mesh store answered

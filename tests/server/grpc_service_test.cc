@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/common/content_hash.h"
 #include "core/hierarchy/mesh_hierarchy.h"
@@ -547,6 +548,56 @@ TEST(GrpcServiceLimitsTest, AnUploadOverTheByteLimitIsRefusedWithTheLimit) {
   const grpc::Status status = Upload(server.stub(), SpotBytes(), "spot.obj", &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(status.error_message().find("1000"), std::string::npos) << status.error_message();
+}
+
+// The server reserves room for the declared size (at most its limit) and hashes the chunks as
+// they arrive: whatever the declaration, the stream's end compares it with what came, and the
+// id is the SHA-256 of the bytes sent.
+TEST(GrpcServiceLimitsTest, TheDeclaredSizeIsCheckedAgainstWhatArrivesUpToTheLimit) {
+  InProcessServer server;
+  GraspdServerOptions options = TestOptions();
+  options.max_upload_bytes = size_t{64} << 20;
+  ASSERT_TRUE(server.Start(options));
+  const std::string spot = SpotBytes();
+  const int64_t size = static_cast<int64_t>(spot.size());
+  const int64_t limit = static_cast<int64_t>(options.max_upload_bytes);
+  v1::UploadMeshResponse response;
+  for (const int64_t declared : {size + 1, size - 1, int64_t{0}, limit}) {
+    const grpc::Status status = Upload(server.stub(), spot, "spot.obj", &response, declared);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << declared;
+    EXPECT_EQ(status.error_message(),
+              absl::StrCat("the upload declared ", declared, " bytes but sent ", size));
+  }
+  const grpc::Status over = Upload(server.stub(), spot, "spot.obj", &response, limit + 1);
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(absl::StrContains(over.error_message(), absl::StrCat("declares ", limit + 1)))
+      << over.error_message();
+
+  // A server allowing 1 TiB: the declaration alone reserves no more than 64 MiB.
+  {
+    InProcessServer huge;
+    GraspdServerOptions huge_options = TestOptions();
+    huge_options.max_upload_bytes = size_t{1} << 40;
+    ASSERT_TRUE(huge.Start(huge_options));
+    const int64_t declared = int64_t{1} << 40;
+    const grpc::Status status = Upload(huge.stub(), spot, "spot.obj", &response, declared);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(),
+              absl::StrCat("the upload declared ", declared, " bytes but sent ", size));
+  }
+
+  // Nothing was stored; the same bytes declared right, and gzip-compressed, upload under the
+  // SHA-256 of what was sent.
+  v1::UploadMeshResponse plain;
+  ASSERT_TRUE(Upload(server.stub(), spot, "spot.obj", &plain).ok());
+  EXPECT_EQ(plain.mesh_id(), Sha256Hex(spot));
+  EXPECT_FALSE(plain.already_present());
+  const std::string gzipped = graspd::testing::Gzip(spot);
+  v1::UploadMeshResponse compressed;
+  const grpc::Status status = Upload(server.stub(), gzipped, "spot.obj", &compressed);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(compressed.mesh_id(), Sha256Hex(gzipped));
+  EXPECT_EQ(compressed.stats().faces(), kSpotFaces);
 }
 
 TEST(GrpcServiceLimitsTest, AFullQueueIsResourceExhaustedAtOnce) {

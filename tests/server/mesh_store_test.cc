@@ -38,6 +38,21 @@ TEST(MeshStoreTest, PutStoresTheLoadedMeshUnderItsSha256) {
   EXPECT_EQ(store.Get(record.id), put->record);
 }
 
+// PutHashed (UploadMesh hashes the chunks as they come) is Put with the hash given.
+TEST(MeshStoreTest, PutHashedIsPutUnderTheGivenSha256) {
+  MeshStore store;
+  const std::string bytes = CubeBytes();
+  absl::StatusOr<MeshPutResult> hashed = store.PutHashed(Sha256Hex(bytes), bytes, MeshFormat::kObj);
+  ASSERT_TRUE(hashed.ok()) << hashed.status();
+  EXPECT_FALSE(hashed->already_present);
+  EXPECT_EQ(hashed->record->id, Sha256Hex(bytes));
+  EXPECT_EQ(hashed->record->stats.faces, 12);
+  absl::StatusOr<MeshPutResult> put = store.Put(bytes, MeshFormat::kObj);
+  ASSERT_TRUE(put.ok()) << put.status();
+  EXPECT_TRUE(put->already_present);
+  EXPECT_EQ(put->record, hashed->record);
+}
+
 TEST(MeshStoreTest, SameBytesTwiceReturnTheExistingRecordWithoutLoading) {
   MeshStore store;
   const std::string bytes = CubeBytes();
