@@ -1,17 +1,24 @@
-// What the gRPC service costs and buys, measured against the real graspd binary (GRASPD_BINARY)
-// spawned on free 127.0.0.1 ports and driven through the generated stub. Prints per-seed /
-// per-round rows and medians; it is a harness, not a timed test. Three measurements:
+// What the gRPC service costs and buys, measured against the real graspd binary (the one built
+// with it, or $GRASPD_BINARY: another build's, to compare servers side by side) spawned on free
+// 127.0.0.1 ports and driven through the generated stub. Prints per-seed / per-round rows and
+// medians; it is a harness, not a timed test. Four measurements:
 //   latency     Plan through gRPC (graspd --workers 1, hierarchy cached) vs the same
 //               RunRestarts in this process, interleaved per seed; faces must be identical.
 //   cache       first Plan on a fresh server (hierarchy built) vs the second, identical Plan.
 //   throughput  a closed loop of --clients threads against --workers 1, then 2 (order
 //               alternating per pair), --pairs times; plans/s and the 2/1 ratio.
+//   upload      UploadMesh alone (hash, parse, validate, orient): a fresh server's first upload,
+//               then --rounds uploads of other bytes (the mesh plus an OBJ comment) to the same,
+//               warm server; --cold_rounds servers. Not run unless asked for (--only upload).
 // Usage:
 //   service_benchmark [--mesh NAME] [--seeds N] [--rounds N] [--cold_rounds N] [--pairs N]
-//                     [--requests N] [--clients N] [--r R] [--only latency|cache|throughput]
-//                     [--timeout_s S]
+//                     [--requests N] [--clients N] [--r R]
+//                     [--only latency|cache|throughput|upload]
+//                     [--chunk_kib K] [--timeout_s S]
 // MESH is a bundled mesh name (default stanford-bunny.obj) or a path. Defaults: 20 seeds
-// (1..N), 5 rounds, 5 cold rounds, 3 pairs, 200 requests, 4 clients, r = 0.133.
+// (1..N), 5 rounds, 5 cold rounds, 3 pairs, 200 requests, 4 clients, r = 0.133, uploads in
+// 256 KiB chunks (K = 256, the C++ client library's ClientOptions::chunk_bytes; the Python and
+// Node clients send 64 KiB).
 //
 // Child servers are stopped (SIGTERM, then SIGKILL after a bounded wait) on every exit path:
 // normal return, Fail(), fatal signals and the --timeout_s alarm; PR_SET_PDEATHSIG covers a
@@ -57,7 +64,12 @@ namespace v1 = graspd::v1;
 constexpr std::chrono::seconds kStartTimeout{20};
 constexpr std::chrono::milliseconds kTermTimeout{5000};
 constexpr std::chrono::seconds kCallTimeout{60};
-constexpr size_t kChunkBytes = 64 << 10;
+size_t g_chunk_bytes = size_t{256} << 10;  // --chunk_kib
+
+const char* GraspdBinary() {
+  const char* binary = std::getenv("GRASPD_BINARY");
+  return binary != nullptr && *binary != '\0' ? binary : GRASPD_BINARY;
+}
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -204,7 +216,7 @@ class Server {
  public:
   Server(int workers, int queue) : port_file_(g_port_file), log_file_(g_log_file) {
     std::remove(port_file_.c_str());
-    std::vector<std::string> args = {GRASPD_BINARY,           "--address", "127.0.0.1:0",
+    std::vector<std::string> args = {GraspdBinary(),          "--address", "127.0.0.1:0",
                                      "--port_file",           port_file_,  "--workers",
                                      std::to_string(workers), "--queue",   std::to_string(queue),
                                      "--grace_seconds",       "2"};
@@ -322,8 +334,8 @@ std::string UploadOrDie(v1::GraspPlanner::Stub& stub, const std::string& bytes,
   request.mutable_metadata()->set_file_name(file_name);
   request.mutable_metadata()->set_total_bytes(static_cast<int64_t>(bytes.size()));
   bool ok = writer->Write(request);
-  for (size_t offset = 0; ok && offset < bytes.size(); offset += kChunkBytes) {
-    request.set_chunk(bytes.substr(offset, kChunkBytes));
+  for (size_t offset = 0; ok && offset < bytes.size(); offset += g_chunk_bytes) {
+    request.set_chunk(bytes.data() + offset, std::min(g_chunk_bytes, bytes.size() - offset));
     ok = writer->Write(request);
   }
   writer->WritesDone();
@@ -398,7 +410,7 @@ struct Flags {
   int requests = 200;
   int clients = 4;
   double r = 0.133;
-  std::string only;  // "", "latency", "cache" or "throughput"
+  std::string only;  // "", "latency", "cache", "throughput" or "upload"
   int timeout_s = 1800;
 };
 
@@ -434,14 +446,19 @@ Flags ParseFlags(int argc, char** argv) {
       positive(&flags.requests);
     } else if (name == "--clients") {
       positive(&flags.clients);
+    } else if (name == "--chunk_kib") {
+      int kib = 0;
+      positive(&kib);
+      if (kib > 768) Fail("--chunk_kib must be at most 768 (graspd takes messages up to 1 MiB)");
+      g_chunk_bytes = static_cast<size_t>(kib) << 10;
     } else if (name == "--timeout_s") {
       positive(&flags.timeout_s);
     } else if (name == "--r") {
       flags.r = std::atof(value.c_str());
       if (!(flags.r > 0.0)) Fail("--r must be > 0");
     } else if (name == "--only") {
-      if (value != "latency" && value != "cache" && value != "throughput") {
-        Fail("--only must be latency, cache or throughput");
+      if (value != "latency" && value != "cache" && value != "throughput" && value != "upload") {
+        Fail("--only must be latency, cache, throughput or upload");
       }
       flags.only = value;
     } else {
@@ -721,6 +738,50 @@ ThroughputRun RunThroughput(const Flags& flags, const MeshInput& input, int work
   return run;
 }
 
+// ------------------------------------------------------------------------------------------
+// 4. UploadMesh alone
+// ------------------------------------------------------------------------------------------
+
+void MeasureUpload(const Flags& flags, const MeshInput& input) {
+  std::printf("\n== 4. UploadMesh: a fresh server's first upload, then %d of other bytes\n",
+              flags.rounds);
+  std::printf("load average %s\n", LoadAverage().c_str());
+  std::printf("%6s | %9s %9s | %9s %13s %13s\n", "server", "first_ms", "cpu_ms", "warm_ms",
+              "warm_cpu_ms", "client_cpu_ms");
+  std::vector<double> first, first_cpu, warm, warm_cpu, client_cpu;
+  for (int round = 0; round < flags.cold_rounds; ++round) {
+    Server server(/*workers=*/1, /*queue=*/16);
+    // Server CPU from /proc (10 ms ticks): per upload for the first, averaged over the warm
+    // ones; the client's (this process) from its clock.
+    double cpu = server.CpuSeconds();
+    Clock::time_point start = Clock::now();
+    UploadOrDie(server.stub(), input.bytes, input.file_name);
+    first.push_back(Seconds(start));
+    first_cpu.push_back(server.CpuSeconds() - cpu);
+    std::vector<double> times;
+    cpu = server.CpuSeconds();
+    const double client = ProcessCpuSeconds();
+    for (int k = 0; k < flags.rounds; ++k) {
+      const std::string bytes = input.bytes + "\n# graspd upload " + std::to_string(k) + "\n";
+      start = Clock::now();
+      UploadOrDie(server.stub(), bytes, input.file_name);
+      times.push_back(Seconds(start));
+    }
+    warm.push_back(Median(times));
+    warm_cpu.push_back((server.CpuSeconds() - cpu) / flags.rounds);
+    client_cpu.push_back((ProcessCpuSeconds() - client) / flags.rounds);
+    std::printf("%6d | %9.1f %9.0f | %9.1f %13.1f %13.1f\n", round, 1e3 * first.back(),
+                1e3 * first_cpu.back(), 1e3 * warm.back(), 1e3 * warm_cpu.back(),
+                1e3 * client_cpu.back());
+  }
+  std::printf(
+      "median first upload %.1f ms (server CPU %.0f ms), warm upload %.1f ms (server CPU %.1f "
+      "ms, client CPU %.1f ms)\n",
+      1e3 * Median(first), 1e3 * Median(first_cpu), 1e3 * Median(warm), 1e3 * Median(warm_cpu),
+      1e3 * Median(client_cpu));
+  std::printf("load average %s\n", LoadAverage().c_str());
+}
+
 void MeasureThroughput(const Flags& flags, const MeshInput& input) {
   std::printf("\n== 3. Throughput: %d client threads, closed loop, %d cached Plans per run\n",
               flags.clients, flags.requests);
@@ -783,12 +844,16 @@ int main(int argc, char** argv) {
 
   const std::string path = MeshPath(flags.mesh);
   MeshInput input{ReadFileOrDie(path), path.substr(path.rfind('/') + 1)};
-  std::printf("service_benchmark: mesh %s (%zu bytes), graspd %s, %u hardware threads\n",
-              path.c_str(), input.bytes.size(), GRASPD_BINARY, std::thread::hardware_concurrency());
+  std::printf(
+      "service_benchmark: mesh %s (%zu bytes, uploaded in %zu KiB chunks), graspd %s, %u "
+      "hardware threads\n",
+      path.c_str(), input.bytes.size(), g_chunk_bytes >> 10, GraspdBinary(),
+      std::thread::hardware_concurrency());
 
   if (flags.only.empty() || flags.only == "latency") MeasureLatency(flags, input);
   if (flags.only.empty() || flags.only == "cache") MeasureCache(flags, input);
   if (flags.only.empty() || flags.only == "throughput") MeasureThroughput(flags, input);
+  if (flags.only == "upload") MeasureUpload(flags, input);
 
   StopAllChildren();  // none should be left: every Server stopped at the end of its scope
   RemoveScratch();
