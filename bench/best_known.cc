@@ -4,11 +4,17 @@
 // is; the faces are committed so anyone can re-evaluate the Q (tests/bench/best_known_test.cc
 // does, with the fast evaluator and the qhull oracle).
 //
-// The searches use evaluation budgets, not wall time, so the output depends only on the
-// arguments: re-running the committed command reproduces the file bit for bit on any machine.
+// The searches use evaluation budgets, not wall time, so their results depend only on the
+// arguments and the code (the hierarchy's levels, the planner): the same command on the same
+// commit gives the same searches on any machine.
 //
 //   best_known [--evaluations N] [--meshes a.obj,b.obj] [--r 0.133,0.5] [--threads T]
-//              [--out FILE]
+//              [--keep-better PREVIOUS.json] [--out FILE]
+//
+// A best-known Q is a lower bound on the optimum, so it should only ever rise: with
+// --keep-better, an entry of PREVIOUS (same mesh, r, contacts, mu, cone edges) whose Q beats
+// this run's best is kept, grasp and provenance ("found_in": the command and commit that found
+// it), next to this run's searches. The committed faces let anyone re-evaluate every entry.
 //
 // Per mesh and bound, three budget searches of N exact evaluations each (default 1,000,000),
 // with the service's defaults (strict reach, m = 3, mu = 1, k = 8) and eta = 1, 2 and 3 for the
@@ -47,6 +53,7 @@ int main(int argc, char** argv) {
   const std::vector<int> etas = {1, 2, 3};
   int threads = 2;
   std::string out_path;
+  std::string previous_path;
   std::vector<std::string> command = {"best_known"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -82,16 +89,31 @@ int main(int argc, char** argv) {
       command.insert(command.end(), {a, v});
     } else if (a == "--threads") {
       threads = std::max(1, std::atoi(value().c_str()));  // does not change the output
+    } else if (a == "--keep-better") {
+      previous_path = value();
+      command.insert(command.end(), {a, previous_path});
     } else if (a == "--out") {
       out_path = value();
     } else {
       std::fprintf(stderr,
                    "usage: best_known [--evaluations N] [--meshes a.obj,b.obj] [--r 0.133,0.5] "
-                   "[--threads T] [--out FILE]\n");
+                   "[--threads T] [--keep-better PREVIOUS.json] [--out FILE]\n");
       return 2;
     }
   }
 
+  nlohmann::json previous = nlohmann::json::array();
+  if (!previous_path.empty()) {
+    std::ifstream in(previous_path);
+    nlohmann::json doc = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!in || doc.is_discarded() || !doc.contains("entries") || !doc["entries"].is_array()) {
+      std::fprintf(stderr, "best_known: --keep-better %s is not a best_known file\n",
+                   previous_path.c_str());
+      return 2;
+    }
+    previous = doc["entries"];
+  }
+  const std::string this_command = absl::StrJoin(command, " ");
   graspd::ThreadExecutor executor(threads);
   nlohmann::json entries = nlohmann::json::array();
   for (const std::string& name : meshes) {
@@ -138,23 +160,36 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "best_known: no reachable grasp on %s at r = %g\n", name.c_str(), r);
         return 1;
       }
-      entries.push_back({{"mesh", name},
-                         {"r", r},
-                         {"contacts", params.contacts},
-                         {"mu", params.friction.mu},
-                         {"cone_edges", params.friction.cone_edges},
-                         {"q", best.q},
-                         {"reachability", best.reachability},
-                         {"faces", best.faces},
-                         {"found_by", best_search},
-                         {"searches", searches}});
+      nlohmann::json entry = {{"mesh", name},
+                              {"r", r},
+                              {"contacts", params.contacts},
+                              {"mu", params.friction.mu},
+                              {"cone_edges", params.friction.cone_edges},
+                              {"q", best.q},
+                              {"reachability", best.reachability},
+                              {"faces", best.faces},
+                              {"found_by", best_search},
+                              {"found_in", this_command},
+                              {"searches", searches}};
+      for (const nlohmann::json& old : previous) {
+        const bool same = old.value("mesh", "") == name && old.value("r", 0.0) == r &&
+                          old.value("contacts", 0) == params.contacts &&
+                          old.value("mu", 0.0) == params.friction.mu &&
+                          old.value("cone_edges", 0) == params.friction.cone_edges;
+        if (!same || !(old.value("q", 0.0) > best.q)) continue;
+        for (const char* key : {"q", "reachability", "faces", "found_by"}) entry[key] = old[key];
+        entry["found_in"] = old.value("found_in", previous_path);
+        std::fprintf(stderr, "%s r=%.3f: kept %s's Q %.6f (this run's best: %.6f)\n", name.c_str(),
+                     r, previous_path.c_str(), old.value("q", 0.0), best.q);
+      }
+      entries.push_back(std::move(entry));
     }
   }
   nlohmann::json doc = {
       {"what",
        "Best-known Q_mu of a reachable level-0 grasp per bundled mesh and bound r (strict reach; "
        "faces are level-0 face indices, i.e. the mesh's own faces in file order)"},
-      {"command", absl::StrJoin(command, " ")},
+      {"command", this_command},
       {"evaluations_per_search", evaluations},
       {"entries", entries}};
   const std::string text = doc.dump(1) + "\n";
