@@ -94,6 +94,20 @@ void PrintLevels(const MeshHierarchy& h) {
                 static_cast<long long>(h.level(l).target_faces));
   }
   std::printf("%s\n", h.stopped_early() ? "  [stopped early]" : "");
+  // FNV-1a of every level's vertex doubles and face indices: equal hashes, identical levels.
+  std::printf("  level hashes:");
+  for (int l = 0; l < h.num_levels(); ++l) {
+    const TriangleMesh& m = h.level(l).mesh_N;
+    uint64_t hash = 1469598103934665603ull;
+    const auto mix = [&hash](const void* data, size_t bytes) {
+      const auto* p = static_cast<const unsigned char*>(data);
+      for (size_t i = 0; i < bytes; ++i) hash = (hash ^ p[i]) * 1099511628211ull;
+    };
+    for (const auto& v : m.vertices) mix(v.data(), 3 * sizeof(double));
+    for (const auto& f : m.faces) mix(f.data(), f.size() * sizeof(f[0]));
+    std::printf(" %016llx", static_cast<unsigned long long>(hash));
+  }
+  std::printf("\n");
 }
 
 struct Timing {
