@@ -31,14 +31,10 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/cgal/quadric_simplification.h"
+#include "core/common/simplification_input.h"
 
 namespace graspd::bench {
 namespace {
-
-bool ExactlyDegenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 n = (b - a).cross(c - a);
-  return n.x() == 0.0 && n.y() == 0.0 && n.z() == 0.0;
-}
 
 uint64_t EdgeKey(uint32_t a, uint32_t b) { return (static_cast<uint64_t>(a) << 32) | b; }
 
@@ -108,22 +104,13 @@ absl::StatusOr<TriangleMesh> SimplifyOntoInputVertices(const TriangleMesh& mesh,
         absl::StrCat("target_faces must be at least 4, got ", target_faces));
   }
   const int64_t nv = mesh.num_vertices();
+  absl::StatusOr<std::vector<char>> keep = NondegenerateFaceMask(mesh);
+  if (!keep.ok()) return keep.status();
   std::vector<unsigned int> indices;
   indices.reserve(mesh.faces.size() * 3);
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    const auto& t = mesh.faces[f];
-    for (int32_t v : t) {
-      if (v < 0 || v >= nv) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("face ", f, " references vertex ", v, " of ", nv));
-      }
-    }
-    // Zero-area faces carry no quadric and would only block collapses.
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
-        ExactlyDegenerate(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]])) {
-      continue;
-    }
-    for (int32_t v : t) indices.push_back(static_cast<unsigned int>(v));
+    if (!(*keep)[f]) continue;
+    for (int32_t v : mesh.faces[f]) indices.push_back(static_cast<unsigned int>(v));
   }
   if (indices.empty()) return absl::FailedPreconditionError("the mesh has no usable faces");
   std::vector<float> positions(static_cast<size_t>(nv) * 3);

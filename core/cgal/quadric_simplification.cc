@@ -57,6 +57,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/simplification_input.h"
 
 namespace graspd {
 namespace {
@@ -92,11 +93,6 @@ class FaceCountStop {
  private:
   size_t target_;
 };
-
-bool ExactlyDegenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 n = (b - a).cross(c - a);
-  return n.x() == 0.0 && n.y() == 0.0 && n.z() == 0.0;
-}
 
 Vec3 ToVec3(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
 
@@ -462,22 +458,9 @@ absl::StatusOr<TriangleMesh> SimplifyUnguarded(const TriangleMesh& mesh, int64_t
     return absl::InvalidArgumentError(
         absl::StrCat("target_faces must be at least 4, got ", target_faces));
   }
-  const int64_t nv = mesh.num_vertices();
-  std::vector<char> keep(mesh.faces.size(), 1);
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    const auto& t = mesh.faces[f];
-    for (int32_t v : t) {
-      if (v < 0 || v >= nv) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("face ", f, " references vertex ", v, " of ", nv));
-      }
-    }
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
-        ExactlyDegenerate(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]])) {
-      keep[f] = 0;  // zero-area faces carry no quadric and would only block collapses
-    }
-  }
-  return Simplify(mesh, keep, target_faces, options.allow_parallel_split, stats);
+  absl::StatusOr<std::vector<char>> keep = NondegenerateFaceMask(mesh);
+  if (!keep.ok()) return keep.status();
+  return Simplify(mesh, *keep, target_faces, options.allow_parallel_split, stats);
 }
 
 }  // namespace

@@ -38,6 +38,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/simplification_input.h"
 
 namespace graspd {
 namespace {
@@ -114,11 +115,6 @@ Vec3 Placement(const Quadric& q, const Vec3& a, const Vec3& b) {
   }
   if (fa == fb) return 0.5 * (a + b);
   return fa < fb ? a : b;
-}
-
-bool ExactlyDegenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 n = (b - a).cross(c - a);
-  return n.x() == 0.0 && n.y() == 0.0 && n.z() == 0.0;
 }
 
 uint64_t Key(uint32_t a, uint32_t b) {
@@ -508,22 +504,13 @@ absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, in
     return absl::InvalidArgumentError(
         absl::StrCat("target_faces must be at least 4, got ", target_faces));
   }
-  const int64_t nv = mesh.num_vertices();
+  absl::StatusOr<std::vector<char>> keep = NondegenerateFaceMask(mesh);
+  if (!keep.ok()) return keep.status();
   std::vector<std::array<uint32_t, 3>> faces;
   faces.reserve(mesh.faces.size());
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (!(*keep)[f]) continue;
     const auto& t = mesh.faces[f];
-    for (int32_t v : t) {
-      if (v < 0 || v >= nv) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("face ", f, " references vertex ", v, " of ", nv));
-      }
-    }
-    // Zero-area faces carry no quadric and would only block collapses.
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
-        ExactlyDegenerate(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]])) {
-      continue;
-    }
     faces.push_back(
         {static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
   }
