@@ -123,8 +123,7 @@ uint64_t Key(uint32_t a, uint32_t b) {
 
 struct Candidate {
   double cost;
-  uint64_t key;   // the vertex pair, smaller index high
-  uint32_t edge;  // index into the edge arrays (its placement)
+  uint64_t key;  // the vertex pair, smaller index high
   bool operator<(const Candidate& o) const {
     return cost < o.cost || (cost == o.cost && key < o.key);
   }
@@ -137,6 +136,11 @@ class Collapser {
 
   // False if some directed edge is used twice.
   bool Init() {
+    // At most three edges per face: the arrays rebuilt every pass never reallocate (a
+    // reallocation copies, and fresh pages fault).
+    edges_.reserve(3 * faces_.size());
+    old_edges_.reserve(3 * faces_.size());
+    cands_.reserve(3 * faces_.size());
     BuildRows();
     for (uint32_t v = 0; v < pos_.size(); ++v) {
       scratch_.clear();
@@ -223,21 +227,20 @@ class Collapser {
     }
     for (size_t v = 0; v < pos_.size(); ++v) row_start_[v + 1] += row_start_[v];
     rows_.resize(faces_.size() * 3);
-    std::vector<uint32_t> fill(row_start_.begin(), row_start_.end() - 1);
+    fill_.assign(row_start_.begin(), row_start_.end() - 1);
     for (size_t f = 0; f < faces_.size(); ++f) {
-      for (uint32_t v : faces_[f]) rows_[fill[v]++] = static_cast<uint32_t>(f);
+      for (uint32_t v : faces_[f]) rows_[fill_[v]++] = static_cast<uint32_t>(f);
     }
   }
 
   // The undirected edges of the current faces, each once as (v, w) with v < w in rows by v
-  // (edge_start_, edge_w_, edge_faces_: how many faces, at most 3), and per vertex border_ (on
-  // an open edge) and complex_ (its faces are not one fan or half-fan, or it is on an edge of
-  // more than two faces), from the vertex -> face rows. Only the vertices whose faces the last
-  // pass changed (touched_) are scanned: the others have the same faces, hence the same edges
-  // and flags, and their rows are copied from the last pass's. An edge's cost and placement
-  // depend only on its endpoints' quadrics and positions, so they are kept (from the last pass,
-  // found by the other endpoint) unless the last pass moved an endpoint (moved_); NaN marks a
-  // cost to compute, which Pass does for the edges it considers.
+  // (edge_start_, edges_), and per vertex border_ (on an open edge) and complex_ (its faces are
+  // not one fan or half-fan, or it is on an edge of more than two faces), from the vertex ->
+  // face rows. Only the vertices whose faces the last pass changed (touched_) are scanned: the
+  // others have the same faces, hence the same edges and flags, and their rows are copied from
+  // the last pass's. An edge's cost depends only on its endpoints' quadrics and positions, so it
+  // is kept (from the last pass, found by the other endpoint) unless the last pass moved an
+  // endpoint (moved_); NaN marks a cost to compute, which Pass does for the edges it considers.
   void ClassifyVertices(bool first) {
     const size_t nv = pos_.size();
     edge_start_.swap(old_edge_start_);
@@ -285,11 +288,10 @@ class Collapser {
         if (c > 2) complex_[v] = 1;
         const uint32_t w = scratch_[k];
         if (v < w) {
-          Edge edge{Vec3::Zero(), kUnknown, w, static_cast<uint8_t>(std::min<uint32_t>(c, 3))};
+          Edge edge{kUnknown, w, static_cast<uint8_t>(std::min<uint32_t>(c, 3))};
           if (!moved_[v] && !moved_[w]) {
             for (uint32_t e = old_begin; e < old_end; ++e) {
               if (old_edges_[e].w == w) {
-                edge.place = old_edges_[e].place;
                 edge.cost = old_edges_[e].cost;
                 break;
               }
@@ -390,10 +392,9 @@ class Collapser {
         if (e.faces == 2 && border_[a] && border_[b]) continue;  // would pinch the surface
         if (std::isnan(e.cost)) {
           const Quadric q = quadrics_[a] + quadrics_[b];
-          e.place = Placement(q, pos_[a], pos_[b]);
-          e.cost = std::max(0.0, q.Eval(e.place));
+          e.cost = std::max(0.0, q.Eval(Placement(q, pos_[a], pos_[b])));
         }
-        cands_.push_back({e.cost, Key(a, b), i});
+        cands_.push_back({e.cost, Key(a, b)});
       }
     }
     if (cands_.empty()) return 0;
@@ -435,7 +436,10 @@ class Collapser {
       const uint32_t a = static_cast<uint32_t>(cand.key >> 32);
       const uint32_t b = static_cast<uint32_t>(cand.key);
       if (locked_[a] || locked_[b]) continue;
-      const Vec3 place = edges_[cand.edge].place;
+      // a and b are as when the edge was costed (a collapse locks what it changes): the same
+      // doubles give the same placement.
+      const Quadric q = quadrics_[a] + quadrics_[b];
+      const Vec3 place = Placement(q, pos_[a], pos_[b]);
       if (!Valid(a, b, place)) continue;
       // Keep a (the smaller index), remove b: b's faces become a's, a's row gains them.
       locked_[a] = locked_[b] = 1;
@@ -456,7 +460,7 @@ class Collapser {
         }
       }
       pos_[a] = place;
-      quadrics_[a] = quadrics_[a] + quadrics_[b];
+      quadrics_[a] = q;
       ++collapsed;
     }
     return collapsed;
@@ -473,11 +477,10 @@ class Collapser {
   std::vector<Vec3> pos_;
   std::vector<std::array<uint32_t, 3>> faces_;
   std::vector<Quadric> quadrics_;
-  std::vector<uint32_t> row_start_, rows_;
-  // An edge (v, w), v < w, in v's row: its placement and cost (NaN: to compute) and how many
-  // faces it is on (at most 3).
+  std::vector<uint32_t> row_start_, rows_, fill_;
+  // An edge (v, w), v < w, in v's row: its cost (NaN: to compute) and how many faces it is on
+  // (at most 3).
   struct Edge {
-    Vec3 place;
     double cost;
     uint32_t w;
     uint8_t faces;
