@@ -30,9 +30,12 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -44,6 +47,9 @@ namespace graspd {
 namespace {
 
 constexpr size_t kMaxValence = 20;
+// A pass splits its vertex scans and edge costs in two halves, one on a second thread, when the
+// mesh has this many faces (and the caller says the second core is free).
+constexpr size_t kTwoThreadMinFaces = 100000;
 // A pass orders the cheapest (faces in excess) / kChunkDivisor edges, i.e. half as many as
 // collapses are still needed on a closed mesh. Larger chunks mean fewer passes but collapses
 // further from the global cheapest-first order: on the bunny, median Q of 100 solver runs was
@@ -130,9 +136,24 @@ struct Candidate {
 };
 
 class Collapser {
+  // An edge (v, w), v < w, in v's row: its cost (NaN: to compute) and how many faces it is on
+  // (at most 3).
+  struct Edge {
+    double cost;
+    uint32_t w;
+    uint8_t faces;
+  };
+  struct Scratch {
+    std::vector<uint32_t> neighbours, count;
+  };
+
  public:
-  Collapser(std::vector<Vec3> positions, std::vector<std::array<uint32_t, 3>> faces)
-      : pos_(std::move(positions)), faces_(std::move(faces)), quadrics_(pos_.size()) {}
+  Collapser(std::vector<Vec3> positions, std::vector<std::array<uint32_t, 3>> faces,
+            const std::atomic<bool>* second_core_free)
+      : pos_(std::move(positions)),
+        faces_(std::move(faces)),
+        quadrics_(pos_.size()),
+        second_core_free_(second_core_free) {}
 
   // False if some directed edge is used twice.
   bool Init() {
@@ -143,11 +164,13 @@ class Collapser {
     cands_.reserve(3 * faces_.size());
     BuildRows();
     for (uint32_t v = 0; v < pos_.size(); ++v) {
-      scratch_.clear();
+      init_scratch_.clear();
       for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
         const uint32_t w = Next(faces_[rows_[i]], v);
-        if (std::find(scratch_.begin(), scratch_.end(), w) != scratch_.end()) return false;
-        scratch_.push_back(w);
+        if (std::find(init_scratch_.begin(), init_scratch_.end(), w) != init_scratch_.end()) {
+          return false;
+        }
+        init_scratch_.push_back(w);
       }
     }
     for (const auto& t : faces_) {
@@ -254,39 +277,54 @@ class Collapser {
     }
     edge_start_.resize(nv + 1);
     edges_.clear();
+    side_edges_.clear();
+    const size_t split = InHalves(nv, [this](int part, size_t begin, size_t end) {
+      ClassifyRange(begin, end, part == 0 ? &edges_ : &side_edges_, &scratch_[part]);
+    });
+    // The second half's rows (numbered from 0) go after the first's.
+    const uint32_t base = static_cast<uint32_t>(edges_.size());
+    for (size_t v = split; v < nv; ++v) edge_start_[v] += base;
+    edges_.insert(edges_.end(), side_edges_.begin(), side_edges_.end());
+    edge_start_[nv] = static_cast<uint32_t>(edges_.size());
+  }
+
+  // ClassifyVertices for the vertices [begin, end), their rows appended to *out.
+  void ClassifyRange(size_t begin, size_t end, std::vector<Edge>* out, Scratch* scratch) {
     constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
-    for (size_t v = 0; v < nv; ++v) {
-      edge_start_[v] = static_cast<uint32_t>(edges_.size());
+    std::vector<uint32_t>& nb = scratch->neighbours;
+    std::vector<uint32_t>& count = scratch->count;
+    for (size_t v = begin; v < end; ++v) {
+      edge_start_[v] = static_cast<uint32_t>(out->size());
       const uint32_t old_begin = old_edge_start_[v], old_end = old_edge_start_[v + 1];
       if (!touched_[v]) {
         for (uint32_t e = old_begin; e < old_end; ++e) {
-          edges_.push_back(old_edges_[e]);
-          if (moved_[edges_.back().w]) edges_.back().cost = kUnknown;
+          out->push_back(old_edges_[e]);
+          if (moved_[out->back().w]) out->back().cost = kUnknown;
         }
         continue;
       }
       border_[v] = complex_[v] = 0;
       const uint32_t nf = row_start_[v + 1] - row_start_[v];
       if (nf == 0) continue;
-      scratch_.clear();
-      scratch_count_.clear();
+      nb.clear();
+      count.clear();
       for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
         for (uint32_t w : faces_[rows_[i]]) {
           if (w == v) continue;
-          const auto it = std::find(scratch_.begin(), scratch_.end(), w);
-          if (it == scratch_.end()) {
-            scratch_.push_back(w);
-            scratch_count_.push_back(1);
+          const auto it = std::find(nb.begin(), nb.end(), w);
+          if (it == nb.end()) {
+            nb.push_back(w);
+            count.push_back(1);
           } else {
-            ++scratch_count_[it - scratch_.begin()];
+            ++count[it - nb.begin()];
           }
         }
       }
-      for (size_t k = 0; k < scratch_.size(); ++k) {
-        const uint32_t c = scratch_count_[k];
+      for (size_t k = 0; k < nb.size(); ++k) {
+        const uint32_t c = count[k];
         if (c == 1) border_[v] = 1;
         if (c > 2) complex_[v] = 1;
-        const uint32_t w = scratch_[k];
+        const uint32_t w = nb[k];
         if (v < w) {
           Edge edge{kUnknown, w, static_cast<uint8_t>(std::min<uint32_t>(c, 3))};
           if (!moved_[v] && !moved_[w]) {
@@ -297,13 +335,38 @@ class Collapser {
               }
             }
           }
-          edges_.push_back(edge);
+          out->push_back(edge);
         }
       }
       // One fan: as many neighbours as faces; one half-fan: one more (two border edges).
-      if (scratch_.size() != nf + (border_[v] ? 1u : 0u)) complex_[v] = 1;
+      if (nb.size() != nf + (border_[v] ? 1u : 0u)) complex_[v] = 1;
     }
-    edge_start_[nv] = static_cast<uint32_t>(edges_.size());
+  }
+
+  // Runs body(part, begin, end) over [0, n): in two halves, the second on another thread, when
+  // the mesh is large and the caller's second core is free, else at once here. Returns where
+  // the second part begins (n if there is none). Each part writes only its own vertices' data.
+  template <typename Body>
+  size_t InHalves(size_t n, const Body& body) {
+    const bool two = second_core_free_ != nullptr && faces_.size() >= kTwoThreadMinFaces &&
+                     second_core_free_->load(std::memory_order_acquire);
+    if (!two) {
+      body(0, 0, n);
+      return n;
+    }
+    const size_t m = n / 2;
+    std::thread helper;
+    try {
+      helper = std::thread([&body, m, n] { body(1, m, n); });
+    } catch (const std::system_error&) {  // no thread: the second half here, after the first
+    }
+    body(0, 0, m);
+    if (helper.joinable()) {
+      helper.join();
+    } else {
+      body(1, m, n);
+    }
+    return m;
   }
 
   // The neighbours of v (unsorted, unique) and how many live faces each shares with v, from
@@ -379,11 +442,9 @@ class Collapser {
     return true;
   }
 
-  // One pass of independent collapses; returns how many were made.
-  size_t Pass(size_t target) {
-    const size_t excess = faces_.size() - target;  // faces to remove
-    cands_.clear();
-    for (uint32_t a = 0; a + 1 < edge_start_.size(); ++a) {
+  // The collapsible edges of the vertices [begin, end) (their rows), costed, appended to *out.
+  void AddCandidates(size_t begin, size_t end, std::vector<Candidate>* out) {
+    for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
         Edge& e = edges_[i];
@@ -394,9 +455,20 @@ class Collapser {
           const Quadric q = quadrics_[a] + quadrics_[b];
           e.cost = std::max(0.0, q.Eval(Placement(q, pos_[a], pos_[b])));
         }
-        cands_.push_back({e.cost, Key(a, b)});
+        out->push_back({e.cost, Key(a, b)});
       }
     }
+  }
+
+  // One pass of independent collapses; returns how many were made.
+  size_t Pass(size_t target) {
+    const size_t excess = faces_.size() - target;  // faces to remove
+    cands_.clear();
+    side_cands_.clear();
+    InHalves(pos_.size(), [this](int part, size_t begin, size_t end) {
+      AddCandidates(begin, end, part == 0 ? &cands_ : &side_cands_);
+    });
+    cands_.insert(cands_.end(), side_cands_.begin(), side_cands_.end());
     if (cands_.empty()) return 0;
     // What this pass changes, for the next pass's ClassifyVertices.
     touched_.assign(pos_.size(), 0);
@@ -478,18 +550,15 @@ class Collapser {
   std::vector<std::array<uint32_t, 3>> faces_;
   std::vector<Quadric> quadrics_;
   std::vector<uint32_t> row_start_, rows_, fill_;
-  // An edge (v, w), v < w, in v's row: its cost (NaN: to compute) and how many faces it is on
-  // (at most 3).
-  struct Edge {
-    double cost;
-    uint32_t w;
-    uint8_t faces;
-  };
   std::vector<uint32_t> edge_start_, old_edge_start_;
   std::vector<Edge> edges_, old_edges_;
   std::vector<uint8_t> border_, complex_;
   std::vector<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
-  std::vector<uint32_t> scratch_, scratch_count_;
+  std::vector<uint32_t> init_scratch_;
+  Scratch scratch_[2];                 // of ClassifyRange, per part
+  std::vector<Edge> side_edges_;       // the second part's rows
+  std::vector<Candidate> side_cands_;  // and candidates
+  const std::atomic<bool>* second_core_free_ = nullptr;
   std::vector<Candidate> cands_;
   std::vector<uint8_t> locked_, dead_;
   size_t removed_faces_ = 0;
@@ -499,7 +568,8 @@ class Collapser {
 }  // namespace
 
 absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, int64_t target_faces,
-                                                    EdgeCollapseStats* stats) {
+                                                    EdgeCollapseStats* stats,
+                                                    const EdgeCollapseOptions& options) {
   EdgeCollapseStats local;
   if (stats == nullptr) stats = &local;
   *stats = EdgeCollapseStats{};
@@ -518,7 +588,7 @@ absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, in
         {static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2])});
   }
   if (faces.empty()) return absl::FailedPreconditionError("the mesh has no non-degenerate faces");
-  Collapser collapser(mesh.vertices, std::move(faces));
+  Collapser collapser(mesh.vertices, std::move(faces), options.second_core_free);
   if (!collapser.Init()) {
     return absl::FailedPreconditionError("the mesh is not an oriented edge-manifold");
   }

@@ -3,6 +3,7 @@
 // same plane quadrics, placement and validity rules (see edge_collapse.cc).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 
 #include "absl/status/statusor.h"
@@ -16,6 +17,13 @@ struct EdgeCollapseStats {
   int64_t locked_vertices = 0;  // vertices never moved (non-manifold neighbourhoods), first pass
 };
 
+struct EdgeCollapseOptions {
+  // While *second_core_free is true (read before each part of a pass), a pass on a large mesh
+  // splits its vertex scans and edge costs between this thread and a second one. The result is
+  // the same either way. Null: one thread.
+  const std::atomic<bool>* second_core_free = nullptr;
+};
+
 // Collapses edges of `mesh` by the Garland-Heckbert quadric error metric until it has at most
 // `target_faces` faces (target or target - 1) or no valid collapse is left (then it returns
 // more faces; the caller decides). Zero-area input faces are dropped; the result is compact
@@ -25,6 +33,7 @@ struct EdgeCollapseStats {
 // input is not an oriented edge-manifold (a directed edge used twice): the CGAL simplifier
 // repairs such inputs.
 absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, int64_t target_faces,
-                                                    EdgeCollapseStats* stats = nullptr);
+                                                    EdgeCollapseStats* stats = nullptr,
+                                                    const EdgeCollapseOptions& options = {});
 
 }  // namespace graspd

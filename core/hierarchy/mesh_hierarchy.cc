@@ -1,5 +1,6 @@
 #include "core/hierarchy/mesh_hierarchy.h"
 
+#include <atomic>
 #include <cmath>
 #include <thread>
 #include <utility>
@@ -41,11 +42,14 @@ absl::Status ValidateMesh(const TriangleMesh& mesh) {
 
 // One coarser level of about `target` faces (see LevelSimplifier). A partial result of the
 // edge collapser (stopped above the target window) is finished by CGAL rather than redone.
+// `second_core_free`: whether level 0's worker is done (the edge collapser then uses that core).
 absl::StatusOr<TriangleMesh> SimplifyLevel(const TriangleMesh& previous, int64_t target,
-                                           double limit, const HierarchyOptions& options) {
+                                           double limit, const HierarchyOptions& options,
+                                           const std::atomic<bool>* second_core_free) {
   if (options.simplify_override != nullptr) return options.simplify_override(previous, target);
   if (options.simplifier == LevelSimplifier::kEdgeCollapse) {
-    absl::StatusOr<TriangleMesh> fast = SimplifyByEdgeCollapse(previous, target);
+    absl::StatusOr<TriangleMesh> fast =
+        SimplifyByEdgeCollapse(previous, target, nullptr, {.second_core_free = second_core_free});
     if (fast.ok()) {
       const int64_t got = fast->num_faces();
       if (static_cast<double>(got) <= limit) return fast;
@@ -88,8 +92,13 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
   std::vector<int64_t> targets;
   {
     // Level 0's contact data, adjacency and k-d tree (a sizeable part of the work on large
-    // meshes) are built on a second thread while the simplifier reads the same mesh.
-    std::jthread level0_worker([&level0] { FillDerivedData(level0); });
+    // meshes) are built on a second thread while the simplifier reads the same mesh; once they
+    // are done, the edge collapser splits parts of its passes with a thread of its own.
+    std::atomic<bool> level0_done{false};
+    std::jthread level0_worker([&level0, &level0_done] {
+      FillDerivedData(level0);
+      level0_done.store(true, std::memory_order_release);
+    });
     const int u = options.coarsening_steps;
     const int64_t o = options.top_faces;
     if (u > 0 && f0 <= o) {
@@ -100,7 +109,8 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
         const int64_t target = l == u ? o : TargetFaces(f0, gamma, l);
         const TriangleMesh& previous = coarse.empty() ? level0.mesh_N : coarse.back();
         const double limit = static_cast<double>(target) * (1.0 + kTargetSlack) + kTargetSlackFaces;
-        absl::StatusOr<TriangleMesh> coarser = SimplifyLevel(previous, target, limit, options);
+        absl::StatusOr<TriangleMesh> coarser =
+            SimplifyLevel(previous, target, limit, options, &level0_done);
         if (!coarser.ok()) {
           h.stop_reason_ = absl::StrCat("level ", l, ": ", coarser.status().message());
           break;

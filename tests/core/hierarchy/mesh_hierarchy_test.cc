@@ -2,6 +2,7 @@
 // simplifier it uses (SimplifyByEdgeCollapse).
 #include "core/hierarchy/mesh_hierarchy.h"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -366,6 +367,21 @@ TEST(EdgeCollapseTest, IsDeterministic) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->faces, b->faces);
   EXPECT_EQ(a->vertices, b->vertices);
+}
+
+// Above 100k faces a pass may split its scans and costs with a second thread: same mesh.
+TEST(EdgeCollapseTest, SecondThreadGivesTheSameMesh) {
+  const TriangleMesh mesh = Torus(320, 160);  // 102,400 faces
+  const std::atomic<bool> free{true};
+  EdgeCollapseStats one_stats, two_stats;
+  absl::StatusOr<TriangleMesh> one = SimplifyByEdgeCollapse(mesh, 10000, &one_stats);
+  absl::StatusOr<TriangleMesh> two =
+      SimplifyByEdgeCollapse(mesh, 10000, &two_stats, {.second_core_free = &free});
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->faces, two->faces);
+  EXPECT_EQ(one->vertices, two->vertices);
+  EXPECT_EQ(one_stats.passes, two_stats.passes);
+  EXPECT_GE(one->num_faces(), 9999);
 }
 
 TEST(EdgeCollapseTest, TetrahedraCannotLoseAFace) {
