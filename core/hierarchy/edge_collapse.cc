@@ -460,6 +460,30 @@ class Collapser {
     }
   }
 
+  // Puts the k smallest candidates of [begin, end of cands_) in order at begin, as
+  // nth_element and sort would (the order is total: the same k in the same order), after
+  // setting aside, in one sweep, those above an estimate of the k-th smallest taken from every
+  // 16th candidate, when that leaves at least k (else all are selected among).
+  void SmallestInOrder(size_t begin, size_t k) {
+    auto first = cands_.begin() + static_cast<std::ptrdiff_t>(begin);
+    auto last = cands_.end();
+    const size_t n = cands_.size() - begin;
+    if (n >= 65536 && k <= n / 4) {
+      sample_.clear();
+      for (auto it = first; it < last; it += 16) sample_.push_back(*it);
+      const size_t rank = std::min(sample_.size() - 1, k / 16 + k / 64 + 16);
+      std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(rank),
+                       sample_.end());
+      const Candidate bound = sample_[rank];
+      const auto kept =
+          std::partition(first, last, [&bound](const Candidate& c) { return !(bound < c); });
+      if (static_cast<size_t>(kept - first) >= k) last = kept;
+    }
+    const auto kth = first + static_cast<std::ptrdiff_t>(k);
+    std::nth_element(first, kth - 1, last);
+    std::sort(first, kth);
+  }
+
   // One pass of independent collapses; returns how many were made.
   size_t Pass(size_t target) {
     const size_t excess = faces_.size() - target;  // faces to remove
@@ -488,10 +512,7 @@ class Collapser {
     for (size_t begin = 0;
          begin < cands_.size() && removed_faces_ < excess && collapsed < enough;) {
       const size_t end = std::min(cands_.size(), begin + chunk);
-      const auto first = cands_.begin() + static_cast<std::ptrdiff_t>(begin);
-      const auto last = cands_.begin() + static_cast<std::ptrdiff_t>(end);
-      std::nth_element(first, last - 1, cands_.end());
-      std::sort(first, last);
+      SmallestInOrder(begin, end - begin);
       collapsed += TakeCollapses(begin, end, excess);
       begin = end;
     }
@@ -555,9 +576,9 @@ class Collapser {
   std::vector<uint8_t> border_, complex_;
   std::vector<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
   std::vector<uint32_t> init_scratch_;
-  Scratch scratch_[2];                 // of ClassifyRange, per part
-  std::vector<Edge> side_edges_;       // the second part's rows
-  std::vector<Candidate> side_cands_;  // and candidates
+  Scratch scratch_[2];                          // of ClassifyRange, per part
+  std::vector<Edge> side_edges_;                // the second part's rows
+  std::vector<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
   std::vector<Candidate> cands_;
   std::vector<uint8_t> locked_, dead_;
