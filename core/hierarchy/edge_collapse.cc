@@ -395,6 +395,15 @@ class Collapser {
     return t[0] == v || t[1] == v || t[2] == v;
   }
 
+  // Whether a live face of x without y has both a and b.
+  bool HasFace(uint32_t x, uint32_t y, uint32_t a, uint32_t b) const {
+    for (uint32_t i = row_start_[x]; i < row_start_[x + 1]; ++i) {
+      const auto& t = faces_[rows_[i]];
+      if (!dead_[rows_[i]] && !Contains(t, y) && Contains(t, a) && Contains(t, b)) return true;
+    }
+    return false;
+  }
+
   // Whether collapsing u and v into `place` keeps the mesh valid, on the current faces.
   bool Valid(uint32_t u, uint32_t v, const Vec3& place) {
     Neighbours(u, &nu_, &cu_);
@@ -408,22 +417,20 @@ class Collapser {
     const bool v_border = std::find(cv_.begin(), cv_.end(), 1u) != cv_.end();
     if (!border && u_border && v_border) return false;  // would pinch the surface
     size_t common = 0;
-    for (uint32_t w : nu_) common += std::find(nv_.begin(), nv_.end(), w) != nv_.end();
+    uint32_t shared[2] = {0, 0};
+    for (uint32_t w : nu_) {
+      if (std::find(nv_.begin(), nv_.end(), w) == nv_.end()) continue;
+      if (common < 2) shared[common] = w;
+      ++common;
+    }
     // Link condition: the only shared neighbours are the opposite vertices of the edge's
     // faces (u and v themselves are in each other's lists, not in common).
     if (common != edge_faces) return false;
     if (nu_.size() + nv_.size() - common - 2 > kMaxValence) return false;
-    // A face (u, a, b) and a face (v, a, b) would become the same face.
-    for (uint32_t i = row_start_[u]; i < row_start_[u + 1]; ++i) {
-      const auto& t = faces_[rows_[i]];
-      if (dead_[rows_[i]] || Contains(t, v)) continue;
-      for (uint32_t j = row_start_[v]; j < row_start_[v + 1]; ++j) {
-        const auto& s = faces_[rows_[j]];
-        if (dead_[rows_[j]] || Contains(s, u)) continue;
-        int same = 0;
-        for (uint32_t x : t) same += x != u && Contains(s, x);
-        if (same == 2) return false;
-      }
+    // A face (u, a, b) and a face (v, a, b) would become the same face. a and b would be
+    // neighbours of both u and v: the two shared ones (common = edge_faces <= 2 here).
+    if (common == 2 && HasFace(u, v, shared[0], shared[1]) && HasFace(v, u, shared[0], shared[1])) {
+      return false;
     }
     // No surrounding face may flip or become degenerate.
     for (uint32_t x : {u, v}) {
@@ -525,6 +532,38 @@ class Collapser {
   size_t TakeCollapses(size_t begin, size_t end, size_t excess) {
     size_t collapsed = 0;
     for (size_t c = begin; c < end && removed_faces_ < excess; ++c) {
+      // The candidates are in cost order, scattered over the mesh: every check of one misses
+      // the cache. Loads for the candidates a few places ahead are started early, in three
+      // steps (rows' offsets, rows, faces), each from what the previous step brought (hints
+      // only; written out here, as GCC drops a call to a function that only prefetches).
+      constexpr size_t kRows = 12, kFaces = 6, kCorners = 3;
+      if (c + kRows < end) {
+        const uint64_t key = cands_[c + kRows].key;
+        const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key);
+        __builtin_prefetch(&row_start_[a]);
+        __builtin_prefetch(&row_start_[b]);
+        __builtin_prefetch(&quadrics_[b]);
+        __builtin_prefetch(&pos_[b]);
+      }
+      if (c + kFaces < end) {
+        const uint64_t key = cands_[c + kFaces].key;
+        const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key);
+        if (!locked_[a] && !locked_[b]) {
+          __builtin_prefetch(&rows_[row_start_[a]]);
+          __builtin_prefetch(&rows_[row_start_[b]]);
+        }
+      }
+      if (c + kCorners < end) {
+        const uint64_t key = cands_[c + kCorners].key;
+        const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key);
+        if (!locked_[a] && !locked_[b]) {
+          for (uint32_t x : {a, b}) {
+            for (uint32_t i = row_start_[x]; i < row_start_[x + 1]; ++i) {
+              __builtin_prefetch(&faces_[rows_[i]]);
+            }
+          }
+        }
+      }
       const Candidate& cand = cands_[c];
       const uint32_t a = static_cast<uint32_t>(cand.key >> 32);
       const uint32_t b = static_cast<uint32_t>(cand.key);
