@@ -19,7 +19,9 @@
 // rule on the faces as they are at that moment. A pass rescans only the vertices whose faces
 // the last one changed and recosts only the edges at a vertex it moved: the other edges, flags
 // and costs are the same doubles as a full rescan would give (on the 1.1M-face bunny, 6.5M
-// edge costs over 52 passes instead of 25.6M), so the result does not depend on it. Passes repeat
+// edge costs over 52 passes instead of 25.6M), so the result does not depend on it; nor on the
+// second thread a pass over a large mesh splits those scans and costs with when the caller's
+// second core is free (each half writes only its own vertices' data). Passes repeat
 // until the target is met (target or target - 1 faces) or no edge can be collapsed. The order is a
 // total order on doubles, so the result depends only on the input; and, as with CGAL's, a
 // perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
