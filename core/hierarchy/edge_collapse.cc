@@ -27,7 +27,8 @@
 // perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
 // normalised) leaves the choices unchanged (tests/core/mesh/placement_exactness_test.cc).
 //
-// Cost: ~1.5 us per collapse on the bunny (one thread), against ~15 us for CGAL's.
+// Cost: a few microseconds per collapse, about a quarter of CGAL's CPU (bench/README.md,
+// "Hierarchy build").
 #include "core/hierarchy/edge_collapse.h"
 
 #include <algorithm>
