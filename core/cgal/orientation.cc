@@ -86,8 +86,10 @@ std::vector<EdgeUse> SortedEdgeUses(const TriangleMesh& mesh, const std::vector<
 }
 
 struct EdgeSummary {
-  int64_t same_direction = 0;  // two-face edges traversed twice in one direction
-  bool closed = true;          // every edge has exactly two faces
+  int64_t same_direction = 0;      // two-face edges traversed twice in one direction
+  bool closed = true;              // every edge has exactly two faces
+  int64_t boundary_edges = 0;      // used by one face
+  int64_t non_manifold_edges = 0;  // used by more than two
   std::vector<std::pair<int32_t, int32_t>> manifold_pairs;  // faces sharing a two-face edge
 };
 
@@ -102,6 +104,8 @@ EdgeSummary Summarize(const TriangleMesh& mesh, const std::vector<int32_t>& face
       s.manifold_pairs.emplace_back(uses[i].face, uses[i + 1].face);
     } else {
       s.closed = false;
+      if (j - i == 1) ++s.boundary_edges;
+      if (j - i > 2) ++s.non_manifold_edges;
     }
     i = j;
   }
@@ -201,6 +205,9 @@ absl::Status OrientConsistently(TriangleMesh& mesh, OrientationRepair* repair) {
   const std::vector<std::array<int32_t, 3>> input = mesh.faces;
 
   EdgeSummary summary = Summarize(mesh, faces);
+  // Reversing faces changes no undirected edge: these counts hold for the result too.
+  result.boundary_edges = summary.boundary_edges;
+  result.non_manifold_edges = summary.non_manifold_edges;
   if (summary.same_direction > 0) {
     std::vector<Point> points;
     points.reserve(mesh.vertices.size());

@@ -21,7 +21,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/cgal/orientation.h"
-#include "core/common/sort_by_bounded_key.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/gltf/gltf_reader.h"
 #include "core/mesh/io/compressed_input.h"
@@ -138,30 +137,6 @@ absl::Status AsReadIn(const absl::Status& status, MeshFormat format, bool detect
       ", ", detected ? "the format detected from them" : "the format given", ")"));
 }
 
-void CountEdges(const TriangleMesh& mesh, MeshLoadReport* report) {
-  using Edge = std::pair<int32_t, int32_t>;  // (lo, hi)
-  const std::vector<Edge> edges = SortedByBoundedKey<Edge>(
-      static_cast<int32_t>(mesh.vertices.size()),
-      [&](auto emit) {
-        for (const auto& f : mesh.faces) {
-          if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-          for (int k = 0; k < 3; ++k) {
-            const int32_t a = f[k], b = f[(k + 1) % 3];
-            emit(Edge(std::min(a, b), std::max(a, b)));
-          }
-        }
-      },
-      [](const Edge& e) { return e.first; },
-      [](const Edge& x, const Edge& y) { return x.second < y.second; });
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i + 1;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    if (j - i == 1) ++report->boundary_edges;
-    if (j - i > 2) ++report->non_manifold_edges;
-    i = j;
-  }
-}
-
 absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& options) {
   if (bytes.empty()) {
     return absl::InvalidArgumentError(
@@ -210,7 +185,8 @@ absl::StatusOr<LoadedMesh> Load(absl::string_view bytes, const LoadMeshOptions& 
   RETURN_IF_ERROR(OrientConsistently(loaded.mesh, &repair));
   loaded.report.reoriented_faces = repair.reoriented_faces;
   loaded.report.flipped_inside_out = repair.flipped_inside_out;
-  CountEdges(loaded.mesh, &loaded.report);
+  loaded.report.boundary_edges = repair.boundary_edges;
+  loaded.report.non_manifold_edges = repair.non_manifold_edges;
   return loaded;
 }
 

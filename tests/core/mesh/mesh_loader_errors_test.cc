@@ -408,6 +408,17 @@ TEST(MeshLoaderErrorsTest, AllFacesDegenerate) {
   EXPECT_THAT(s.message(), AllOf(HasSubstr("all 3 faces are degenerate"), HasSubstr("zero area")));
 }
 
+// Three pages of a book on one spine: the spine has three faces, the other six edges one each.
+// A degenerate face (a repeated vertex) has no edges to count.
+TEST(MeshLoaderErrorsTest, TheReportCountsBoundaryAndNonManifoldEdges) {
+  const LoadedMesh m = LoadOrFail(
+      "v 0 0 0\nv 0 0 1\nv 1 0 0\nv 0 1 0\nv -1 -1 0\nf 1 2 3\nf 2 1 4\nf 1 2 5\nf 1 1 3\n",
+      {.format = MeshFormat::kObj});
+  EXPECT_EQ(m.report.non_manifold_edges, 1);
+  EXPECT_EQ(m.report.boundary_edges, 6);
+  EXPECT_FALSE(m.report.closed());
+}
+
 TEST(MeshLoaderErrorsTest, ASingleFaceIsValidButOpen) {
   const LoadedMesh m =
       LoadOrFail("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", {.format = MeshFormat::kObj});
