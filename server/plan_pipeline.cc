@@ -48,17 +48,21 @@ absl::StatusOr<v1::PlanResponse> RunPlanUnguarded(const PlanServices& services, 
   observer.AddLogField("build_ms", Millis(build_seconds));
   if (!hierarchy.ok()) return hierarchy.status();
 
-  // Called from the runs (possibly concurrently); the observer may block (backpressure).
+  // Streams one update; called from the runs (possibly concurrently), and the observer may
+  // block (backpressure). A failure stops the plan, which then ends with an internal error.
   std::atomic<bool> callback_failed{false};
-  auto on_level = [&](const LevelReport& report) {
+  auto send = [&](auto fill) {
     try {
       v1::PlanResponse message;
-      LevelUpdateToProto(report, message.mutable_level_update());
+      fill(message);
       observer.OnUpdate(std::move(message));
     } catch (...) {
       callback_failed = true;
       stop.RequestStop();
     }
+  };
+  auto on_level = [&](const LevelReport& report) {
+    send([&](v1::PlanResponse& m) { LevelUpdateToProto(report, m.mutable_level_update()); });
   };
   const ServiceClock::time_point solve_start = ServiceClock::now();
   PoolExecutor executor(&services.pool);
@@ -66,19 +70,7 @@ absl::StatusOr<v1::PlanResponse> RunPlanUnguarded(const PlanServices& services, 
   std::optional<v1::BudgetReport> budget_report;
   if (job.budget.active()) {
     auto on_best = [&](const BestUpdate& best) {
-      try {
-        v1::PlanResponse message;
-        v1::BestUpdate& update = *message.mutable_best_update();
-        update.set_run(best.run);
-        update.set_start(InitMethodToProto(best.start));
-        GraspToProto(best.grasp, update.mutable_grasp());
-        update.set_elapsed_seconds(best.elapsed_seconds);
-        update.set_evaluations(best.evaluations);
-        observer.OnUpdate(std::move(message));
-      } catch (...) {
-        callback_failed = true;
-        stop.RequestStop();
-      }
+      send([&](v1::PlanResponse& m) { BestUpdateToProto(best, m.mutable_best_update()); });
     };
     BudgetOptions options{.seed = job.restart_options.seed,
                           .budget = job.budget,
@@ -112,14 +104,8 @@ absl::StatusOr<v1::PlanResponse> RunPlanUnguarded(const PlanServices& services, 
   std::optional<PlanCertification> certification;
   if (job.certify.has_value()) {
     auto on_bound = [&](const CertifyProgress& progress) {
-      try {
-        v1::PlanResponse message;
-        CertifyProgressToProto(progress, message.mutable_bound_update());
-        observer.OnUpdate(std::move(message));
-      } catch (...) {
-        callback_failed = true;
-        stop.RequestStop();
-      }
+      send(
+          [&](v1::PlanResponse& m) { CertifyProgressToProto(progress, m.mutable_bound_update()); });
     };
     absl::StatusOr<PlanCertification> certified = CertifyPlannedAnswer(
         **hierarchy, job.params, result->best().final_grasp, *job.certify, &stop, on_bound);

@@ -26,6 +26,7 @@ namespace graspd::server {
 // SolverParametersFromProto and QualityParametersFromProto validate; InitMethodFromProto(method,
 // has_initial_faces) reads a request's init_method; MeshFormatFromProto guesses from the file
 // name when the format is unset (value_conversions.h).
+using wire::BestUpdateToProto;
 using wire::EvaluationsToProto;
 using wire::GraspToProto;
 using wire::InitMethodFromProto;

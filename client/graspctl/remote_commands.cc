@@ -191,13 +191,7 @@ int RunRemotePlan(const CommandLine& cl, const SolverParameters& params,
     if (!budget.active()) std::cout << LevelLine(client::LevelReportFromProto(update)) << std::endl;
   };
   auto on_best = [](const v1::BestUpdate& update) {
-    BestUpdate best;
-    best.run = update.run();
-    best.start = client::InitMethodFromProto(update.start());
-    best.grasp = client::GraspReportFromProto(update.grasp());
-    best.elapsed_seconds = update.elapsed_seconds();
-    best.evaluations = update.evaluations();
-    std::cout << BestUpdateLine(best) << std::endl;
+    std::cout << BestUpdateLine(client::BestUpdateFromProto(update)) << std::endl;
   };
   auto on_bound = [](const v1::BoundUpdate& update) {
     std::cout << BoundUpdateLine({.upper_bound = update.upper_bound(),

@@ -15,6 +15,7 @@
 
 namespace graspd::client {
 
+using wire::BestUpdateFromProto;
 using wire::GraspReportFromProto;
 using wire::InitMethodFromProto;
 using wire::LevelReportFromProto;

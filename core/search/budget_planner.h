@@ -57,15 +57,7 @@ struct BudgetOptions {
   const StopToken* stop = nullptr;
 };
 
-// A new best answer, sent as soon as it is known (in run order under an evaluation budget).
-// Successive updates are strictly better (BetterAnswer).
-struct BestUpdate {
-  int run = 0;
-  InitMethod start = InitMethod::kRandom;
-  GraspReport grasp;             // on level 0
-  double elapsed_seconds = 0.0;  // since the call started
-  int64_t evaluations = 0;       // counted toward the budget so far
-};
+// BestUpdate (a new best answer, in solver_reports.h) as each is known.
 using BestCallback = std::function<void(const BestUpdate&)>;
 
 struct BudgetResult {

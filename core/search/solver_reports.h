@@ -63,6 +63,16 @@ struct LevelReport {
   double elapsed_seconds = 0.0;       // since the run started
 };
 
+// A budget's new best answer (budget_planner.h), sent as soon as it is known (in run order under an
+// evaluation budget). Successive updates are strictly better (BetterAnswer).
+struct BestUpdate {
+  int run = 0;
+  InitMethod start = InitMethod::kRandom;
+  GraspReport grasp;             // on level 0
+  double elapsed_seconds = 0.0;  // since the call started
+  int64_t evaluations = 0;       // counted toward the budget so far
+};
+
 struct RunResult {
   int run = 0;
   uint64_t seed = 0;

@@ -302,6 +302,22 @@ EvaluationCounters EvaluationsFromProto(const v1::Evaluations& e) {
   return counters;
 }
 
+void BestUpdateToProto(const BestUpdate& best, v1::BestUpdate* out) {
+  out->set_run(best.run);
+  out->set_start(InitMethodToProto(best.start));
+  GraspToProto(best.grasp, out->mutable_grasp());
+  out->set_elapsed_seconds(best.elapsed_seconds);
+  out->set_evaluations(best.evaluations);
+}
+
+BestUpdate BestUpdateFromProto(const v1::BestUpdate& update) {
+  return {.run = update.run(),
+          .start = InitMethodFromProto(update.start()),
+          .grasp = GraspReportFromProto(update.grasp()),
+          .elapsed_seconds = update.elapsed_seconds(),
+          .evaluations = update.evaluations()};
+}
+
 GraspReport GraspReportFromProto(const v1::Grasp& g) {
   GraspReport out;
   out.level = g.level();

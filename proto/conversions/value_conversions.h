@@ -60,6 +60,8 @@ GraspReport GraspReportFromProto(const v1::Grasp& grasp);
 
 void LevelUpdateToProto(const LevelReport& report, v1::LevelUpdate* out);
 LevelReport LevelReportFromProto(const v1::LevelUpdate& update);
+void BestUpdateToProto(const BestUpdate& best, v1::BestUpdate* out);
+BestUpdate BestUpdateFromProto(const v1::BestUpdate& update);
 
 // RunResult::levels is not sent (the levels go as LevelUpdates) and is left empty when read,
 // as is `stopped`.

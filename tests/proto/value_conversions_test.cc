@@ -164,6 +164,20 @@ TEST(ValueConversionsTest, ReportsRoundTrip) {
   EXPECT_EQ(level_back.counters.full_evaluations, 30);
   EXPECT_EQ(level_back.elapsed_seconds, 1.5);
 
+  const BestUpdate best{.run = 6,
+                        .start = InitMethod::kPolish,
+                        .grasp = MakeGrasp(0),
+                        .elapsed_seconds = 0.75,
+                        .evaluations = 12345};
+  v1::BestUpdate best_update;
+  BestUpdateToProto(best, &best_update);
+  const BestUpdate best_back = BestUpdateFromProto(best_update);
+  EXPECT_EQ(best_back.run, 6);
+  EXPECT_EQ(best_back.start, InitMethod::kPolish);
+  ExpectSameGrasp(best_back.grasp, best.grasp);
+  EXPECT_EQ(best_back.elapsed_seconds, 0.75);
+  EXPECT_EQ(best_back.evaluations, 12345);
+
   RunResult run;
   run.run = 1;
   run.seed = 99;
