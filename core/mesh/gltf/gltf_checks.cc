@@ -258,9 +258,11 @@ absl::Status CheckPrimitives(const Json& doc, const AccessorIndex& accessors) {
               "): graspd plans on triangles only (modes 4, 5 and 6) and does not read indexed "
               "point or line primitives; remove them from the file (or export triangles only)"));
         }
+        std::string position_id;  // empty without a POSITION attribute
         if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
           if (const auto pos = a->find("POSITION"); pos != a->end()) {
             const std::string id = Ref(*pos).value_or("");
+            position_id = id;
             if (const std::string bad = mismatch(id, "VEC3", {5126}); !bad.empty()) {
               return absl::InvalidArgumentError(
                   absl::StrCat(where, ": its POSITION accessor ", id, " is ", bad,
@@ -268,13 +270,35 @@ absl::Status CheckPrimitives(const Json& doc, const AccessorIndex& accessors) {
             }
           }
         }
+        std::string indices_id;
         if (indices != primitive.end()) {
-          const std::string id = Ref(*indices).value_or("");
-          if (const std::string bad = mismatch(id, "SCALAR", {5121, 5123, 5125}); !bad.empty()) {
+          indices_id = Ref(*indices).value_or("");
+          if (const std::string bad = mismatch(indices_id, "SCALAR", {5121, 5123, 5125});
+              !bad.empty()) {
             return absl::InvalidArgumentError(absl::StrCat(
-                where, ": its indices accessor ", id, " is ", bad,
+                where, ": its indices accessor ", indices_id, " is ", bad,
                 "; indices must be SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT "
                 "(componentType 5121, 5123 or 5125)"));
+          }
+        }
+        // assimp 5.2 counts a strip's or fan's faces as corners - 2 (a line strip's as
+        // corners - 1) in unsigned arithmetic: with fewer corners it allocated 2^32 - 1 faces
+        // (64 GB; mesh_upload_fuzzer, a LINE_STRIP without positions).
+        const uint64_t mode =
+            m != primitive.end() && m->is_number_unsigned() ? m->get<uint64_t>() : uint64_t{4};
+        if (mode == 3 || mode == 5 || mode == 6) {
+          const uint64_t corners = accessors.CountOf(indices_id.empty() ? position_id : indices_id);
+          const uint64_t needed = mode == 3 ? 1 : 3;
+          if (corners < needed) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                where, " is a ",
+                mode == 3   ? "LINE_STRIP"
+                : mode == 5 ? "TRIANGLE_STRIP"
+                            : "TRIANGLE_FAN",
+                " (mode ", mode, ") of ", corners, indices_id.empty() ? " vertices" : " indices",
+                position_id.empty() && indices_id.empty() ? " (it has no POSITION attribute)" : "",
+                "; it needs at least ", needed,
+                ": remove the primitive, or fix its accessor's count"));
           }
         }
         return absl::OkStatus();

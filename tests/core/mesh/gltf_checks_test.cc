@@ -320,5 +320,46 @@ TEST(GltfChecksTest, MistypedPositionAndIndexAccessorsAreRefusedNamingThem) {
                         "must be SCALAR of UNSIGNED_BYTE"));
 }
 
+// assimp 5.2 counts a strip's or a fan's faces as corners - 2, a line strip's as corners - 1,
+// in unsigned arithmetic: a LINE_STRIP without positions made it allocate 2^32 - 1 faces (64 GB;
+// a mesh_upload_fuzzer finding, now a corpus seed). Too few corners are refused before assimp,
+// naming the primitive, its mode and its count; three are one triangle.
+TEST(GltfChecksTest, StripsAndFansTooShortForAFaceAreRefusedNamingTheCount) {
+  const auto replaced = [](std::string doc, const std::string& from, const std::string& to) {
+    const size_t at = doc.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) doc.replace(at, from.size(), to);
+    return doc;
+  };
+  const std::string index_count = R"("count": 6, "type": "SCALAR")";
+  const std::string position_count = R"("count": 4, "type": "VEC3")";
+  for (const auto& [mode, name] : {std::pair{5, "TRIANGLE_STRIP"}, std::pair{6, "TRIANGLE_FAN"}}) {
+    for (int corners : {0, 1, 2}) {
+      const std::string count = absl::StrCat(R"("count": )", corners);
+      const std::string indexed =
+          replaced(Square(3, mode), index_count, count + R"(, "type": "SCALAR")");
+      EXPECT_THAT(LoadMeshFromBytes(indexed, {.format = MeshFormat::kGltf}).status().message(),
+                  AllOf(HasSubstr(absl::StrCat("glTF mesh 0 primitive 0 is a ", name, " (mode ",
+                                               mode, ") of ", corners, " indices")),
+                        HasSubstr("needs at least 3")));
+      const std::string unindexed = replaced(replaced(Square(3, mode), R"(, "indices": 1)", ""),
+                                             position_count, count + R"(, "type": "VEC3")");
+      EXPECT_THAT(LoadMeshFromBytes(unindexed, {.format = MeshFormat::kGltf}).status().message(),
+                  HasSubstr(absl::StrCat(name, " (mode ", mode, ") of ", corners, " vertices")));
+    }
+    const std::string three =
+        replaced(Square(3, mode), index_count, R"("count": 3, "type": "SCALAR")");
+    const auto loaded = LoadMeshFromBytes(three, {.format = MeshFormat::kGltf});
+    ASSERT_TRUE(loaded.ok()) << loaded.status();
+    EXPECT_EQ(loaded->mesh.num_faces(), 1);
+  }
+  const std::string no_positions =
+      replaced(replaced(Square(3, 3), R"(, "indices": 1)", ""), R"({"POSITION": 0})", "{}");
+  const absl::Status line_strip = CheckGltfStructure(no_positions, 1000);
+  EXPECT_EQ(line_strip.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(line_strip.message(),
+              HasSubstr("is a LINE_STRIP (mode 3) of 0 vertices (it has no POSITION attribute)"));
+}
+
 }  // namespace
 }  // namespace graspd
