@@ -178,42 +178,65 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
   const int top = hierarchy.num_levels() - 1;
   const ContactSurface& top_surface = hierarchy.level(top).contacts;
 
-  // The starts decided up front: the caller's, then the coarse search's.
-  std::vector<GraspFaces> fixed_starts;
-  std::vector<InitMethod> fixed_kinds;
+  std::optional<GraspFaces> given_start;  // the caller's, run 0
   if (!options.initial_faces.empty()) {
-    ASSIGN_OR_RETURN(GraspFaces given,
+    ASSIGN_OR_RETURN(given_start,
                      GivenInitialGrasp(hierarchy, params.contacts, options.initial_faces));
-    fixed_starts.push_back(std::move(given));
-    fixed_kinds.push_back(InitMethod::kGiven);
   }
   if (top_surface.num_usable() < params.contacts) {
     SeededRandom random(options.seed);
     return RandomGrasp(top_surface, params.contacts, random).status();  // FailedPrecondition
   }
-  std::vector<int> fixed_levels(fixed_starts.size(), top);
-  int64_t coarse_evaluations = 0;
-  absl::StatusOr<CoarseStartsResult> coarse = CoarseStarts(
-      hierarchy, params, options.seed, kCoarseStarts, &budget_stop, MaxFinerCoarseTuples(budget));
-  if (coarse.ok()) {
-    coarse_evaluations = coarse->counters.full_evaluations;
-    for (GraspFaces& g : coarse->grasps) {
-      fixed_starts.push_back(std::move(g));
-      fixed_kinds.push_back(InitMethod::kCoarseBest);
-      fixed_levels.push_back(coarse->level);
-    }
-  } else if (stopped_by_caller()) {
-    return absl::CancelledError("the plan was stopped");
-  }
-  // Otherwise too many tuples, or the time budget ran out first: random starts only.
+  const int given = given_start.has_value() ? 1 : 0;
+  // The run order: the given start, kCoarseStarts places for the coarse search's grasps, then
+  // random starts. The coarse search runs on the first worker while the others start random
+  // runs (on the fandisk at r = 0.5 it takes ~5,000 evaluations, a fifth of a second's budget,
+  // where the other worker idled); its places are fixed, so an evaluation budget's answer does
+  // not depend on when it ends. A place the search leaves empty (fewer grasps, too many
+  // tuples, or the time ran out first) gets a random start.
+  const int coarse_begin = given;
+  const int coarse_end = given + kCoarseStarts;
+  CoarseStartsResult coarse;  // written by the coarse task before coarse_done is set
 
   BudgetState state;
-  state.evaluations = coarse_evaluations;
   const bool count_in_order = budget.evaluations > 0;
+  bool coarse_done = false;        // under state.mu
+  int next_coarse = coarse_begin;  // under state.mu: the next coarse place to claim
+  int next_run = 0;                // under state.mu: the next other place, past the coarse ones
+  int started = 0;                 // under state.mu: runs claimed in all
+  // The next place in the run order a worker may take (under state.mu): the coarse places once
+  // the search is done, before the others.
+  auto claim = [&] {
+    ++started;
+    if (coarse_done && next_coarse < coarse_end) return next_coarse++;
+    if (next_run >= coarse_begin && next_run < coarse_end) next_run = coarse_end;
+    return next_run++;
+  };
+  // Claims start again at place `from` (an evaluation budget's next phase).
+  auto claim_from = [&](int from) {
+    next_coarse = std::clamp(from, coarse_begin, coarse_end);
+    next_run = from < coarse_begin ? from : std::max(from, coarse_end);
+  };
+  int64_t coarse_evaluations = 0;
+  auto coarse_search = [&] {
+    absl::StatusOr<CoarseStartsResult> found = CoarseStarts(
+        hierarchy, params, options.seed, kCoarseStarts, &budget_stop, MaxFinerCoarseTuples(budget));
+    std::lock_guard<std::mutex> lock(state.mu);
+    // Otherwise too many tuples, or the time budget (or the caller) stopped it first.
+    if (found.ok()) coarse = std::move(*found);
+    coarse_evaluations = coarse.counters.full_evaluations;
+    // Counted now under a time budget; under an evaluation budget in its place in the run
+    // order, when the run of its first place is counted.
+    if (!count_in_order) state.evaluations += coarse_evaluations;
+    coarse_done = true;
+  };
 
   // Counts one finished run (under state.mu): reports its levels, then a new best. Levels are
   // reported only now, so a run that is not counted (past an evaluation budget) is never seen.
   auto count = [&](FinishedRun finished) {
+    if (count_in_order && finished.run.run == coarse_begin) {
+      state.evaluations += coarse_evaluations;
+    }
     if (on_level) {
       for (const LevelReport& level : finished.run.levels) on_level(level);
     }
@@ -245,7 +268,6 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
     }
   };
 
-  int next_run = 0;  // under state.mu
   int discarded = 0;
   // Multilevel runs on every worker until `phase_stop` fires or phase_evaluations are counted;
   // the first worker does `first_task` (if any) before its runs.
@@ -254,27 +276,30 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
       while (true) {
         int i = 0;
         {
-          // Claimed under the lock, so the runs started are always 0..next_run-1.
           std::lock_guard<std::mutex> lock(state.mu);
           if (state.error.has_value()) return;
-          // Run 0 always starts, so a budget ends with an answer however small it is.
-          if (next_run > 0 &&
-              (spent() || next_run >= kMaxBudgetRuns || phase_stop.StopRequested())) {
+          // The first run always starts, so a budget ends with an answer however small it is.
+          if (started > 0 && (spent() || started >= kMaxBudgetRuns || phase_stop.StopRequested())) {
             return;
           }
-          i = next_run++;
+          i = claim();
         }
         GraspFaces initial;
         InitMethod kind = InitMethod::kRandom;
         uint64_t seed = RestartSeed(options.seed, i);
         int start_level = top;
-        if (i < static_cast<int>(fixed_starts.size())) {
-          initial = fixed_starts[i];
-          kind = fixed_kinds[i];
-          start_level = fixed_levels[i];
+        const int slot = i - coarse_begin;  // claimed only once the search is done
+        if (i < given) {
+          initial = *given_start;
+          kind = InitMethod::kGiven;
+          seed = options.seed;
+        } else if (i < coarse_end && slot < static_cast<int>(coarse.grasps.size())) {
+          initial = coarse.grasps[slot];
+          kind = InitMethod::kCoarseBest;
+          start_level = coarse.level;
           seed = options.seed;
         } else {
-          start_level = RandomStartLevel(hierarchy, i - static_cast<int>(fixed_starts.size()));
+          start_level = RandomStartLevel(hierarchy, i - given);
           SeededRandom random(seed);
           absl::StatusOr<GraspFaces> g =
               RandomGrasp(hierarchy.level(start_level).contacts, params.contacts, random);
@@ -291,9 +316,11 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
         solve.seed = seed;
         solve.run = i;
         solve.start_level = start_level;
-        // The whole budget's stop (a run is not cut by its phase's end), but run 0 only stops
+        // The whole budget's stop (a run is not cut by its phase's end), but run 0 and the
+        // first random run (whichever starts first when the coarse search is slow) only stop
         // for the caller: however small the budget, the answer is a complete run's.
-        solve.stop = i == 0 ? options.stop : &budget_stop;
+        const bool complete = i == 0 || (given == 0 && i == coarse_end);
+        solve.stop = complete ? options.stop : &budget_stop;
         absl::StatusOr<RunResult> run =
             internal::SolveMultilevelFromValidated(hierarchy, params, initial, solve);
         std::lock_guard<std::mutex> lock(state.mu);
@@ -326,7 +353,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
                                 std::chrono::duration<double>(budget.seconds * kRunsShare));
   }
   phase_evaluations = static_cast<int64_t>(static_cast<double>(budget.evaluations) * kRunsShare);
-  run_phase(StopToken(&budget_stop, runs_deadline), nullptr);
+  run_phase(StopToken(&budget_stop, runs_deadline), coarse_search);
   if (stopped_by_caller()) return absl::CancelledError("the plan was stopped");
   if (state.error.has_value()) return state.error->second;
 
@@ -339,14 +366,14 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
   if (count_in_order) {
     discarded += static_cast<int>(state.finished.size());
     state.finished.clear();
-    next_run = state.next_to_count;
+    claim_from(state.next_to_count);
   }
   std::function<void()> polish;
   if (!budget_stop.StopRequested() && !spent() && state.best.has_value()) {
     const int64_t cap = count_in_order ? budget.evaluations - state.evaluations
                                        : std::numeric_limits<int64_t>::max();
     const GraspFaces from = state.counted[*state.best].run.final_grasp.faces;
-    const int index = next_run++;
+    const int index = claim();
     polish = [&, cap, from, index] {
       absl::StatusOr<RunResult> polished =
           Polish(hierarchy, params, from, index, options.seed, &budget_stop, cap);

@@ -5,12 +5,13 @@
 //   auto plan = PlanWithinBudget(hierarchy, params, options, executor, nullptr,
 //                                [](const BestUpdate& b) { std::cout << b.grasp.q << "\n"; });
 //
-// Starts, in run order: the caller's faces (if given), then a coarse level's best grasps per
-// k-means cluster combination (CoarseStarts: the top level, or at small r a finer one, searched
-// exhaustively; the finer the level, the larger the budget must be), then
-// seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys, drawn on
-// the levels from the top down to level 1 in turn (the run k places after the fixed starts on
-// level top - k mod top) and refined down from there.
+// Starts, in run order: the caller's faces (if given), then kCoarseStarts places for a coarse
+// level's best grasps per k-means cluster combination (CoarseStarts: the top level, or at small
+// r a finer one, searched exhaustively; the finer the level, the larger the budget must be),
+// then seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys, drawn
+// on the levels from the top down to level 1 in turn (the run k places after the given start on
+// level top - k mod top) and refined down from there. The coarse search runs on one worker
+// while the others start random runs; a coarse place it leaves empty gets a random start.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,8 @@ struct PlanBudget {
   // Exact Q evaluations over the coarse search and all runs. Runs are counted in run order and
   // complete once started, so the answer depends only on (seed, evaluations) whatever the
   // number of workers: the counted runs are the shortest prefix of the run order whose
-  // evaluations reach the budget. 0 = no limit. Count, 0..10^9.
+  // evaluations reach the budget (the coarse search's count with its first place's run).
+  // 0 = no limit. Count, 0..10^9.
   int64_t evaluations = 0;
 
   bool active() const { return seconds > 0 || evaluations > 0; }

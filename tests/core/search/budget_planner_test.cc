@@ -33,6 +33,7 @@ TEST(BudgetPlanner, AnEvaluationBudgetIsReproducibleOnAnyNumberOfWorkers) {
     EXPECT_EQ(r->runs.best().final_grasp.faces, one->runs.best().final_grasp.faces);
     EXPECT_EQ(r->runs.best().final_grasp.theta, one->runs.best().final_grasp.theta);
     EXPECT_EQ(r->evaluations, one->evaluations);
+    EXPECT_EQ(r->coarse_evaluations, one->coarse_evaluations);
     ASSERT_EQ(r->runs.runs.size(), one->runs.runs.size());
     for (size_t i = 0; i < r->runs.runs.size(); ++i) {
       EXPECT_EQ(r->runs.runs[i].run, static_cast<int>(i));  // a prefix of the run order
@@ -84,8 +85,9 @@ TEST(BudgetPlanner, BestUpdatesOnlyImproveAndTheLastIsTheAnswer) {
   }
 }
 
-// The run k places after the fixed starts (the coarse ones here), if random, starts on level
-// top - k mod top (the polish takes one place in that order) and climbs from there down.
+// The run in place k of the run order (no given start here), if random, starts on level
+// top - k mod top (the coarse search's places and the polish count too) and climbs from there
+// down.
 TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   const int top = h.num_levels() - 1;
@@ -96,13 +98,10 @@ TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
   auto plan = PlanWithinBudget(
       h, params, {.seed = 3, .budget = {.evaluations = 25'000}, .workers = 2}, threads);
   ASSERT_TRUE(plan.ok()) << plan.status();
-  const auto fixed =
-      std::count_if(plan->runs.runs.begin(), plan->runs.runs.end(),
-                    [](const RunResult& r) { return r.start == InitMethod::kCoarseBest; });
   int k = 0;
   for (const RunResult& run : plan->runs.runs) {
     if (run.start != InitMethod::kRandom) continue;
-    const int level = top - static_cast<int>(run.run - fixed) % top;
+    const int level = top - run.run % top;
     ASSERT_FALSE(run.levels.empty()) << "run " << run.run;
     EXPECT_EQ(run.levels.front().level, level) << "run " << run.run;
     EXPECT_EQ(static_cast<int>(run.levels.size()), level + 1) << "run " << run.run;
@@ -110,6 +109,49 @@ TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
     ++k;
   }
   EXPECT_GE(k, 2 * top) << "the budget bought too few random runs to see every level twice";
+}
+
+// The coarse search has kCoarseStarts fixed places in the run order (it runs on one worker
+// while the others start random runs); the places it leaves empty get random starts, so the run
+// order stays dense and its answer the same on any number of workers.
+TEST(BudgetPlanner, TheCoarseSearchsPlacesAreFixedAndFilledWithRandomStartsIfEmpty) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  params.reach_bound = 0.133;
+  ThreadExecutor threads(2);
+  auto plan = PlanWithinBudget(
+      h, params, {.seed = 5, .budget = {.evaluations = 12'000}, .workers = 2}, threads);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_GT(plan->runs.runs.size(), static_cast<size_t>(kCoarseStarts));
+  EXPECT_GT(plan->coarse_evaluations, 0);
+  for (int i = 0; i < kCoarseStarts; ++i) {
+    EXPECT_EQ(plan->runs.runs[i].start, InitMethod::kCoarseBest) << i;
+  }
+  EXPECT_EQ(plan->runs.runs[kCoarseStarts].start, InitMethod::kRandom);
+
+  // Four contacts at r = 0.5: C(100, 4) = 3.9 million tuples of the top level may be reachable,
+  // more than the coarse search lists, so it finds nothing and its places are random starts.
+  params.contacts = 4;
+  params.reach_bound = 0.5;
+  const BudgetOptions four{.seed = 5, .budget = {.evaluations = 4000}, .workers = 2};
+  auto random_only = PlanWithinBudget(h, params, four, threads);
+  ASSERT_TRUE(random_only.ok()) << random_only.status();
+  EXPECT_EQ(random_only->coarse_evaluations, 0);
+  ASSERT_FALSE(random_only->runs.runs.empty());
+  for (size_t i = 0; i < random_only->runs.runs.size(); ++i) {
+    const RunResult& run = random_only->runs.runs[i];
+    EXPECT_EQ(run.run, static_cast<int>(i));
+    if (run.start != InitMethod::kPolish) {
+      EXPECT_EQ(run.start, InitMethod::kRandom) << i;
+    }
+  }
+  InlineExecutor inline_executor;
+  BudgetOptions one_worker = four;
+  one_worker.workers = 1;
+  auto again = PlanWithinBudget(h, params, one_worker, inline_executor);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->runs.best().final_grasp.faces, random_only->runs.best().final_grasp.faces);
+  EXPECT_EQ(again->evaluations, random_only->evaluations);
 }
 
 TEST(BudgetPlanner, ATimeBudgetEndsWithAnAnswerAndTheCallersStopWithAnError) {
