@@ -46,16 +46,25 @@ int64_t MaxFinerCoarseTuples(const PlanBudget& budget) {
   return limit;
 }
 
-// The level the random start of the run k places after the fixed starts is drawn on: the levels
-// from the top down to level 1 in turn (by run index, so an evaluation budget's answer does not
-// depend on the workers). Runs from the top alone end in few distinct optima, since the descent
-// from 100 faces is deterministic; a start drawn on a finer level reaches basins the top level has
-// lost (on the fandisk at r = 0.5, random starts on the 336-face level found Q = 0.266 in 25 runs,
-// where 100 from the top stay at 0.221), and its run climbs fewer levels. Level 0 is left out: a
-// climb from a random grasp of the full mesh takes many small steps.
+// The level the random start of the run k places after the given start is drawn on (by run
+// index, so an evaluation budget's answer does not depend on the workers): every other run on
+// the level below the top, the others on the top and levels top - 2 .. 1 in turn (with three
+// levels or fewer, all of them in turn). Runs from the top alone end in few distinct optima,
+// since the descent from 100 faces is deterministic; a start drawn on a finer level reaches
+// basins the top level has lost (on the fandisk at r = 0.5, random starts on the 336-face level
+// found Q = 0.266 in 25 runs, where 100 from the top stay at 0.221), and its run climbs fewer
+// levels. The level below the top gave the best answers at r = 0.5 on homer, the bunny and spot
+// (bench/README.md, "Where the runs' answers come from"), and level 1 the worst at the highest
+// cost, but at r = 0.133 homer's best-known came from level 1: so half the runs, not all. Under
+// an evaluation budget of 25,000, seeds 0-19, against all levels in turn: homer's median Q
+// 0.0655 -> 0.0657 (r = 0.133) and 0.2485 -> 0.2597 (r = 0.5), the other six settings the same.
+// Level 0 is left out: a climb from a random grasp of the full mesh takes many small steps.
 int RandomStartLevel(const MeshHierarchy& hierarchy, int k) {
   const int top = hierarchy.num_levels() - 1;
-  return top == 0 ? 0 : top - k % top;
+  if (top <= 2) return top == 0 ? 0 : top - k % top;
+  if (k % 2 == 1) return top - 1;
+  const int j = (k / 2) % (top - 1);  // top, top - 2, ..., 1
+  return j == 0 ? top : top - 1 - j;
 }
 
 double SecondsSince(Clock::time_point start) {

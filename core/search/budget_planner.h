@@ -9,9 +9,10 @@
 // level's best grasps per k-means cluster combination (CoarseStarts: the top level, or at small
 // r a finer one, searched exhaustively; the finer the level, the larger the budget must be),
 // then seeded random grasps (run i from RestartSeed(seed, i)), as many as the budget buys, drawn
-// on the levels from the top down to level 1 in turn (the run k places after the given start on
-// level top - k mod top) and refined down from there. The coarse search runs on one worker
-// while the others start random runs; a coarse place it leaves empty gets a random start.
+// on the levels above level 0 (the run k places after the given start: on level top - 1 if k is
+// odd, else on top, top - 2, ..., 1 in turn by k / 2) and refined down from there. The coarse
+// search runs on one worker while the others start random runs; a coarse place it leaves empty gets
+// a random start.
 #pragma once
 
 #include <cstdint>

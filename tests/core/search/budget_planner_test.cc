@@ -85,23 +85,30 @@ TEST(BudgetPlanner, BestUpdatesOnlyImproveAndTheLastIsTheAnswer) {
   }
 }
 
-// The run in place k of the run order (no given start here), if random, starts on level
-// top - k mod top (the coarse search's places and the polish count too) and climbs from there
-// down.
-TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
+// The run in place k of the run order (no given start here), if random, starts on the level
+// below the top if k is odd, else on the top and levels top - 2 .. 1 in turn (the coarse
+// search's places and the polish count too), and climbs from there down.
+TEST(BudgetPlanner, RandomStartsTakeTheLevelBelowTheTopHalfTheTimeAndTheOthersInTurn) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   const int top = h.num_levels() - 1;
-  ASSERT_GE(top, 2);
   SolverParameters params;
   params.reach_bound = 0.133;
   ThreadExecutor threads(2);
   auto plan = PlanWithinBudget(
       h, params, {.seed = 3, .budget = {.evaluations = 25'000}, .workers = 2}, threads);
   ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_GE(top, 3);
+  const auto expected_level = [top](int k) {
+    if (k % 2 == 1) return top - 1;
+    const int j = (k / 2) % (top - 1);
+    return j == 0 ? top : top - 1 - j;
+  };
+  std::map<int, int> runs_per_level;
   int k = 0;
   for (const RunResult& run : plan->runs.runs) {
     if (run.start != InitMethod::kRandom) continue;
-    const int level = top - run.run % top;
+    const int level = expected_level(run.run);
+    ++runs_per_level[level];
     ASSERT_FALSE(run.levels.empty()) << "run " << run.run;
     EXPECT_EQ(run.levels.front().level, level) << "run " << run.run;
     EXPECT_EQ(static_cast<int>(run.levels.size()), level + 1) << "run " << run.run;
@@ -109,6 +116,8 @@ TEST(BudgetPlanner, RandomStartsTakeTheLevelsFromTheTopDownInTurn) {
     ++k;
   }
   EXPECT_GE(k, 2 * top) << "the budget bought too few random runs to see every level twice";
+  for (int level = 1; level <= top; ++level) EXPECT_GE(runs_per_level[level], 1) << level;
+  EXPECT_GE(2 * runs_per_level[top - 1] + 2, k);  // about half of them
 }
 
 // The coarse search has kCoarseStarts fixed places in the run order (it runs on one worker
