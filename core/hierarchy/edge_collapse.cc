@@ -16,10 +16,24 @@
 // costs every edge, orders the cheapest ones (half as many as collapses are still needed) by
 // (cost, vertex pair) and collapses them in that order, skipping an edge whose endpoint an
 // earlier collapse of the pass already moved or removed (its cost is stale) and checking every
-// rule on the faces as they are at that moment. A pass rescans only the vertices whose faces
-// the last one changed and recosts only the edges at a vertex it moved: the other edges, flags
-// and costs are the same doubles as a full rescan would give (on the 1.1M-face bunny, 6.5M
-// edge costs over 52 passes instead of 25.6M), so the result does not depend on it; nor on the
+// rule on the faces as they are at that moment. While it has collapsed fewer than a sixth of that
+// many edges, the pass orders and tries the next as many: a set of edges that is every
+// edge among its vertices (about three per vertex) can collapse at most a sixth of them, as each
+// collapse locks two vertices, so fewer means the cheapest edges lie in clusters (subdivision's
+// flat patches) or are ones no collapse is allowed on (late passes). Edges with no locked
+// endpoint keep exact costs, so going deeper only departs further from the global cheapest-first
+// order. On the four bundled meshes a pass's first chunk always collapses more than that (at
+// least 18.7 % on fandisk, 34.6 % on bunny, spot and homer), so their levels are those of the
+// former rule (a next chunk only below an eighth). On the 1.1M-face bunny (stanford-bunny x16) 33
+// of the first coarsening's 52 passes collapsed 11.4-16.5 % of their first chunk (up to 80 % of the
+// edges tried skipped on a locked endpoint); with the rule it takes 39 passes (all levels: 89
+// instead of 102), for about 7 % less build time (bench/README.md, "Hierarchy build"). The
+// solver's median Q over 100 seeds on the levels that changed: bunny x16 0.0478 (before 0.0480),
+// fandisk x4 0.0561 (0.0474), spot x16 0.0636 (0.0523); spot, bunny and homer x4 are unchanged.
+// A pass rescans only the vertices whose faces the last one changed and recosts only the edges
+// at a vertex it moved: the other edges, flags and costs are the same doubles as a full rescan
+// would give (on the 1.1M-face bunny, before the rule above, 6.5M edge costs over 52 passes
+// instead of 25.6M), so the result does not depend on it; nor on the
 // second thread a pass over a large mesh splits those scans and costs with when the caller's
 // second core is free (each half writes only its own vertices' data). Passes repeat
 // until the target is met (target or target - 1 faces) or no edge can be collapsed. The order is a
@@ -58,6 +72,12 @@ constexpr size_t kTwoThreadMinFaces = 100000;
 // further from the global cheapest-first order: on the bunny, median Q of 100 solver runs was
 // 0.0367 with divisor 1, 0.0485 with 4 (CGAL's levels: 0.0447), for 20 % more time than 1.
 constexpr size_t kChunkDivisor = 4;
+// A pass goes on to the next chunk while it has collapsed fewer than chunk / kDenseChunk
+// candidates. A chunk made of every edge among a set of vertices (about three per vertex) can
+// collapse at most a sixth of them, as a collapse locks both endpoints: fewer than that means
+// the cheapest edges are clustered, and the pass takes further ones instead of leaving the
+// rest of its excess to another pass (file comment).
+constexpr size_t kDenseChunk = 6;
 constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
@@ -512,12 +532,13 @@ class Collapser {
     removed_faces_ = 0;
     // The cheapest excess / kChunkDivisor candidates (at least 1/32 of all) are ordered and
     // tried in order until the excess is gone; the others wait for a pass with fresh costs.
-    // When nearly all of those fail their checks (late passes, where the cheapest edges are
-    // often ones no collapse is allowed on), the next as many are ordered and tried, and so on.
+    // While the pass has collapsed fewer than chunk / kDenseChunk (the cheapest edges lie in
+    // clusters, where most share an endpoint with an earlier collapse, or are ones no collapse
+    // is allowed on, as in late passes), the next as many are ordered and tried, and so on.
     const size_t chunk =
         std::min(cands_.size(),
                  std::max<size_t>(std::max<size_t>(1, excess / kChunkDivisor), cands_.size() / 32));
-    const size_t enough = std::max<size_t>(1, chunk / 8);
+    const size_t enough = std::max<size_t>(1, chunk / kDenseChunk);
     size_t collapsed = 0;
     for (size_t begin = 0;
          begin < cands_.size() && removed_faces_ < excess && collapsed < enough;) {
