@@ -45,12 +45,16 @@
 // "Hierarchy build").
 #include "core/hierarchy/edge_collapse.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <system_error>
 #include <thread>
 #include <utility>
@@ -81,6 +85,43 @@ constexpr size_t kDenseChunk = 6;
 constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
+
+// The collapser's arrays of 2 MiB or more are placed on 2 MiB boundaries and marked for
+// transparent huge pages (a hint: with the kernel's "madvise" mode, the default here, they are
+// huge only if asked for). Its checks read positions, rows and faces in cost order, scattered
+// over the mesh, so with 4 KiB pages most of them also miss the TLB.
+constexpr size_t kHugePage = size_t{2} << 20;
+
+template <typename T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <typename U>
+  explicit HugePageAllocator(const HugePageAllocator<U>&) {}
+  T* allocate(size_t n) {
+    const size_t bytes = n * sizeof(T);
+    if (bytes < kHugePage) return static_cast<T*>(::operator new(bytes));
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (p == nullptr) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE);  // a hint: its failure changes nothing but speed
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t n) {
+    if (n * sizeof(T) < kHugePage) {
+      ::operator delete(p);
+    } else {
+      std::free(p);
+    }
+  }
+  template <typename U>
+  bool operator==(const HugePageAllocator<U>&) const {
+    return true;
+  }
+};
+
+template <typename T>
+using Array = std::vector<T, HugePageAllocator<T>>;
 
 // Symmetric 4x4 [A b; b^T c]: q(p) = p^T A p + 2 b.p + c.
 struct Quadric {
@@ -171,9 +212,9 @@ class Collapser {
   };
 
  public:
-  Collapser(std::vector<Vec3> positions, std::vector<std::array<uint32_t, 3>> faces,
+  Collapser(const std::vector<Vec3>& positions, Array<std::array<uint32_t, 3>> faces,
             const std::atomic<bool>* second_core_free)
-      : pos_(std::move(positions)),
+      : pos_(positions.begin(), positions.end()),
         faces_(std::move(faces)),
         quadrics_(pos_.size()),
         second_core_free_(second_core_free) {}
@@ -312,7 +353,7 @@ class Collapser {
   }
 
   // ClassifyVertices for the vertices [begin, end), their rows appended to *out.
-  void ClassifyRange(size_t begin, size_t end, std::vector<Edge>* out, Scratch* scratch) {
+  void ClassifyRange(size_t begin, size_t end, Array<Edge>* out, Scratch* scratch) {
     constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
     std::vector<uint32_t>& nb = scratch->neighbours;
     std::vector<uint32_t>& count = scratch->count;
@@ -473,7 +514,7 @@ class Collapser {
   }
 
   // The collapsible edges of the vertices [begin, end) (their rows), costed, appended to *out.
-  void AddCandidates(size_t begin, size_t end, std::vector<Candidate>* out) {
+  void AddCandidates(size_t begin, size_t end, Array<Candidate>* out) {
     for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
@@ -630,21 +671,21 @@ class Collapser {
     faces_.resize(w);
   }
 
-  std::vector<Vec3> pos_;
-  std::vector<std::array<uint32_t, 3>> faces_;
-  std::vector<Quadric> quadrics_;
-  std::vector<uint32_t> row_start_, rows_, fill_;
-  std::vector<uint32_t> edge_start_, old_edge_start_;
-  std::vector<Edge> edges_, old_edges_;
-  std::vector<uint8_t> border_, complex_;
-  std::vector<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
+  Array<Vec3> pos_;
+  Array<std::array<uint32_t, 3>> faces_;
+  Array<Quadric> quadrics_;
+  Array<uint32_t> row_start_, rows_, fill_;
+  Array<uint32_t> edge_start_, old_edge_start_;
+  Array<Edge> edges_, old_edges_;
+  Array<uint8_t> border_, complex_;
+  Array<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
   std::vector<uint32_t> init_scratch_;
-  Scratch scratch_[2];                          // of ClassifyRange, per part
-  std::vector<Edge> side_edges_;                // the second part's rows
-  std::vector<Candidate> side_cands_, sample_;  // and candidates
+  Scratch scratch_[2];                    // of ClassifyRange, per part
+  Array<Edge> side_edges_;                // the second part's rows
+  Array<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
-  std::vector<Candidate> cands_;
-  std::vector<uint8_t> locked_, dead_;
+  Array<Candidate> cands_;
+  Array<uint8_t> locked_, dead_;
   size_t removed_faces_ = 0;
   std::vector<uint32_t> nu_, cu_, nv_, cv_;  // scratch of Valid
 };
@@ -663,7 +704,7 @@ absl::StatusOr<TriangleMesh> SimplifyByEdgeCollapse(const TriangleMesh& mesh, in
   }
   absl::StatusOr<std::vector<char>> keep = NondegenerateFaceMask(mesh);
   if (!keep.ok()) return keep.status();
-  std::vector<std::array<uint32_t, 3>> faces;
+  Array<std::array<uint32_t, 3>> faces;
   faces.reserve(mesh.faces.size());
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
     if (!(*keep)[f]) continue;
