@@ -27,9 +27,10 @@
 // former rule (a next chunk only below an eighth). On the 1.1M-face bunny (stanford-bunny x16) 33
 // of the first coarsening's 52 passes collapsed 11.4-16.5 % of their first chunk (up to 80 % of the
 // edges tried skipped on a locked endpoint); with the rule it takes 39 passes (all levels: 89
-// instead of 102), for about 7 % less build time (bench/README.md, "Hierarchy build"). The
+// instead of 102), for 5-7 % less build time (bench/README.md, "Hierarchy build"). The
 // solver's median Q over 100 seeds on the levels that changed: bunny x16 0.0478 (before 0.0480),
-// fandisk x4 0.0561 (0.0474), spot x16 0.0636 (0.0523); spot, bunny and homer x4 are unchanged.
+// fandisk x4 0.0561 (0.0474), fandisk x16 0.0484 (0.0458), spot x16 0.0636 (0.0523), spot x64
+// 0.0632 (0.0642), homer x16 0.0632 (0.0603); spot, bunny and homer x4 are unchanged.
 // A pass rescans only the vertices whose faces the last one changed and recosts only the edges
 // at a vertex it moved: the other edges, flags and costs are the same doubles as a full rescan
 // would give (on the 1.1M-face bunny, before the rule above, 6.5M edge costs over 52 passes
