@@ -15,6 +15,16 @@ namespace {
 using ::graspd::testing::BundledHierarchy;
 using ::testing::HasSubstr;
 
+// A plan of spot at r = 0.133 within an evaluation budget, on two workers.
+absl::StatusOr<BudgetResult> PlanSpotOnTwoWorkers(uint64_t seed, int64_t evaluations) {
+  SolverParameters params;
+  params.reach_bound = 0.133;
+  ThreadExecutor threads(2);
+  return PlanWithinBudget(BundledHierarchy("spot.obj"), params,
+                          {.seed = seed, .budget = {.evaluations = evaluations}, .workers = 2},
+                          threads);
+}
+
 // Same seed and evaluation budget: the same answer whatever the number of workers.
 TEST(BudgetPlanner, AnEvaluationBudgetIsReproducibleOnAnyNumberOfWorkers) {
   const MeshHierarchy& h = BundledHierarchy("homer.obj");
@@ -89,13 +99,8 @@ TEST(BudgetPlanner, BestUpdatesOnlyImproveAndTheLastIsTheAnswer) {
 // below the top if k is odd, else on the top and levels top - 2 .. 1 in turn (the coarse
 // search's places and the polish count too), and climbs from there down.
 TEST(BudgetPlanner, RandomStartsTakeTheLevelBelowTheTopHalfTheTimeAndTheOthersInTurn) {
-  const MeshHierarchy& h = BundledHierarchy("spot.obj");
-  const int top = h.num_levels() - 1;
-  SolverParameters params;
-  params.reach_bound = 0.133;
-  ThreadExecutor threads(2);
-  auto plan = PlanWithinBudget(
-      h, params, {.seed = 3, .budget = {.evaluations = 25'000}, .workers = 2}, threads);
+  const int top = BundledHierarchy("spot.obj").num_levels() - 1;
+  auto plan = PlanSpotOnTwoWorkers(/*seed=*/3, /*evaluations=*/25'000);
   ASSERT_TRUE(plan.ok()) << plan.status();
   ASSERT_GE(top, 3);
   const auto expected_level = [top](int k) {
@@ -124,12 +129,7 @@ TEST(BudgetPlanner, RandomStartsTakeTheLevelBelowTheTopHalfTheTimeAndTheOthersIn
 // while the others start random runs); the places it leaves empty get random starts, so the run
 // order stays dense and its answer the same on any number of workers.
 TEST(BudgetPlanner, TheCoarseSearchsPlacesAreFixedAndFilledWithRandomStartsIfEmpty) {
-  const MeshHierarchy& h = BundledHierarchy("spot.obj");
-  SolverParameters params;
-  params.reach_bound = 0.133;
-  ThreadExecutor threads(2);
-  auto plan = PlanWithinBudget(
-      h, params, {.seed = 5, .budget = {.evaluations = 12'000}, .workers = 2}, threads);
+  auto plan = PlanSpotOnTwoWorkers(/*seed=*/5, /*evaluations=*/12'000);
   ASSERT_TRUE(plan.ok()) << plan.status();
   ASSERT_GT(plan->runs.runs.size(), static_cast<size_t>(kCoarseStarts));
   EXPECT_GT(plan->coarse_evaluations, 0);
@@ -138,6 +138,9 @@ TEST(BudgetPlanner, TheCoarseSearchsPlacesAreFixedAndFilledWithRandomStartsIfEmp
   }
   EXPECT_EQ(plan->runs.runs[kCoarseStarts].start, InitMethod::kRandom);
 
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  ThreadExecutor threads(2);
   // Four contacts at r = 0.5: C(100, 4) = 3.9 million tuples of the top level may be reachable,
   // more than the coarse search lists, so it finds nothing and its places are random starts.
   params.contacts = 4;
