@@ -36,11 +36,15 @@
 // would give (on the 1.1M-face bunny, before the rule above, 6.5M edge costs over 52 passes
 // instead of 25.6M), so the result does not depend on it; nor on the
 // second thread a pass over a large mesh splits those scans and costs with when the caller's
-// second core is free (each half writes only its own vertices' data). Passes repeat
-// until the target is met (target or target - 1 faces) or no edge can be collapsed. The order is a
-// total order on doubles, so the result depends only on the input; and, as with CGAL's, a
-// perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
-// normalised) leaves the choices unchanged (tests/core/mesh/placement_exactness_test.cc).
+// second core is free (each half writes only its own vertices' data). Costing every edge, a
+// pass lists for ordering only those up to a bound the last pass left (the candidate at twice
+// the rank it ordered to), and the others only once a chunk reaches past them: what is ordered
+// is the same as from the full list (Pass; on the 1.1M-face bunny 3.71 -> 3.33 s build wall).
+// Passes repeat until the target is met (target or target - 1 faces) or no edge can be
+// collapsed. The order is a total order on doubles, so the result depends only on the input; and,
+// as with CGAL's, a perturbation of the input in its last bits (a mesh placed 1e9 away from the
+// origin, then normalised) leaves the choices unchanged
+// (tests/core/mesh/placement_exactness_test.cc).
 //
 // Cost: a few microseconds per collapse, about a quarter of CGAL's CPU (bench/README.md,
 // "Hierarchy build").
@@ -83,6 +87,9 @@ constexpr size_t kChunkDivisor = 4;
 // the cheapest edges are clustered, and the pass takes further ones instead of leaving the
 // rest of its excess to another pass (file comment).
 constexpr size_t kDenseChunk = 6;
+// A pass lists only the candidates up to the one at kReach times the rank its predecessor
+// ordered to (Pass): the others are listed only when a chunk needs them.
+constexpr size_t kReach = 2;
 constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
@@ -514,8 +521,11 @@ class Collapser {
     return true;
   }
 
-  // The collapsible edges of the vertices [begin, end) (their rows), costed, appended to *out.
-  void AddCandidates(size_t begin, size_t end, Array<Candidate>* out) {
+  // The collapsible edges of the vertices [begin, end) (their rows), all costed; those not
+  // above `bound` (all when `all`) are appended to *out. Returns how many there are in all.
+  size_t AddCandidates(size_t begin, size_t end, const Candidate& bound, bool all,
+                       Array<Candidate>* out) {
+    size_t n = 0;
     for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
@@ -527,7 +537,26 @@ class Collapser {
           const Quadric q = quadrics_[a] + quadrics_[b];
           e.cost = std::max(0.0, q.Eval(Placement(q, pos_[a], pos_[b])));
         }
-        out->push_back({e.cost, Key(a, b)});
+        ++n;
+        const Candidate c{e.cost, Key(a, b)};
+        if (all || !(bound < c)) out->push_back(c);
+      }
+    }
+    return n;
+  }
+
+  // Appends the candidates AddCandidates left out (those above `bound`; their costs are set).
+  void AddCandidatesAbove(size_t begin, size_t end, const Candidate& bound,
+                          Array<Candidate>* out) const {
+    for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
+      if (complex_[a]) continue;
+      for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
+        const Edge& e = edges_[i];
+        const uint32_t b = e.w;
+        if (complex_[b] || e.faces > 2) continue;
+        if (e.faces == 2 && border_[a] && border_[b]) continue;
+        const Candidate c{e.cost, Key(a, b)};
+        if (bound < c) out->push_back(c);
       }
     }
   }
@@ -559,13 +588,27 @@ class Collapser {
   // One pass of independent collapses; returns how many were made.
   size_t Pass(size_t target) {
     const size_t excess = faces_.size() - target;  // faces to remove
+    // Every edge is costed and counted, but only the candidates not above bound_ are listed
+    // (all in a first pass): bound_ is the one at kReach times the rank the previous pass
+    // ordered to, in that pass's costs, so it is only a hint here, but the listed ones are
+    // all the candidates up to it in the total order. Ordering the k cheapest among those
+    // not yet ordered therefore gives what it gives on the whole list while that many are
+    // listed; when a chunk reaches past them, the others are listed too (AddCandidatesAbove).
+    // What is ordered depends only on the set, not on the listing order, so the ordered
+    // candidates, and the collapses, are the same. On the 1.1M-face bunny, 41 of the 89
+    // passes over all levels listed the rest with kReach = 2 (21 with 3, 9 with 6; no
+    // difference in time beyond noise between them).
+    const bool all = !has_bound_;
+    const Candidate bound = bound_;
     cands_.clear();
     side_cands_.clear();
-    InHalves(pos_.size(), [this](int part, size_t begin, size_t end) {
-      AddCandidates(begin, end, part == 0 ? &cands_ : &side_cands_);
+    size_t counts[2] = {0, 0};
+    InHalves(pos_.size(), [&](int part, size_t begin, size_t end) {
+      counts[part] = AddCandidates(begin, end, bound, all, part == 0 ? &cands_ : &side_cands_);
     });
     cands_.insert(cands_.end(), side_cands_.begin(), side_cands_.end());
-    if (cands_.empty()) return 0;
+    const size_t total = counts[0] + counts[1];
+    if (total == 0) return 0;
     // What this pass changes, for the next pass's ClassifyVertices.
     touched_.assign(pos_.size(), 0);
     moved_.assign(pos_.size(), 0);
@@ -578,17 +621,30 @@ class Collapser {
     // clusters, where most share an endpoint with an earlier collapse, or are ones no collapse
     // is allowed on, as in late passes), the next as many are ordered and tried, and so on.
     const size_t chunk =
-        std::min(cands_.size(),
-                 std::max<size_t>(std::max<size_t>(1, excess / kChunkDivisor), cands_.size() / 32));
+        std::min(total, std::max<size_t>(std::max<size_t>(1, excess / kChunkDivisor), total / 32));
     const size_t enough = std::max<size_t>(1, chunk / kDenseChunk);
     size_t collapsed = 0;
-    for (size_t begin = 0;
-         begin < cands_.size() && removed_faces_ < excess && collapsed < enough;) {
-      const size_t end = std::min(cands_.size(), begin + chunk);
+    size_t begin = 0;  // candidates [0, begin) are ordered
+    while (begin < total && removed_faces_ < excess && collapsed < enough) {
+      const size_t end = std::min(total, begin + chunk);
+      if (end > cands_.size()) {
+        // The listed ones are fewer than this chunk needs: the rest join the unordered tail
+        // (the costs are those listed, as collapses change no edge's row or cost).
+        AddCandidatesAbove(0, pos_.size(), bound, &cands_);
+      }
       SmallestInOrder(begin, end - begin);
       collapsed += TakeCollapses(begin, end, excess);
       begin = end;
     }
+    // The next pass lists the candidates up to kReach times as far as this one ordered (the
+    // listed ones are the cheapest, so a rank among them is a rank among all).
+    const size_t reach = std::min(cands_.size(), kReach * begin);
+    const auto at = cands_.begin() + static_cast<std::ptrdiff_t>(reach - 1);
+    if (reach > begin) {
+      std::nth_element(cands_.begin() + static_cast<std::ptrdiff_t>(begin), at, cands_.end());
+    }
+    bound_ = *at;
+    has_bound_ = true;
     return collapsed;
   }
 
@@ -686,6 +742,8 @@ class Collapser {
   Array<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
   Array<Candidate> cands_;
+  Candidate bound_{0.0, 0};  // what the next pass lists up to (Pass), when has_bound_
+  bool has_bound_ = false;
   Array<uint8_t> locked_, dead_;
   size_t removed_faces_ = 0;
   std::vector<uint32_t> nu_, cu_, nv_, cv_;  // scratch of Valid
