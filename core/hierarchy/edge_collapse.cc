@@ -40,11 +40,12 @@
 // pass lists for ordering only those up to a bound the last pass left (the candidate at twice
 // the rank it ordered to), and the others only once a chunk reaches past them: what is ordered
 // is the same as from the full list (Pass; on the 1.1M-face bunny 3.71 -> 3.33 s build wall).
-// Passes repeat until the target is met (target or target - 1 faces) or no edge can be
-// collapsed. The order is a total order on doubles, so the result depends only on the input; and,
-// as with CGAL's, a perturbation of the input in its last bits (a mesh placed 1e9 away from the
-// origin, then normalised) leaves the choices unchanged
-// (tests/core/mesh/placement_exactness_test.cc).
+// Once a third of the vertices are on no face, those are dropped between passes and the rest
+// renumbered in their order, which keeps every comparison of indices (Renumber). Passes repeat
+// until the target is met (target or target - 1 faces) or no edge can be collapsed. The order is a
+// total order on doubles, so the result depends only on the input; and, as with CGAL's, a
+// perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
+// normalised) leaves the choices unchanged (tests/core/mesh/placement_exactness_test.cc).
 //
 // Cost: a few microseconds per collapse, about a quarter of CGAL's CPU (bench/README.md,
 // "Hierarchy build").
@@ -90,6 +91,9 @@ constexpr size_t kDenseChunk = 6;
 // A pass lists only the candidates up to the one at kReach times the rank its predecessor
 // ordered to (Pass): the others are listed only when a chunk needs them.
 constexpr size_t kReach = 2;
+// Between passes, the vertices no face uses any more are dropped once they are more than
+// 1 - kRenumberNum / kRenumberDen of all (Renumber).
+constexpr size_t kRenumberNum = 2, kRenumberDen = 3;
 constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
@@ -276,7 +280,10 @@ class Collapser {
   void Run(size_t target, EdgeCollapseStats* stats) {
     bool first = true;
     while (faces_.size() > target) {
-      if (!first) BuildRows();
+      if (!first) {
+        Renumber();
+        BuildRows();
+      }
       ClassifyVertices(first);
       if (first) {
         stats->locked_vertices = std::count(complex_.begin(), complex_.end(), 1);
@@ -720,6 +727,66 @@ class Collapser {
     return collapsed;
   }
 
+  // When at most kRenumberNum / kRenumberDen of the vertices are still on faces, drops the
+  // others, numbering the rest in their old order: every comparison of indices (candidate keys,
+  // which endpoint stays) is then as before, so the result is the same, and the per-vertex
+  // sweeps of later passes cover only vertices still in use. Run between passes, after Compact.
+  void Renumber() {
+    const size_t nv = pos_.size();
+    map_.assign(nv, 0);
+    for (const auto& t : faces_) {
+      for (uint32_t v : t) map_[v] = 1;
+    }
+    uint32_t live = 0;
+    for (size_t v = 0; v < nv; ++v) live += map_[v];
+    if (live * kRenumberDen > nv * kRenumberNum) return;
+    // map_[v]: how many vertices on faces come before v (v's new index when it is on one).
+    std::vector<uint8_t> on(nv);
+    uint32_t next = 0;
+    for (size_t v = 0; v < nv; ++v) {
+      on[v] = static_cast<uint8_t>(map_[v]);
+      map_[v] = next;
+      next += on[v];
+    }
+    for (auto& t : faces_) {
+      for (uint32_t& v : t) v = map_[v];
+    }
+    // The last pass's rows, flags and costs, for the next ClassifyVertices. A removed vertex's
+    // neighbours were all touched, so no row kept for an untouched vertex names one; those of
+    // touched vertices are only searched for live neighbours (kNone matches none).
+    constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+    size_t e_out = 0;
+    for (size_t v = 0; v < nv; ++v) {
+      if (!on[v]) continue;
+      const uint32_t m = map_[v];
+      const uint32_t e_begin = edge_start_[v], e_end = edge_start_[v + 1];
+      edge_start_[m] = static_cast<uint32_t>(e_out);
+      for (uint32_t e = e_begin; e < e_end; ++e) {
+        Edge edge = edges_[e];
+        edge.w = on[edge.w] ? map_[edge.w] : kNone;
+        edges_[e_out++] = edge;
+      }
+      pos_[m] = pos_[v];
+      quadrics_[m] = quadrics_[v];
+      border_[m] = border_[v];
+      complex_[m] = complex_[v];
+      touched_[m] = touched_[v];
+      moved_[m] = moved_[v];
+    }
+    edge_start_[live] = static_cast<uint32_t>(e_out);
+    edge_start_.resize(live + 1);
+    edges_.resize(e_out);
+    pos_.resize(live);
+    quadrics_.resize(live);
+    border_.resize(live);
+    complex_.resize(live);
+    touched_.resize(live);
+    moved_.resize(live);
+    // The bound is a hint only (Pass): any monotone image of it will do.
+    const auto a = static_cast<uint32_t>(bound_.key >> 32), b = static_cast<uint32_t>(bound_.key);
+    bound_.key = (static_cast<uint64_t>(map_[a]) << 32) | map_[b];
+  }
+
   void Compact() {
     size_t w = 0;
     for (size_t f = 0; f < faces_.size(); ++f) {
@@ -742,6 +809,7 @@ class Collapser {
   Array<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
   Array<Candidate> cands_;
+  Array<uint32_t> map_;      // of Renumber
   Candidate bound_{0.0, 0};  // what the next pass lists up to (Pass), when has_bound_
   bool has_bound_ = false;
   Array<uint8_t> locked_, dead_;
