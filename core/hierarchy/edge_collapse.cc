@@ -37,14 +37,14 @@
 // instead of 25.6M), so the result does not depend on it; nor on the
 // second thread a pass over a large mesh splits those scans and costs with when the caller's
 // second core is free (each half writes only its own vertices' data). Costing every edge, a
-// pass lists for ordering only those up to a bound the last pass left (the candidate at twice
-// the rank it ordered to), and the others only once a chunk reaches past them: what is ordered
-// is the same as from the full list (Pass; on the 1.1M-face bunny 3.71 -> 3.33 s build wall).
-// Once a third of the vertices are on no face, those are dropped between passes and the rest
-// renumbered in their order, which keeps every comparison of indices (Renumber). Passes repeat
-// until the target is met (target or target - 1 faces) or no edge can be collapsed. The order is a
-// total order on doubles, so the result depends only on the input; and, as with CGAL's, a
-// perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
+// pass over 100k faces or more lists for ordering only those up to a bound the last pass left (the
+// candidate at twice the rank it ordered to), and the others only once a chunk reaches past them:
+// what is ordered is the same as from the full list (Pass; on the 1.1M-face bunny 3.71 -> 3.33 s
+// build wall). Once a third of the vertices are on no face, those are dropped between passes and
+// the rest renumbered in their order, which keeps every comparison of indices (Renumber). Passes
+// repeat until the target is met (target or target - 1 faces) or no edge can be collapsed. The
+// order is a total order on doubles, so the result depends only on the input; and, as with CGAL's,
+// a perturbation of the input in its last bits (a mesh placed 1e9 away from the origin, then
 // normalised) leaves the choices unchanged (tests/core/mesh/placement_exactness_test.cc).
 //
 // Cost: a few microseconds per collapse, about a quarter of CGAL's CPU (bench/README.md,
@@ -89,8 +89,12 @@ constexpr size_t kChunkDivisor = 4;
 // rest of its excess to another pass (file comment).
 constexpr size_t kDenseChunk = 6;
 // A pass lists only the candidates up to the one at kReach times the rank its predecessor
-// ordered to (Pass): the others are listed only when a chunk needs them.
+// ordered to (Pass): the others are listed only when a chunk needs them. Only for passes over
+// at least kBoundMinFaces faces: on smaller meshes the candidates fit in the caches, and the
+// extra selection for the bound and the second listings cost more than they save (bunny,
+// 69k faces: first coarsening 70 -> 77 ms).
 constexpr size_t kReach = 2;
+constexpr size_t kBoundMinFaces = 100000;
 // Between passes, the vertices no face uses any more are dropped once they are more than
 // 1 - kRenumberNum / kRenumberDen of all (Renumber).
 constexpr size_t kRenumberNum = 2, kRenumberDen = 3;
@@ -605,7 +609,7 @@ class Collapser {
     // candidates, and the collapses, are the same. On the 1.1M-face bunny, 41 of the 89
     // passes over all levels listed the rest with kReach = 2 (21 with 3, 9 with 6; no
     // difference in time beyond noise between them).
-    const bool all = !has_bound_;
+    const bool all = !has_bound_ || faces_.size() < kBoundMinFaces;
     const Candidate bound = bound_;
     cands_.clear();
     side_cands_.clear();
@@ -645,13 +649,14 @@ class Collapser {
     }
     // The next pass lists the candidates up to kReach times as far as this one ordered (the
     // listed ones are the cheapest, so a rank among them is a rank among all).
+    has_bound_ = faces_.size() - removed_faces_ >= kBoundMinFaces;
+    if (!has_bound_) return collapsed;
     const size_t reach = std::min(cands_.size(), kReach * begin);
     const auto at = cands_.begin() + static_cast<std::ptrdiff_t>(reach - 1);
     if (reach > begin) {
       std::nth_element(cands_.begin() + static_cast<std::ptrdiff_t>(begin), at, cands_.end());
     }
     bound_ = *at;
-    has_bound_ = true;
     return collapsed;
   }
 
