@@ -95,6 +95,10 @@ constexpr size_t kDenseChunk = 6;
 // 69k faces: first coarsening 70 -> 77 ms).
 constexpr size_t kReach = 2;
 constexpr size_t kBoundMinFaces = 100000;
+// A pass prefetches the far data of its vertex scans and edge costs only over at least this
+// many faces (below, they are mostly in the caches and the hints only cost: bunny, 69k faces,
+// first coarsening 77 -> 83 ms with them).
+constexpr size_t kPrefetchMinFaces = 100000;
 // Between passes, the vertices no face uses any more are dropped once they are more than
 // 1 - kRenumberNum / kRenumberDen of all (Renumber).
 constexpr size_t kRenumberNum = 2, kRenumberDen = 3;
@@ -349,6 +353,7 @@ class Collapser {
   // endpoint (moved_); NaN marks a cost to compute, which Pass does for the edges it considers.
   void ClassifyVertices(bool first) {
     const size_t nv = pos_.size();
+    prefetch_ = faces_.size() >= kPrefetchMinFaces;
     edge_start_.swap(old_edge_start_);
     edges_.swap(old_edges_);
     if (first) {
@@ -377,6 +382,14 @@ class Collapser {
     std::vector<uint32_t>& nb = scratch->neighbours;
     std::vector<uint32_t>& count = scratch->count;
     for (size_t v = begin; v < end; ++v) {
+      // A touched vertex's scan reads its faces, elsewhere in the face array: their loads for
+      // the vertex a few places ahead are started early (hints only).
+      constexpr size_t kAhead = 4;
+      if (prefetch_ && v + kAhead < end && touched_[v + kAhead]) {
+        for (uint32_t i = row_start_[v + kAhead]; i < row_start_[v + kAhead + 1]; ++i) {
+          __builtin_prefetch(&faces_[rows_[i]]);
+        }
+      }
       edge_start_[v] = static_cast<uint32_t>(out->size());
       const uint32_t old_begin = old_edge_start_[v], old_end = old_edge_start_[v + 1];
       if (!touched_[v]) {
@@ -538,6 +551,18 @@ class Collapser {
                        Array<Candidate>* out) {
     size_t n = 0;
     for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
+      // An edge to cost reads its far endpoint's quadric and position, elsewhere in the mesh:
+      // their loads for the edges a few vertices ahead are started early (hints only).
+      constexpr uint32_t kAhead = 4;
+      if (prefetch_ && a + kAhead < end) {
+        for (uint32_t i = edge_start_[a + kAhead]; i < edge_start_[a + kAhead + 1]; ++i) {
+          if (!std::isnan(edges_[i].cost)) continue;
+          const uint32_t w = edges_[i].w;
+          __builtin_prefetch(&quadrics_[w]);
+          __builtin_prefetch(reinterpret_cast<const char*>(&quadrics_[w]) + 64);
+          __builtin_prefetch(&pos_[w]);
+        }
+      }
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
         Edge& e = edges_[i];
@@ -814,6 +839,7 @@ class Collapser {
   Array<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
   Array<Candidate> cands_;
+  bool prefetch_ = false;    // this pass's scans prefetch (kPrefetchMinFaces)
   Array<uint32_t> map_;      // of Renumber
   Candidate bound_{0.0, 0};  // what the next pass lists up to (Pass), when has_bound_
   bool has_bound_ = false;
