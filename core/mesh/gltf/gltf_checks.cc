@@ -23,19 +23,65 @@ namespace {
 
 using Json = nlohmann::json;
 
+uint32_t LittleEndian32(absl::string_view bytes, size_t at) {
+  uint32_t v = 0;
+  for (int b = 3; b >= 0; --b) v = (v << 8) | static_cast<unsigned char>(bytes[at + b]);
+  return v;
+}
+
 // The JSON of a glTF, or of a GLB's first chunk: at byte 20 in both GLB versions, its length
 // at byte 12. Exporters pad the chunk with spaces or NULs, which assimp's parser stops at.
 absl::string_view JsonText(absl::string_view bytes, bool* binary) {
   *binary = absl::StartsWith(bytes, "glTF");
   if (!*binary) return bytes;
   if (bytes.size() < 20) return {};
-  uint32_t length = 0;
-  for (int b = 3; b >= 0; --b) length = (length << 8) | static_cast<unsigned char>(bytes[12 + b]);
-  absl::string_view json = bytes.substr(20, length);
+  absl::string_view json = bytes.substr(20, LittleEndian32(bytes, 12));
   while (!json.empty() && (json.back() == '\0' || absl::ascii_isspace(json.back()))) {
     json.remove_suffix(1);
   }
   return json;
+}
+
+// A GLB's chunk lengths against the bytes there are: assimp 5.2 allocates what the header
+// declares before reading it (a JSON chunk declared 2 GB long: mesh_upload_fuzzer). Version 2:
+// the JSON chunk's length at byte 12, and a BIN chunk's after it if the file's declared length
+// makes assimp read one; version 1: the scene's length at byte 12, and the body is the declared
+// file length minus the scene. The declared file length alone is not checked in version 2
+// (assimp does not allocate by it, and exporters have written it wrong).
+absl::Status CheckGlbChunks(absl::string_view bytes) {
+  if (bytes.size() < 20) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the GLB is ", bytes.size(),
+                     " bytes long, shorter than its 20-byte header; upload the whole file"));
+  }
+  const uint32_t version = LittleEndian32(bytes, 4);
+  const uint64_t declared = LittleEndian32(bytes, 8);
+  const uint64_t json_length = LittleEndian32(bytes, 12);
+  const auto too_long = [&](absl::string_view what, size_t at, uint64_t length, uint64_t left) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the GLB's ", what, " (header at byte ", at, ") declares ", length, " bytes, but only ",
+        left, " follow it; upload the whole file or re-export it"));
+  };
+  const uint64_t left = bytes.size() - 20;
+  if (json_length > left)
+    return too_long(version == 1 ? "scene" : "JSON chunk", 12, json_length, left);
+  if (version == 1) {
+    const uint64_t body = (20 + json_length + 3) / 4 * 4;  // assimp rounds it up to 4
+    if (declared > bytes.size() || declared < body) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the GLB (version 1) declares a length of ", declared,
+                       " bytes, but the file has ", bytes.size(), " and its scene ends at byte ",
+                       body, "; upload the whole file or re-export it"));
+    }
+    return absl::OkStatus();
+  }
+  const uint64_t bin_header = 20 + json_length;
+  if (declared >= bin_header + 8 && bytes.size() >= bin_header + 8) {
+    const uint64_t bin_length = LittleEndian32(bytes, bin_header);
+    const uint64_t bin_left = bytes.size() - bin_header - 8;
+    if (bin_length > bin_left) return too_long("BIN chunk", bin_header, bin_length, bin_left);
+  }
+  return absl::OkStatus();
 }
 
 // Before parsing: assimp's parser recurses once per level, and so would destroying a DOM.
@@ -402,6 +448,9 @@ absl::Status CheckGltfStructure(absl::string_view bytes, int64_t max_faces,
                                 std::vector<GltfPrimitiveFaces>* primitives) {
   bool binary = false;
   const absl::string_view json = JsonText(bytes, &binary);
+  if (binary) {
+    if (absl::Status s = CheckGlbChunks(bytes); !s.ok()) return s;
+  }
   if (absl::Status s = CheckDepth(json); !s.ok()) return s;
   absl::StatusOr<Json> doc = Parse(json, binary);
   if (!doc.ok()) return doc.status();

@@ -200,6 +200,33 @@ TEST(GltfChecksTest, GlbJsonChunkIsCheckedAndItsPaddingIgnored) {
               HasSubstr("the GLB's JSON chunk is not valid JSON"));
 }
 
+// assimp 5.2 allocates a GLB chunk as long as its header declares before reading it (a JSON
+// chunk declared 2 GB long: a mesh_upload_fuzzer finding, now a corpus seed). A chunk longer
+// than the bytes after it is refused, naming it and both lengths.
+TEST(GltfChecksTest, GlbChunksLongerThanTheFileAreRefusedNamingThem) {
+  const auto u32 = [](uint32_t v) {
+    std::string out;
+    for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
+    return out;
+  };
+  const std::string json = R"({"asset": {"version": "2.0"}})";
+  const auto glb = [&](uint32_t version, uint32_t declared, uint32_t json_length,
+                       const std::string& rest) {
+    return absl::StrCat("glTF", u32(version), u32(declared), u32(json_length), "JSON", json, rest);
+  };
+  const uint32_t n = static_cast<uint32_t>(json.size());
+  EXPECT_TRUE(Check(glb(2, 20 + n, n, "")).ok());
+  EXPECT_THAT(Check(glb(2, 20 + n, 0x800001d8u, "")).message(),
+              HasSubstr(absl::StrCat("the GLB's JSON chunk (header at byte 12) declares ",
+                                     0x800001d8u, " bytes, but only ", n, " follow it")));
+  const std::string bin_header = absl::StrCat(u32(0x7fffffffu), "BIN", std::string(1, '\0'));
+  EXPECT_THAT(Check(glb(2, 0x7fffffffu, n, bin_header + "abcd")).message(),
+              HasSubstr(absl::StrCat("the GLB's BIN chunk (header at byte ", 20 + n,
+                                     ") declares 2147483647 bytes, but only 4 follow it")));
+  EXPECT_THAT(Check(glb(1, 0x7fffffffu, n, "")).message(),
+              HasSubstr("the GLB (version 1) declares a length of 2147483647 bytes"));
+}
+
 // tests/fuzz/mesh_upload_fuzzer: assimp 5.2 leaked the decoded buffer of a data URI whose media
 // type was not octet-stream; such a URI is refused before assimp sees it.
 TEST(GltfChecksTest, ADataUriOfAnotherMediaTypeIsRefusedNamingIt) {
