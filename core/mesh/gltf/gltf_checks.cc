@@ -400,6 +400,18 @@ absl::Status CheckAccessors(const Json& doc, const AccessorIndex& accessors, int
         absl::StrFormat("%.0f", budget), " a mesh of at most ", max_faces,
         " triangles needs; send a smaller mesh, or ask the operator to raise --max_faces"));
   }
+  // Every accessor once, the ones no primitive names too (skins' and animations'): assimp 5.2
+  // allocates an accessor's elements before it checks them against its buffer view.
+  double declared = 0;
+  for (const auto& entry : accessors.count) declared += static_cast<double>(entry.second);
+  if (declared > budget) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "the glTF's accessors declare ", absl::StrFormat("%.0f", declared),
+        " elements in all, more than the ", absl::StrFormat("%.0f", budget), " a mesh of at most ",
+        max_faces,
+        " triangles needs; send a smaller mesh (without animations), or ask the operator to "
+        "raise --max_faces"));
+  }
   return absl::OkStatus();
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/strings/escaping.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "core/mesh/mesh_loader.h"
@@ -132,6 +133,24 @@ TEST(GltfChecksTest, AccessorsCopiedPerPrimitiveMustFitTheFaceBudget) {
 
 // A declared count past int64 (10^19 fits uint64) is refused with the number as written; it
 // was cast to int64 for the message (undefined behaviour, found by mesh_upload_fuzzer).
+// assimp 5.2 allocates an accessor's elements before checking them against its buffer view,
+// also for accessors no primitive names (a skin's inverse bind matrices, an animation's
+// keys): every accessor counts once against the same budget.
+TEST(GltfChecksTest, AccessorsNoPrimitiveNamesCountToo) {
+  const std::string doc =
+      Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])",
+           R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])");
+  EXPECT_TRUE(Check(doc).ok());
+  std::string skinned = doc;
+  const std::string last = R"("type": "SCALAR"}]})";
+  ASSERT_TRUE(absl::EndsWith(skinned, last));
+  skinned.resize(skinned.size() - 2);
+  skinned += R"(, {"bufferView": 0, "componentType": 5126, "count": 900000000, "type": "MAT4"}]})";
+  const absl::Status s = Check(skinned);
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(s.message(), HasSubstr("the glTF's accessors declare 900000006 elements in all"));
+}
+
 TEST(GltfChecksTest, ACountPastInt64IsRefusedWithItsValue) {
   std::string huge = Gltf(R"([{"mesh": 0}])", R"([{"nodes": [0]}])",
                           R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])");
