@@ -150,7 +150,7 @@ void PoolExecutor::RunAll(std::vector<std::function<void()>> tasks) {
     std::vector<std::function<void()>> tasks;
     size_t n = 0;
     std::atomic<size_t> next{0};
-    std::atomic<size_t> helpers{0};  // helper tasks submitted and not yet returned
+    std::atomic<size_t> unstarted{0};  // helper tasks submitted that have not begun
     absl::Mutex mu;
     size_t finished ABSL_GUARDED_BY(mu) = 0;
   };
@@ -172,20 +172,22 @@ void PoolExecutor::RunAll(std::vector<std::function<void()>> tasks) {
   // one waits for one task, not for all of them. (A helper that starts after the caller took
   // every task returns at once without touching them.)
   auto help = [pool, run_one](State& s) {
+    s.unstarted.fetch_sub(1);
     while (run_one(s) && !pool->HasWaitingWork()) {
     }
-    s.helpers.fetch_sub(1);
   };
-  // Asks idle workers to help, up to one per unclaimed task beyond the caller's.
+  // Asks idle workers to help, up to one per unclaimed task beyond the caller's. Only helpers
+  // that have not started yet will take an unclaimed task next: one that has started is busy
+  // with its own (counting it too left a task waiting for a busy helper when the helper started
+  // before the caller looked again).
   auto recruit = [pool, help, state] {
     for (;;) {
       const size_t claimed = state->next.load();
       const size_t left = claimed < state->n ? state->n - claimed : 0;
-      const size_t helpers = state->helpers.load();
-      if (left <= helpers + 1) return;
-      state->helpers.fetch_add(1);
+      if (left <= state->unstarted.load() + 1) return;
+      state->unstarted.fetch_add(1);
       if (!pool->TrySubmitIfIdle([state, help] { help(*state); })) {
-        state->helpers.fetch_sub(1);
+        state->unstarted.fetch_sub(1);
         return;
       }
     }

@@ -191,19 +191,28 @@ TEST(PoolExecutorTest, UsesIdleWorkersInParallel) {
   constexpr int kTasks = 3;
   WorkerPool pool({.threads = kTasks - 1, .queue_capacity = 0});
   PoolExecutor executor(&pool);
-  std::atomic<int> arrived{0};
-  std::atomic<int> saw_everyone{0};
-  std::vector<std::function<void()>> tasks;
-  for (int i = 0; i < kTasks; ++i) {
-    // Each task waits for all others: only possible if they run at the same time (the caller
-    // plus both workers).
-    tasks.push_back([&] {
-      ++arrived;
-      if (WaitUntil([&] { return arrived.load() == kTasks; })) ++saw_everyone;
-    });
+  // Many rounds: a helper that starts and claims a task before the caller recruits the next
+  // one is a race of microseconds (once seen in CI, where a task then waited 20 s for a busy
+  // helper); each round gives it another chance.
+  constexpr int kRounds = 200;
+  for (int round = 0; round < kRounds; ++round) {
+    std::atomic<int> arrived{0};
+    std::atomic<int> saw_everyone{0};
+    std::vector<std::function<void()>> tasks;
+    for (int i = 0; i < kTasks; ++i) {
+      // Each task waits for all others: only possible if they run at the same time (the caller
+      // plus both workers).
+      tasks.push_back([&] {
+        ++arrived;
+        if (WaitUntil([&] { return arrived.load() == kTasks; })) ++saw_everyone;
+      });
+    }
+    executor.RunAll(std::move(tasks));
+    ASSERT_EQ(saw_everyone.load(), kTasks) << "round " << round;
+    // The helpers return their workers right after their tasks; wait for that, so the next
+    // round finds both idle.
+    ASSERT_TRUE(WaitUntil([&] { return pool.stats().active == 0; }));
   }
-  executor.RunAll(std::move(tasks));
-  EXPECT_EQ(saw_everyone.load(), kTasks);
   pool.Shutdown();
 }
 
