@@ -263,6 +263,42 @@ absl::Status CheckNodeTrees(const Json& doc) {
   return absl::OkStatus();
 }
 
+// A primitive as its JSON describes it: its accessors, its mode and how many corners (indices,
+// or vertices without indices) it draws. Shared by the checks and by PrimitiveFaces, so both
+// read a primitive the same way.
+struct PrimitiveShape {
+  GltfPrimitiveFaces faces;
+  uint64_t mode = 4;  // TRIANGLES, the default; a mode that is no unsigned number reads as it
+  uint64_t corners = 0;
+};
+
+PrimitiveShape ShapeOf(const std::string& mesh_id, size_t p, const Json& primitive,
+                       const AccessorIndex& accessors) {
+  PrimitiveShape shape{.faces = {.mesh = mesh_id, .primitive = p}};
+  GltfPrimitiveFaces& faces = shape.faces;
+  if (!primitive.is_object()) return shape;
+  if (const auto i = primitive.find("indices"); i != primitive.end()) {
+    faces.indices_accessor = Ref(*i).value_or("");
+  }
+  if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
+    if (const auto pos = a->find("POSITION"); pos != a->end()) {
+      faces.position_accessor = Ref(*pos).value_or("");
+    }
+  }
+  if (const auto m = primitive.find("mode"); m != primitive.end() && m->is_number_unsigned()) {
+    shape.mode = m->get<uint64_t>();
+  }
+  faces.vertices = accessors.CountOf(faces.position_accessor);
+  shape.corners =
+      faces.indices_accessor.empty() ? faces.vertices : accessors.CountOf(faces.indices_accessor);
+  faces.triangle_mode = shape.mode >= 4 && shape.mode <= 6;
+  if (shape.mode == 4) faces.triangles = shape.corners / 3;
+  if (shape.mode == 5 || shape.mode == 6) {
+    faces.triangles = shape.corners >= 3 ? shape.corners - 2 : 0;
+  }
+  return shape;
+}
+
 // What assimp 5.2 reads of a primitive without checking it, refused here:
 // - the indices of point and line primitives (modes 0 to 3) against the vertex count: an index
 //   past it crashed the reader (mesh_upload_fuzzer). Only triangles make contacts, so such a
@@ -294,31 +330,26 @@ absl::Status CheckPrimitives(const Json& doc, const AccessorIndex& accessors) {
       doc, [&](const std::string& mesh_id, size_t p, const Json& primitive) -> absl::Status {
         if (!primitive.is_object()) return absl::OkStatus();
         const std::string where = absl::StrCat("glTF mesh ", mesh_id, " primitive ", p);
-        const auto indices = primitive.find("indices");
-        const auto m = primitive.find("mode");
-        if (indices != primitive.end() && m != primitive.end() && m->is_number_unsigned() &&
-            m->get<uint64_t>() <= 3) {
-          const uint64_t mode = m->get<uint64_t>();
+        const PrimitiveShape shape = ShapeOf(mesh_id, p, primitive, accessors);
+        const std::string& position_id = shape.faces.position_accessor;  // empty without one
+        const std::string& indices_id = shape.faces.indices_accessor;
+        const uint64_t mode = shape.mode;
+        const bool has_indices = primitive.contains("indices");
+        if (has_indices && mode <= 3) {
           return absl::InvalidArgumentError(absl::StrCat(
               where, " draws indexed ", kModeNames[mode], " (mode ", mode,
               "): graspd plans on triangles only (modes 4, 5 and 6) and does not read indexed "
               "point or line primitives; remove them from the file (or export triangles only)"));
         }
-        std::string position_id;  // empty without a POSITION attribute
-        if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
-          if (const auto pos = a->find("POSITION"); pos != a->end()) {
-            const std::string id = Ref(*pos).value_or("");
-            position_id = id;
-            if (const std::string bad = mismatch(id, "VEC3", {5126}); !bad.empty()) {
-              return absl::InvalidArgumentError(
-                  absl::StrCat(where, ": its POSITION accessor ", id, " is ", bad,
-                               "; positions must be VEC3 of FLOAT (componentType 5126)"));
-            }
+        if (const auto a = primitive.find("attributes");
+            a != primitive.end() && a->is_object() && a->contains("POSITION")) {
+          if (const std::string bad = mismatch(position_id, "VEC3", {5126}); !bad.empty()) {
+            return absl::InvalidArgumentError(
+                absl::StrCat(where, ": its POSITION accessor ", position_id, " is ", bad,
+                             "; positions must be VEC3 of FLOAT (componentType 5126)"));
           }
         }
-        std::string indices_id;
-        if (indices != primitive.end()) {
-          indices_id = Ref(*indices).value_or("");
+        if (has_indices) {
           if (const std::string bad = mismatch(indices_id, "SCALAR", {5121, 5123, 5125});
               !bad.empty()) {
             return absl::InvalidArgumentError(absl::StrCat(
@@ -330,10 +361,8 @@ absl::Status CheckPrimitives(const Json& doc, const AccessorIndex& accessors) {
         // assimp 5.2 counts a strip's or fan's faces as corners - 2 (a line strip's as
         // corners - 1) in unsigned arithmetic: with fewer corners it allocated 2^32 - 1 faces
         // (64 GB; mesh_upload_fuzzer, a LINE_STRIP without positions).
-        const uint64_t mode =
-            m != primitive.end() && m->is_number_unsigned() ? m->get<uint64_t>() : uint64_t{4};
         if (mode == 3 || mode == 5 || mode == 6) {
-          const uint64_t corners = accessors.CountOf(indices_id.empty() ? position_id : indices_id);
+          const uint64_t corners = shape.corners;
           const uint64_t needed = mode == 3 ? 1 : 3;
           if (corners < needed) {
             return absl::InvalidArgumentError(absl::StrCat(
@@ -428,27 +457,7 @@ bool IsVersion2(const Json& doc) {
 std::vector<GltfPrimitiveFaces> PrimitiveFaces(const Json& doc, const AccessorIndex& accessors) {
   std::vector<GltfPrimitiveFaces> out;
   ForEachPrimitive(doc, [&](const std::string& mesh_id, size_t p, const Json& primitive) {
-    GltfPrimitiveFaces& faces =
-        out.emplace_back(GltfPrimitiveFaces{.mesh = mesh_id, .primitive = p});
-    if (!primitive.is_object()) return absl::OkStatus();
-    if (const auto i = primitive.find("indices"); i != primitive.end()) {
-      faces.indices_accessor = Ref(*i).value_or("");
-    }
-    if (const auto a = primitive.find("attributes"); a != primitive.end() && a->is_object()) {
-      if (const auto pos = a->find("POSITION"); pos != a->end()) {
-        faces.position_accessor = Ref(*pos).value_or("");
-      }
-    }
-    faces.vertices = accessors.CountOf(faces.position_accessor);
-    const uint64_t corners =
-        faces.indices_accessor.empty() ? faces.vertices : accessors.CountOf(faces.indices_accessor);
-    uint64_t mode = 4;  // TRIANGLES, the default
-    if (const auto m = primitive.find("mode"); m != primitive.end() && m->is_number_unsigned()) {
-      mode = m->get<uint64_t>();
-    }
-    faces.triangle_mode = mode >= 4 && mode <= 6;
-    if (mode == 4) faces.triangles = corners / 3;
-    if (mode == 5 || mode == 6) faces.triangles = corners >= 3 ? corners - 2 : 0;
+    out.push_back(ShapeOf(mesh_id, p, primitive, accessors).faces);
     return absl::OkStatus();
   }).IgnoreError();
   return out;
