@@ -545,6 +545,15 @@ class Collapser {
     return true;
   }
 
+  // Whether edge e of a's row (a not complex) may be listed for collapse: its other end is not
+  // complex, it is on at most two faces, and an interior edge does not join two border vertices
+  // (that would pinch the surface).
+  bool IsCandidate(uint32_t a, const Edge& e) const {
+    const uint32_t b = e.w;
+    if (complex_[b] || e.faces > 2) return false;
+    return !(e.faces == 2 && border_[a] && border_[b]);
+  }
+
   // The collapsible edges of the vertices [begin, end) (their rows), all costed; those not
   // above `bound` (all when `all`) are appended to *out. Returns how many there are in all.
   size_t AddCandidates(size_t begin, size_t end, const Candidate& bound, bool all,
@@ -567,8 +576,7 @@ class Collapser {
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
         Edge& e = edges_[i];
         const uint32_t b = e.w;
-        if (complex_[b] || e.faces > 2) continue;
-        if (e.faces == 2 && border_[a] && border_[b]) continue;  // would pinch the surface
+        if (!IsCandidate(a, e)) continue;
         if (std::isnan(e.cost)) {
           const Quadric q = quadrics_[a] + quadrics_[b];
           e.cost = std::max(0.0, q.Eval(Placement(q, pos_[a], pos_[b])));
@@ -588,10 +596,8 @@ class Collapser {
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
         const Edge& e = edges_[i];
-        const uint32_t b = e.w;
-        if (complex_[b] || e.faces > 2) continue;
-        if (e.faces == 2 && border_[a] && border_[b]) continue;
-        const Candidate c{e.cost, Key(a, b)};
+        if (!IsCandidate(a, e)) continue;
+        const Candidate c{e.cost, Key(a, e.w)};
         if (bound < c) out->push_back(c);
       }
     }
