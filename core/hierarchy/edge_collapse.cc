@@ -143,6 +143,34 @@ struct HugePageAllocator {
 template <typename T>
 using Array = std::vector<T, HugePageAllocator<T>>;
 
+// The same, but resize leaves new elements of a trivial type unwritten: for arrays grown a row
+// at a time and then written through a pointer.
+template <typename T>
+struct UnzeroedAllocator : HugePageAllocator<T> {
+  UnzeroedAllocator() = default;
+  template <typename U>
+  explicit UnzeroedAllocator(const UnzeroedAllocator<U>&) {}
+  template <typename U>
+  struct rebind {
+    using other = UnzeroedAllocator<U>;
+  };
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  template <typename U>
+  bool operator==(const UnzeroedAllocator<U>&) const {
+    return true;
+  }
+};
+
+template <typename T>
+using UnzeroedArray = std::vector<T, UnzeroedAllocator<T>>;
+
 // Symmetric 4x4 [A b; b^T c]: q(p) = p^T A p + 2 b.p + c.
 struct Quadric {
   double xx = 0, xy = 0, xz = 0, xw = 0, yy = 0, yz = 0, yw = 0, zz = 0, zw = 0, ww = 0;
@@ -227,8 +255,10 @@ class Collapser {
     uint32_t w;
     uint8_t faces;
   };
-  struct Scratch {
-    std::vector<uint32_t> neighbours, count;
+  // A vertex's neighbours [0, size) and how many live faces each shares with it (Neighbours).
+  struct Ring {
+    std::vector<uint32_t> vertex, faces;
+    uint32_t size = 0;
   };
 
  public:
@@ -376,11 +406,11 @@ class Collapser {
     edge_start_[nv] = static_cast<uint32_t>(edges_.size());
   }
 
-  // ClassifyVertices for the vertices [begin, end), their rows appended to *out.
-  void ClassifyRange(size_t begin, size_t end, Array<Edge>* out, Scratch* scratch) {
+  // ClassifyVertices for the vertices [begin, end), their rows appended to *out (grown a row
+  // at a time and written through a pointer, as in Gather).
+  void ClassifyRange(size_t begin, size_t end, UnzeroedArray<Edge>* out, Ring* ring) {
     constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
-    std::vector<uint32_t>& nb = scratch->neighbours;
-    std::vector<uint32_t>& count = scratch->count;
+    size_t written = out->size();
     for (size_t v = begin; v < end; ++v) {
       // A touched vertex's scan reads its faces, elsewhere in the face array: their loads for
       // the vertex a few places ahead are started early (hints only).
@@ -390,53 +420,51 @@ class Collapser {
           __builtin_prefetch(&faces_[rows_[i]]);
         }
       }
-      edge_start_[v] = static_cast<uint32_t>(out->size());
+      edge_start_[v] = static_cast<uint32_t>(written);
       const uint32_t old_begin = old_edge_start_[v], old_end = old_edge_start_[v + 1];
       if (!touched_[v]) {
+        out->resize(written + (old_end - old_begin));
+        Edge* row = out->data() + written;
         for (uint32_t e = old_begin; e < old_end; ++e) {
-          out->push_back(old_edges_[e]);
-          if (moved_[out->back().w]) out->back().cost = kUnknown;
+          Edge edge = old_edges_[e];
+          if (moved_[edge.w]) edge.cost = kUnknown;
+          *row++ = edge;
         }
+        written += old_end - old_begin;
         continue;
       }
       border_[v] = complex_[v] = 0;
       const uint32_t nf = row_start_[v + 1] - row_start_[v];
       if (nf == 0) continue;
-      nb.clear();
-      count.clear();
-      for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
-        for (uint32_t w : faces_[rows_[i]]) {
-          if (w == v) continue;
-          const auto it = std::find(nb.begin(), nb.end(), w);
-          if (it == nb.end()) {
-            nb.push_back(w);
-            count.push_back(1);
-          } else {
-            ++count[it - nb.begin()];
-          }
-        }
-      }
-      for (size_t k = 0; k < nb.size(); ++k) {
+      Gather<false>(v, ring);
+      const uint32_t* nb = ring->vertex.data();
+      const uint32_t* count = ring->faces.data();
+      const uint32_t n = ring->size;
+      out->resize(written + n);
+      Edge* row = out->data() + written;
+      for (uint32_t k = 0; k < n; ++k) {
         const uint32_t c = count[k];
         if (c == 1) border_[v] = 1;
         if (c > 2) complex_[v] = 1;
         const uint32_t w = nb[k];
         if (v < w) {
-          Edge edge{kUnknown, w, static_cast<uint8_t>(std::min<uint32_t>(c, 3))};
+          double cost = kUnknown;
           if (!moved_[v] && !moved_[w]) {
             for (uint32_t e = old_begin; e < old_end; ++e) {
               if (old_edges_[e].w == w) {
-                edge.cost = old_edges_[e].cost;
+                cost = old_edges_[e].cost;
                 break;
               }
             }
           }
-          out->push_back(edge);
+          *row++ = Edge{cost, w, static_cast<uint8_t>(std::min<uint32_t>(c, 3))};
         }
       }
+      written = static_cast<size_t>(row - out->data());
       // One fan: as many neighbours as faces; one half-fan: one more (two border edges).
-      if (nb.size() != nf + (border_[v] ? 1u : 0u)) complex_[v] = 1;
+      if (n != nf + (border_[v] ? 1u : 0u)) complex_[v] = 1;
     }
+    out->resize(written);
   }
 
   // Runs body(part, begin, end) over [0, n): in two halves, the second on another thread, when
@@ -469,22 +497,38 @@ class Collapser {
   // the current faces: collapses earlier in the pass rewrite faces in place and mark removed
   // ones dead, so the rows of vertices they did not remove stay exact once dead faces are
   // skipped.
-  void Neighbours(uint32_t v, std::vector<uint32_t>* out, std::vector<uint32_t>* count) const {
-    out->clear();
-    count->clear();
-    for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
-      if (dead_[rows_[i]]) continue;
+  // Written through raw pointers into buffers sized for the row up front: with push_back on
+  // member vectors every step stored and reloaded their ends (the checks' main cost).
+  void Neighbours(uint32_t v, Ring* ring) const { Gather<true>(v, ring); }
+
+  // Neighbours, on the faces of v's row, skipping dead ones if kSkipDead.
+  template <bool kSkipDead>
+  void Gather(uint32_t v, Ring* ring) const {
+    const uint32_t begin = row_start_[v], end = row_start_[v + 1];
+    const size_t most = 2 * static_cast<size_t>(end - begin);
+    if (ring->vertex.size() < most) {
+      ring->vertex.resize(most);
+      ring->faces.resize(most);
+    }
+    uint32_t* vertex = ring->vertex.data();
+    uint32_t* faces = ring->faces.data();
+    uint32_t n = 0;
+    for (uint32_t i = begin; i < end; ++i) {
+      if (kSkipDead && dead_[rows_[i]]) continue;
       for (uint32_t w : faces_[rows_[i]]) {
         if (w == v) continue;
-        const auto it = std::find(out->begin(), out->end(), w);
-        if (it == out->end()) {
-          out->push_back(w);
-          count->push_back(1);
+        uint32_t k = 0;
+        while (k < n && vertex[k] != w) ++k;
+        if (k == n) {
+          vertex[n] = w;
+          faces[n] = 1;
+          ++n;
         } else {
-          ++(*count)[it - out->begin()];
+          ++faces[k];
         }
       }
     }
+    ring->size = n;
   }
 
   static bool Contains(const std::array<uint32_t, 3>& t, uint32_t v) {
@@ -502,27 +546,33 @@ class Collapser {
 
   // Whether collapsing u and v into `place` keeps the mesh valid, on the current faces.
   bool Valid(uint32_t u, uint32_t v, const Vec3& place) {
-    Neighbours(u, &nu_, &cu_);
-    Neighbours(v, &nv_, &cv_);
-    const auto uv = std::find(nu_.begin(), nu_.end(), v);
-    if (uv == nu_.end()) return false;
-    const uint32_t edge_faces = cu_[uv - nu_.begin()];
+    Neighbours(u, &ring_u_);
+    Neighbours(v, &ring_v_);
+    const uint32_t* nu = ring_u_.vertex.data();
+    const uint32_t* cu = ring_u_.faces.data();
+    const uint32_t* nv = ring_v_.vertex.data();
+    const uint32_t* cv = ring_v_.faces.data();
+    const uint32_t size_u = ring_u_.size, size_v = ring_v_.size;
+    const uint32_t* uv = std::find(nu, nu + size_u, v);
+    if (uv == nu + size_u) return false;
+    const uint32_t edge_faces = cu[uv - nu];
     if (edge_faces > 2) return false;
     const bool border = edge_faces == 1;
-    const bool u_border = std::find(cu_.begin(), cu_.end(), 1u) != cu_.end();
-    const bool v_border = std::find(cv_.begin(), cv_.end(), 1u) != cv_.end();
+    const bool u_border = std::find(cu, cu + size_u, 1u) != cu + size_u;
+    const bool v_border = std::find(cv, cv + size_v, 1u) != cv + size_v;
     if (!border && u_border && v_border) return false;  // would pinch the surface
     size_t common = 0;
     uint32_t shared[2] = {0, 0};
-    for (uint32_t w : nu_) {
-      if (std::find(nv_.begin(), nv_.end(), w) == nv_.end()) continue;
+    for (uint32_t k = 0; k < size_u; ++k) {
+      const uint32_t w = nu[k];
+      if (std::find(nv, nv + size_v, w) == nv + size_v) continue;
       if (common < 2) shared[common] = w;
       ++common;
     }
     // Link condition: the only shared neighbours are the opposite vertices of the edge's
     // faces (u and v themselves are in each other's lists, not in common).
     if (common != edge_faces) return false;
-    if (nu_.size() + nv_.size() - common - 2 > kMaxValence) return false;
+    if (size_u + size_v - common - 2 > kMaxValence) return false;
     // A face (u, a, b) and a face (v, a, b) would become the same face. a and b would be
     // neighbours of both u and v: the two shared ones (common = edge_faces <= 2 here).
     if (common == 2 && HasFace(u, v, shared[0], shared[1]) && HasFace(v, u, shared[0], shared[1])) {
@@ -836,12 +886,12 @@ class Collapser {
   Array<Quadric> quadrics_;
   Array<uint32_t> row_start_, rows_, fill_;
   Array<uint32_t> edge_start_, old_edge_start_;
-  Array<Edge> edges_, old_edges_;
+  UnzeroedArray<Edge> edges_, old_edges_;
   Array<uint8_t> border_, complex_;
   Array<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
   std::vector<uint32_t> init_scratch_;
-  Scratch scratch_[2];                    // of ClassifyRange, per part
-  Array<Edge> side_edges_;                // the second part's rows
+  Ring scratch_[2];                       // of ClassifyRange, per part
+  UnzeroedArray<Edge> side_edges_;        // the second part's rows
   Array<Candidate> side_cands_, sample_;  // and candidates
   const std::atomic<bool>* second_core_free_ = nullptr;
   Array<Candidate> cands_;
@@ -851,7 +901,7 @@ class Collapser {
   bool has_bound_ = false;
   Array<uint8_t> locked_, dead_;
   size_t removed_faces_ = 0;
-  std::vector<uint32_t> nu_, cu_, nv_, cv_;  // scratch of Valid
+  Ring ring_u_, ring_v_;  // scratch of Valid
 };
 
 }  // namespace
