@@ -607,7 +607,11 @@ class Collapser {
   // The collapsible edges of the vertices [begin, end) (their rows), all costed; those not
   // above `bound` (all when `all`) are appended to *out. Returns how many there are in all.
   size_t AddCandidates(size_t begin, size_t end, const Candidate& bound, bool all,
-                       Array<Candidate>* out) {
+                       UnzeroedArray<Candidate>* out) {
+    // Room for every edge of the range, written through a pointer (as in Gather), then trimmed.
+    const size_t listed = out->size();
+    out->resize(listed + (edge_start_[end] - edge_start_[begin]));
+    Candidate* next = out->data() + listed;
     size_t n = 0;
     for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
       // An edge to cost reads its far endpoint's quadric and position, elsewhere in the mesh:
@@ -633,24 +637,29 @@ class Collapser {
         }
         ++n;
         const Candidate c{e.cost, Key(a, b)};
-        if (all || !(bound < c)) out->push_back(c);
+        if (all || !(bound < c)) *next++ = c;
       }
     }
+    out->resize(static_cast<size_t>(next - out->data()));
     return n;
   }
 
   // Appends the candidates AddCandidates left out (those above `bound`; their costs are set).
   void AddCandidatesAbove(size_t begin, size_t end, const Candidate& bound,
-                          Array<Candidate>* out) const {
+                          UnzeroedArray<Candidate>* out) const {
+    const size_t listed = out->size();
+    out->resize(listed + (edge_start_[end] - edge_start_[begin]));
+    Candidate* next = out->data() + listed;
     for (uint32_t a = static_cast<uint32_t>(begin); a < end; ++a) {
       if (complex_[a]) continue;
       for (uint32_t i = edge_start_[a]; i < edge_start_[a + 1]; ++i) {
         const Edge& e = edges_[i];
         if (!IsCandidate(a, e)) continue;
         const Candidate c{e.cost, Key(a, e.w)};
-        if (bound < c) out->push_back(c);
+        if (bound < c) *next++ = c;
       }
     }
+    out->resize(static_cast<size_t>(next - out->data()));
   }
 
   // Puts the k smallest candidates of [begin, end of cands_) in order at begin, as
@@ -890,11 +899,12 @@ class Collapser {
   Array<uint8_t> border_, complex_;
   Array<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
   std::vector<uint32_t> init_scratch_;
-  Ring scratch_[2];                       // of ClassifyRange, per part
-  UnzeroedArray<Edge> side_edges_;        // the second part's rows
-  Array<Candidate> side_cands_, sample_;  // and candidates
+  Ring scratch_[2];                      // of ClassifyRange, per part
+  UnzeroedArray<Edge> side_edges_;       // the second part's rows
+  UnzeroedArray<Candidate> side_cands_;  // and candidates
+  Array<Candidate> sample_;
   const std::atomic<bool>* second_core_free_ = nullptr;
-  Array<Candidate> cands_;
+  UnzeroedArray<Candidate> cands_;
   bool prefetch_ = false;    // this pass's scans prefetch (kPrefetchMinFaces)
   Array<uint32_t> map_;      // of Renumber
   Candidate bound_{0.0, 0};  // what the next pass lists up to (Pass), when has_bound_
