@@ -544,6 +544,15 @@ class Collapser {
     return false;
   }
 
+  // (b - a).cross(c - a) coordinate by coordinate, as Eigen's cross computes it (the same
+  // doubles): copying whole corners, GCC stored them in pieces and reloaded them across the
+  // pieces, which stalls (store forwarding); this was the collapse checks' hottest spot.
+  static Vec3 Normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double ux = b.x() - a.x(), uy = b.y() - a.y(), uz = b.z() - a.z();
+    const double vx = c.x() - a.x(), vy = c.y() - a.y(), vz = c.z() - a.z();
+    return Vec3(uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx);
+  }
+
   // Whether collapsing u and v into `place` keeps the mesh valid, on the current faces.
   bool Valid(uint32_t u, uint32_t v, const Vec3& place) {
     Neighbours(u, &ring_u_);
@@ -583,12 +592,12 @@ class Collapser {
       for (uint32_t i = row_start_[x]; i < row_start_[x + 1]; ++i) {
         const auto& t = faces_[rows_[i]];
         if (dead_[rows_[i]] || (Contains(t, u) && Contains(t, v))) continue;
-        std::array<Vec3, 3> p = {pos_[t[0]], pos_[t[1]], pos_[t[2]]};
-        const Vec3 before = (p[1] - p[0]).cross(p[2] - p[0]);
-        for (int k = 0; k < 3; ++k) {
-          if (t[k] == x) p[k] = place;
-        }
-        const Vec3 after = (p[1] - p[0]).cross(p[2] - p[0]);
+        const Vec3& p0 = pos_[t[0]];
+        const Vec3& p1 = pos_[t[1]];
+        const Vec3& p2 = pos_[t[2]];
+        const Vec3 before = Normal(p0, p1, p2);
+        const Vec3 after =
+            Normal(t[0] == x ? place : p0, t[1] == x ? place : p1, t[2] == x ? place : p2);
         if (!(before.dot(after) > 0.0)) return false;
       }
     }
