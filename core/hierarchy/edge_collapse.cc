@@ -277,14 +277,17 @@ class Collapser {
     old_edges_.reserve(3 * faces_.size());
     cands_.reserve(3 * faces_.size());
     BuildRows();
+    // next[i]: the vertex after v in the face at rows_[i] of v's row. Both checks below read
+    // these instead of the faces, which are scattered over the face array (the border test read
+    // every face around b again for each edge a -> b).
+    UnzeroedArray<uint32_t> next;
+    next.resize(rows_.size());
     for (uint32_t v = 0; v < pos_.size(); ++v) {
-      init_scratch_.clear();
-      for (uint32_t i = row_start_[v]; i < row_start_[v + 1]; ++i) {
+      const uint32_t begin = row_start_[v], end = row_start_[v + 1];
+      for (uint32_t i = begin; i < end; ++i) {
         const uint32_t w = Next(faces_[rows_[i]], v);
-        if (std::find(init_scratch_.begin(), init_scratch_.end(), w) != init_scratch_.end()) {
-          return false;
-        }
-        init_scratch_.push_back(w);
+        if (std::find(&next[begin], &next[i], w) != &next[i]) return false;
+        next[i] = w;
       }
     }
     for (const auto& t : faces_) {
@@ -296,7 +299,7 @@ class Collapser {
         // a -> b is on an open border iff no face has b -> a.
         bool paired = false;
         for (uint32_t j = row_start_[b]; j < row_start_[b + 1] && !paired; ++j) {
-          paired = Next(faces_[rows_[j]], b) == a;
+          paired = next[j] == a;
         }
         if (paired) continue;
         const Vec3 m = (pos_[b] - pos_[a]).cross(n);
@@ -906,8 +909,7 @@ class Collapser {
   Array<uint32_t> edge_start_, old_edge_start_;
   UnzeroedArray<Edge> edges_, old_edges_;
   Array<uint8_t> border_, complex_;
-  Array<uint8_t> touched_, moved_;  // by the last pass: faces changed; position moved
-  std::vector<uint32_t> init_scratch_;
+  Array<uint8_t> touched_, moved_;       // by the last pass: faces changed; position moved
   Ring scratch_[2];                      // of ClassifyRange, per part
   UnzeroedArray<Edge> side_edges_;       // the second part's rows
   UnzeroedArray<Candidate> side_cands_;  // and candidates
