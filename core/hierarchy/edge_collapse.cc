@@ -500,8 +500,8 @@ class Collapser {
   // the current faces: collapses earlier in the pass rewrite faces in place and mark removed
   // ones dead, so the rows of vertices they did not remove stay exact once dead faces are
   // skipped.
-  // Written through raw pointers into buffers sized for the row up front: with push_back on
-  // member vectors every step stored and reloaded their ends (the checks' main cost).
+  // Written through raw pointers into buffers sized for the row up front: push_back on member
+  // vectors stored and reloaded their ends at every step.
   void Neighbours(uint32_t v, Ring* ring) const { Gather<true>(v, ring); }
 
   // Neighbours, on the faces of v's row, skipping dead ones if kSkipDead.
