@@ -226,17 +226,15 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
     next_coarse = std::clamp(from, coarse_begin, coarse_end);
     next_run = from < coarse_begin ? from : std::max(from, coarse_end);
   };
-  int64_t coarse_evaluations = 0;
   auto coarse_search = [&] {
     absl::StatusOr<CoarseStartsResult> found = CoarseStarts(
         hierarchy, params, options.seed, kCoarseStarts, &budget_stop, MaxFinerCoarseTuples(budget));
     std::lock_guard<std::mutex> lock(state.mu);
     // Otherwise too many tuples, or the time budget (or the caller) stopped it first.
     if (found.ok()) coarse = std::move(*found);
-    coarse_evaluations = coarse.counters.full_evaluations;
     // Counted now under a time budget; under an evaluation budget in its place in the run
     // order, when the run of its first place is counted.
-    if (!count_in_order) state.evaluations += coarse_evaluations;
+    if (!count_in_order) state.evaluations += coarse.counters.full_evaluations;
     coarse_done = true;
   };
 
@@ -244,7 +242,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
   // reported only now, so a run that is not counted (past an evaluation budget) is never seen.
   auto count = [&](FinishedRun finished) {
     if (count_in_order && finished.run.run == coarse_begin) {
-      state.evaluations += coarse_evaluations;
+      state.evaluations += coarse.counters.full_evaluations;
     }
     if (on_level) {
       for (const LevelReport& level : finished.run.levels) on_level(level);
@@ -409,7 +407,7 @@ absl::StatusOr<BudgetResult> PlanWithinBudget(const MeshHierarchy& hierarchy,
   BudgetResult result;
   result.discarded_runs = discarded + static_cast<int>(state.finished.size());
   result.evaluations = state.evaluations;
-  result.coarse_evaluations = coarse_evaluations;
+  result.coarse_evaluations = coarse.counters.full_evaluations;
   // Run order for the caller; best() is the last best reported.
   const int best_run = state.counted[*state.best].run.run;
   std::sort(state.counted.begin(), state.counted.end(),
