@@ -27,6 +27,10 @@ constexpr int kMaxBudgetRuns = 1'000'000;
 constexpr double kRunsShare = 0.6;
 // Polishing climbs level 0 with eta + 1 .. eta + kPolishOrders (at most 4).
 constexpr int kPolishOrders = 2;
+// Then moves of one contact at a time over N^eta, eta = kPolishSingleFrom .. kPolishSingleTo:
+// m * |N| grasps a step where the full product has |N|^m.
+constexpr int kPolishSingleFrom = 3;
+constexpr int kPolishSingleTo = 8;
 
 // The coarse search goes below the top level while a level lists at most this many tuples per
 // second of a time budget, and per exact evaluation of an evaluation budget: both keep it to
@@ -93,6 +97,12 @@ struct BudgetState {
 
 // Hill climbing on level 0 from `faces` with neighbourhood orders eta + 1, eta + 2 (at most 4),
 // each from where the last ended: larger neighbourhoods than a run's escape its local optimum.
+// Then moves of one contact at a time over orders kPolishSingleFrom .. kPolishSingleTo, which
+// cost m * |N| grasps a step where the full product costs |N|^m, so they reach much farther
+// (N^8 of a bunny face has ~250 faces); after any improvement there, the sequence starts over
+// (a variable neighbourhood descent). Under an evaluation budget of 25,000 (seeds 0-19), the
+// bunny's median Q at r = 0.5 rose 0.2804 -> 0.2885 (18 seeds higher, none lower), one homer
+// seed at r = 0.5 rose, the other settings did not move (bench/README.md).
 // The answer is chosen as a run's is (ChooseFinalGrasp), so it is never worse than `faces`.
 absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverParameters& params,
                                  const GraspFaces& faces, int run_index, uint64_t seed,
@@ -105,9 +115,22 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
   QualityEvaluator evaluator;
   GraspFaces grasp = faces;
   std::optional<GraspReport> best;
+  // The neighbourhoods, in order: the full product with eta + 1 .. eta + kPolishOrders, then
+  // moves of one contact with wider orders. After an improvement the first one again.
+  struct Hood {
+    int eta;
+    int moved;  // 0: the automatic schedule
+  };
+  std::vector<Hood> hoods;
   for (int eta = params.eta + 1; eta <= std::min(4, params.eta + kPolishOrders); ++eta) {
+    hoods.push_back({eta, 0});
+  }
+  for (int eta = kPolishSingleFrom; eta <= kPolishSingleTo; ++eta) hoods.push_back({eta, 1});
+  std::optional<double> theta;
+  for (size_t h = 0; h < hoods.size();) {
     SolverParameters wider = params;
-    wider.eta = eta;
+    wider.eta = hoods[h].eta;
+    if (hoods[h].moved > 0) wider.max_moved_contacts = hoods[h].moved;
     LevelObjective objective(hierarchy.level(0).contacts, wider, &evaluator);
     const int64_t left = max_evaluations - run.counters.full_evaluations;
     if (left <= 0) break;
@@ -116,6 +139,8 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
     run.counters += objective.counters();
     GraspReport answer = ChooseFinalGrasp(hierarchy, params, objective, climb.grasp, climb.value);
     if (!best.has_value() || BetterAnswer(answer, *best, params)) best = std::move(answer);
+    const bool improved = theta.has_value() && climb.value.theta > *theta;
+    theta = climb.value.theta;
     grasp = climb.grasp;
     const bool stopped = climb.stopped;
     run.levels.push_back(MakeLevelReport(hierarchy, params, run_index, 0, std::move(climb),
@@ -124,6 +149,7 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
       run.stopped = true;
       break;
     }
+    h = improved && h > 0 ? 0 : h + 1;
   }
   if (!best.has_value()) {  // no evaluations left: the grasp as it came
     QualityEvaluator e;
