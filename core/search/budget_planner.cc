@@ -27,9 +27,8 @@ constexpr int kMaxBudgetRuns = 1'000'000;
 constexpr double kRunsShare = 0.6;
 // Polishing climbs level 0 with eta + 1 .. eta + kPolishOrders (at most 4).
 constexpr int kPolishOrders = 2;
-// Then moves of one contact at a time over N^eta, eta = kPolishSingleFrom .. kPolishSingleTo:
-// m * |N| grasps a step where the full product has |N|^m.
-constexpr int kPolishSingleFrom = 3;
+// Moves of one contact at a time over N^eta, eta = eta + 2 .. kPolishSingleTo: m * |N| grasps a
+// step where the full product has |N|^m.
 constexpr int kPolishSingleTo = 8;
 
 // The coarse search goes below the top level while a level lists at most this many tuples per
@@ -95,15 +94,17 @@ struct BudgetState {
   }
 };
 
-// Hill climbing on level 0 from `faces` with neighbourhood orders eta + 1, eta + 2 (at most 4),
-// each from where the last ended: larger neighbourhoods than a run's escape its local optimum.
-// Then moves of one contact at a time over orders kPolishSingleFrom .. kPolishSingleTo, which
-// cost m * |N| grasps a step where the full product costs |N|^m, so they reach much farther
-// (N^8 of a bunny face has ~250 faces); after any improvement there, the sequence starts over
-// (a variable neighbourhood descent). Under an evaluation budget of 25,000 (seeds 0-19), the
-// bunny's median Q at r = 0.5 rose 0.2804 -> 0.2885 (18 seeds higher, none lower), one homer
-// seed at r = 0.5 rose, the other settings did not move (bench/README.md).
-// The answer is chosen as a run's is (ChooseFinalGrasp), so it is never worse than `faces`.
+// Hill climbing on level 0 from `faces`, each climb from where the last ended: larger
+// neighbourhoods than a run's escape its local optimum. First the full product with eta + 1,
+// then moves of one contact at a time with eta + 2 .. kPolishSingleTo, which cost m * |N| grasps
+// a step where the full product costs |N|^m, so they reach much farther (N^8 of a bunny face
+// has ~250 faces), last the full product with eta + 2 (at most 4), the costliest: a scan of it
+// took 82,000 exact evaluations and 1.8 s on homer at r = 0.133, so a time budget's deadline
+// should cut it, not the cheap moves. After an improvement past the first climb, the sequence
+// starts over (a variable neighbourhood descent). Under an evaluation budget of 25,000 (seeds
+// 0-19) the bunny's median Q at r = 0.5 rose 0.2804 -> 0.2885 (18 seeds higher, none lower),
+// and no other setting's median moved (bench/README.md). The answer is chosen as a run's is
+// (ChooseFinalGrasp), so it is never worse than `faces`.
 absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverParameters& params,
                                  const GraspFaces& faces, int run_index, uint64_t seed,
                                  const StopToken* stop, int64_t max_evaluations) {
@@ -115,17 +116,19 @@ absl::StatusOr<RunResult> Polish(const MeshHierarchy& hierarchy, const SolverPar
   QualityEvaluator evaluator;
   GraspFaces grasp = faces;
   std::optional<GraspReport> best;
-  // The neighbourhoods, in order: the full product with eta + 1 .. eta + kPolishOrders, then
-  // moves of one contact with wider orders. After an improvement the first one again.
+  // The neighbourhoods, in order: the full product with eta + 1, moves of one contact with
+  // eta + 2 .. kPolishSingleTo, then the full products with eta + 2 .. eta + kPolishOrders
+  // (the costliest: last, so that a time budget's deadline cuts them rather than the cheap
+  // moves). After an improvement past the first, the first again.
   struct Hood {
     int eta;
     int moved;  // 0: the automatic schedule
   };
   std::vector<Hood> hoods;
-  for (int eta = params.eta + 1; eta <= std::min(4, params.eta + kPolishOrders); ++eta) {
-    hoods.push_back({eta, 0});
-  }
-  for (int eta = kPolishSingleFrom; eta <= kPolishSingleTo; ++eta) hoods.push_back({eta, 1});
+  const int full_to = std::min(4, params.eta + kPolishOrders);
+  if (params.eta + 1 <= full_to) hoods.push_back({params.eta + 1, 0});
+  for (int eta = params.eta + 2; eta <= kPolishSingleTo; ++eta) hoods.push_back({eta, 1});
+  for (int eta = params.eta + 2; eta <= full_to; ++eta) hoods.push_back({eta, 0});
   std::optional<double> theta;
   for (size_t h = 0; h < hoods.size();) {
     SolverParameters wider = params;

@@ -166,6 +166,55 @@ TEST(BudgetPlanner, TheCoarseSearchsPlacesAreFixedAndFilledWithRandomStartsIfEmp
   EXPECT_EQ(again->evaluations, random_only->evaluations);
 }
 
+// The polish climbs level 0 from the best run's answer: the full product with eta + 1, moves of
+// one contact over wider neighbourhoods, then the full product with eta + 2, each from where
+// the last ended. On the bunny at r = 0.5 a one-contact move finds what the full products do
+// not (0.2883 -> 0.2889), and the answer is the same on one worker.
+TEST(BudgetPlanner, ThePolishMovesOneContactAtATimeOverWiderNeighbourhoods) {
+  const MeshHierarchy& h = BundledHierarchy("stanford-bunny.obj");
+  SolverParameters params;
+  params.reach_bound = 0.5;
+  const BudgetOptions options{.seed = 0, .budget = {.evaluations = 25'000}, .workers = 2};
+  ThreadExecutor threads(2);
+  auto plan = PlanWithinBudget(h, params, options, threads);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const auto polish =
+      std::find_if(plan->runs.runs.begin(), plan->runs.runs.end(),
+                   [](const RunResult& r) { return r.start == InitMethod::kPolish; });
+  ASSERT_NE(polish, plan->runs.runs.end());
+  // More climbs than the two full products, every one on level 0, none ending lower.
+  ASSERT_GT(polish->levels.size(), 2u);
+  bool improved_after_the_first = false;
+  for (size_t i = 0; i < polish->levels.size(); ++i) {
+    EXPECT_EQ(polish->levels[i].level, 0) << i;
+    if (i == 0) continue;
+    EXPECT_GE(polish->levels[i].grasp.theta, polish->levels[i - 1].grasp.theta) << i;
+    // Climb 0 is the full product with eta 2; the full products with eta 2 and 3 alone end at
+    // 0.2883 here, so an improvement after it is a one-contact move's.
+    if (polish->levels[i].grasp.theta > polish->levels[i - 1].grasp.theta) {
+      improved_after_the_first = true;
+    }
+  }
+  EXPECT_TRUE(improved_after_the_first);
+  double best_run_theta = -std::numeric_limits<double>::infinity();
+  for (const RunResult& run : plan->runs.runs) {
+    if (run.start != InitMethod::kPolish && run.run < polish->run) {
+      best_run_theta = std::max(best_run_theta, run.final_grasp.theta);
+    }
+  }
+  EXPECT_GT(polish->final_grasp.theta, best_run_theta);
+  EXPECT_TRUE(polish->final_grasp.reachable);
+  EXPECT_LE(polish->final_grasp.reachability, params.reach_bound);
+
+  InlineExecutor inline_executor;
+  BudgetOptions one_worker = options;
+  one_worker.workers = 1;
+  auto again = PlanWithinBudget(h, params, one_worker, inline_executor);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->runs.best().final_grasp.faces, plan->runs.best().final_grasp.faces);
+  EXPECT_EQ(again->evaluations, plan->evaluations);
+}
+
 TEST(BudgetPlanner, ATimeBudgetEndsWithAnAnswerAndTheCallersStopWithAnError) {
   const MeshHierarchy& h = BundledHierarchy("stanford-bunny.obj");
   SolverParameters params;
