@@ -235,6 +235,24 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
         best_index = index;
       }
     };
+    // Ends the climb inside a scan (the stop token, or the evaluation cap): a strictly better
+    // grasp the scan has already found is taken as a move, since its theta is exact and a
+    // best-first scan finds the most promising candidates first; otherwise the grasp stays.
+    auto cut_short = [&] {
+      if (best_index >= 0) {
+        decode(best_index);
+        result.grasp.assign(candidate.begin(), candidate.begin() + m);
+        result.value = best_value;
+        ++result.moves;
+        result.path.push_back(result.grasp);
+        result.path_theta.push_back(best_value.theta);
+      }
+      result.stopped = true;
+      return std::move(result);
+    };
+    const auto capped = [&] {
+      return objective.counters().full_evaluations >= options.max_full_evaluations;
+    };
     // Heap order: larger bound first, then lower index.
     auto lower_priority = [](const Candidate& a, const Candidate& b) {
       return a.ub_theta < b.ub_theta || (a.ub_theta == b.ub_theta && a.index > b.index);
@@ -242,17 +260,13 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
     const auto sorted_span = absl::MakeConstSpan(sorted.data(), m);
     std::vector<Candidate> heap;
     for (int64_t chunk = 0; chunk < product; chunk += kChunk) {
-      if (stop != nullptr && stop->StopRequested()) {
-        result.stopped = true;
-        return result;
-      }
+      if (stop != nullptr && stop->StopRequested()) return cut_short();
       heap.clear();
       const int64_t chunk_end = std::min(product, chunk + kChunk);
       for (int64_t index = chunk; index < chunk_end; ++index) {
         if ((index & (kStopPollCandidates - 1)) == 0 && index > chunk && stop != nullptr &&
             stop->StopRequested()) {
-          result.stopped = true;
-          return result;
+          return cut_short();
         }
         if (!decode(index) ||
             std::equal(candidate.begin(), candidate.begin() + m, result.grasp.begin())) {
@@ -278,8 +292,7 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
       int64_t pops = 0;
       while (!heap.empty()) {
         if ((++pops & (kStopPollPops - 1)) == 0 && stop != nullptr && stop->StopRequested()) {
-          result.stopped = true;
-          return result;
+          return cut_short();
         }
         Candidate top = heap.front();
         if (top.ub_theta < best_value.theta ||
@@ -306,6 +319,7 @@ absl::StatusOr<HillClimbResult> HillClimb(LevelObjective& objective, const Grasp
           std::push_heap(heap.begin(), heap.end(), lower_priority);
           continue;
         }
+        if (capped()) return cut_short();  // before the evaluation: the cap is never passed
         ObjectiveValue value;
         const int64_t before = objective.counters().full_evaluations;
         objective.EvaluateIfAbove(sorted_span, bound, -std::numeric_limits<double>::infinity(),

@@ -29,11 +29,13 @@ struct HillClimbResult {
 };
 
 struct HillClimbOptions {
-  // Checked before every scan and, within one, every 2^15 candidates bounded and 64 evaluated
-  // (a scan cut short keeps the grasp it started from).
+  // Checked before every scan and, within one, every 2^15 candidates bounded and 64 evaluated.
+  // A scan cut short ends the climb on the best grasp it found that is strictly better than
+  // the one it started from (a move), or on that one.
   const StopToken* stop = nullptr;
-  // Of `objective`'s counter, checked before every scan like `stop`, so a climb cut by it is
-  // reproducible.
+  // Of `objective`'s counter, checked before every scan and before every exact evaluation, so
+  // a climb never evaluates past it, and one cut by it is reproducible (a scan's evaluations
+  // come in a fixed order).
   int64_t max_full_evaluations = std::numeric_limits<int64_t>::max();
   // The level the answer is read from: the schedule's final polish may run (MoveSchedule).
   bool final_level = false;

@@ -132,6 +132,63 @@ TEST(HillClimbing, StopTokenStopsBeforeTheFirstScan) {
   EXPECT_EQ(climb->steps, 0);
 }
 
+// An evaluation cap cuts a climb inside a scan, never after it: the climb stops before the
+// evaluation that would pass the cap, and keeps the best grasp the cut scan has found (before,
+// a scan cut short kept the grasp it started from, and the cap was only checked between scans,
+// which let one wide scan run far past it).
+TEST(HillClimbing, AnEvaluationCapIsNeverPassedAndACutScanKeepsWhatItFound) {
+  const MeshHierarchy& h = BundledHierarchy("spot.obj");
+  SolverParameters params;
+  params.eta = 2;  // wide scans, so that a cap can fall inside one
+  params.adaptive = false;
+  SeededRandom random(5);
+  const GraspFaces start = *RandomGrasp(h.level(0).contacts, 3, random);
+  QualityEvaluator evaluator;
+  struct Climbed {
+    double theta;
+    int64_t evaluations;
+    bool stopped;
+  };
+  auto climb = [&](int64_t cap, int max_steps) {
+    SolverParameters p = params;
+    p.max_steps_per_level = max_steps;
+    LevelObjective objective(h.level(0).contacts, p, &evaluator);
+    absl::StatusOr<HillClimbResult> r = HillClimb(objective, start, {.max_full_evaluations = cap});
+    EXPECT_TRUE(r.ok()) << r.status();
+    return Climbed{r->value.theta, objective.counters().full_evaluations, r->stopped};
+  };
+  const int64_t uncapped = std::numeric_limits<int64_t>::max();
+  const Climbed first_scan = climb(uncapped, 1);
+  const Climbed whole = climb(uncapped, 1000);
+  ASSERT_GT(first_scan.evaluations, 2);
+  ASSERT_GT(whole.evaluations, first_scan.evaluations) << "the climb should take several scans";
+  const double start_theta = climb(uncapped, 0).theta;
+  ASSERT_GT(first_scan.theta, start_theta);
+
+  // Cut just before the first scan's last evaluation: the scan's winner (a best-first scan
+  // finds it early and spends the rest proving it) is kept.
+  const Climbed cut = climb(first_scan.evaluations - 1, 1000);
+  EXPECT_TRUE(cut.stopped);
+  EXPECT_LE(cut.evaluations, first_scan.evaluations - 1);
+  EXPECT_GT(cut.theta, start_theta);
+  EXPECT_EQ(cut.theta, first_scan.theta);
+
+  // Every cap holds exactly, and more evaluations never give a lower theta.
+  double previous = start_theta;
+  constexpr int kCaps = 10;
+  for (int i = 0; i <= kCaps; ++i) {
+    const int64_t cap = 2 + (whole.evaluations - 2) * i / kCaps;
+    const Climbed c = climb(cap, 1000);
+    EXPECT_LE(c.evaluations, cap) << "cap " << cap;
+    EXPECT_GE(c.theta, previous) << "cap " << cap;
+    EXPECT_LE(c.theta, whole.theta) << "cap " << cap;
+    previous = c.theta;
+  }
+  const Climbed enough = climb(whole.evaluations, 1000);
+  EXPECT_EQ(enough.theta, whole.theta);
+  EXPECT_FALSE(enough.stopped);
+}
+
 TEST(HillClimbing, HugeNeighbourhoodProductIsRefused) {
   const MeshHierarchy& h = BundledHierarchy("spot.obj");
   SolverParameters params;
