@@ -1,6 +1,8 @@
 #include "core/mesh/face_adjacency.h"
 
 #include <algorithm>
+#include <array>
+#include <limits>
 
 namespace graspd {
 namespace {
@@ -29,6 +31,35 @@ VisitStamps& ThreadStamps() {
   return stamps;
 }
 
+// Calls visit(g), in ascending order and once each, for every face g != self that shares a
+// vertex with `tri`: a three-way merge of the corners' ascending, duplicate-free face lists.
+template <class Visit>
+void ForEachFaceSharingAVertex(const std::array<int32_t, 3>& tri, int32_t self,
+                               const HugePageVector<int64_t>& vertex_offsets,
+                               const HugePageVector<int32_t>& vertex_faces, Visit visit) {
+  const int32_t* next[3];
+  const int32_t* end[3];
+  for (int k = 0; k < 3; ++k) {
+    const int32_t v = tri[k];
+    next[k] = end[k] = vertex_faces.data();
+    if (v < 0) continue;
+    next[k] += vertex_offsets[v];
+    end[k] += vertex_offsets[v + 1];
+  }
+  constexpr int32_t kExhausted = std::numeric_limits<int32_t>::max();
+  while (true) {
+    const int32_t a = next[0] != end[0] ? *next[0] : kExhausted;
+    const int32_t b = next[1] != end[1] ? *next[1] : kExhausted;
+    const int32_t c = next[2] != end[2] ? *next[2] : kExhausted;
+    const int32_t smallest = std::min({a, b, c});
+    if (smallest == kExhausted) return;
+    if (smallest != self) visit(smallest);
+    next[0] += a == smallest;
+    next[1] += b == smallest;
+    next[2] += c == smallest;
+  }
+}
+
 }  // namespace
 
 FaceAdjacency::FaceAdjacency(const TriangleMesh& mesh) {
@@ -40,47 +71,46 @@ FaceAdjacency::FaceAdjacency(const TriangleMesh& mesh) {
   const size_t num_vertices = static_cast<size_t>(max_vertex + 1);
 
   // Vertex -> incident faces, compressed (faces ascending within each vertex).
-  std::vector<int64_t> vertex_offsets(num_vertices + 1, 0);
-  for (const auto& f : mesh.faces) {
-    for (int32_t v : f) {
-      if (v >= 0) ++vertex_offsets[v + 1];
+  HugePageVector<int64_t> vertex_offsets(num_vertices + 1, 0);
+  // A face that repeats a vertex is listed once for it (counted once here, filled once below).
+  for (const auto& tri : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = tri[k];
+      if (v < 0 || (k >= 1 && tri[0] == v) || (k == 2 && tri[1] == v)) continue;
+      ++vertex_offsets[v + 1];
     }
   }
   for (size_t v = 0; v < num_vertices; ++v) vertex_offsets[v + 1] += vertex_offsets[v];
-  std::vector<int32_t> vertex_faces(static_cast<size_t>(vertex_offsets[num_vertices]));
+  HugePageVector<int32_t> vertex_faces(static_cast<size_t>(vertex_offsets[num_vertices]));
   {
-    std::vector<int64_t> fill(vertex_offsets.begin(), vertex_offsets.end() - 1);
+    HugePageVector<int64_t> fill(vertex_offsets.begin(), vertex_offsets.end() - 1);
     for (size_t f = 0; f < num_faces; ++f) {
       const auto& tri = mesh.faces[f];
       for (int k = 0; k < 3; ++k) {
         const int32_t v = tri[k];
-        if (v < 0) continue;
-        // A face that repeats a vertex is listed once for it.
-        if ((k >= 1 && tri[0] == v) || (k == 2 && tri[1] == v)) continue;
+        if (v < 0 || (k >= 1 && tri[0] == v) || (k == 2 && tri[1] == v)) continue;
         vertex_faces[fill[v]++] = static_cast<int32_t>(f);
       }
     }
   }
 
-  // Face -> faces sharing a vertex: the union of its vertices' lists, without itself.
-  offsets_.assign(num_faces + 1, 0);
-  neighbours_.clear();
-  neighbours_.reserve(num_faces * 13);  // ~12 on a regular closed triangle mesh
-  std::vector<int32_t> row;
+  // Face -> faces sharing a vertex: the union of its vertices' lists, without itself. The
+  // lists are ascending, so a merge yields each row sorted; counting first sizes the rows
+  // exactly (no growth copies, no shrink copy, capacity == size).
+  offsets_.resize(num_faces + 1);
+  offsets_[0] = 0;
   for (size_t f = 0; f < num_faces; ++f) {
-    row.clear();
-    for (int32_t v : mesh.faces[f]) {
-      if (v < 0) continue;
-      for (int64_t i = vertex_offsets[v]; i < vertex_offsets[v + 1]; ++i) {
-        if (vertex_faces[i] != static_cast<int32_t>(f)) row.push_back(vertex_faces[i]);
-      }
-    }
-    std::sort(row.begin(), row.end());
-    row.erase(std::unique(row.begin(), row.end()), row.end());
-    neighbours_.insert(neighbours_.end(), row.begin(), row.end());
-    offsets_[f + 1] = static_cast<int64_t>(neighbours_.size());
+    int64_t count = 0;
+    ForEachFaceSharingAVertex(mesh.faces[f], static_cast<int32_t>(f), vertex_offsets, vertex_faces,
+                              [&count](int32_t) { ++count; });
+    offsets_[f + 1] = offsets_[f] + count;
   }
-  neighbours_.shrink_to_fit();
+  neighbours_.resize(static_cast<size_t>(offsets_[num_faces]));
+  int32_t* out = neighbours_.data();
+  for (size_t f = 0; f < num_faces; ++f) {
+    ForEachFaceSharingAVertex(mesh.faces[f], static_cast<int32_t>(f), vertex_offsets, vertex_faces,
+                              [&out](int32_t g) { *out++ = g; });
+  }
 }
 
 void FaceAdjacency::NeighbourhoodInto(int face, int eta, const std::vector<bool>& usable,

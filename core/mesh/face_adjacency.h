@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/types/span.h"
+#include "core/common/huge_page_vector.h"
 #include "core/common/triangle_mesh.h"
 
 namespace graspd {
@@ -33,8 +34,8 @@ class FaceAdjacency {
   size_t ByteSize() const;
 
  private:
-  std::vector<int64_t> offsets_;
-  std::vector<int32_t> neighbours_;
+  HugePageVector<int64_t> offsets_;
+  HugePageVector<int32_t> neighbours_;
 };
 
 }  // namespace graspd

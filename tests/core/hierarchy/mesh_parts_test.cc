@@ -96,6 +96,16 @@ TEST(FaceAdjacencyTest, OctahedronFacesShareAVertexWithAllButTheOpposite) {
   EXPECT_THAT(adj.Neighbourhood(0, 0, usable), ElementsAre());
 }
 
+TEST(FaceAdjacencyTest, AFaceThatRepeatsAVertexAddsNoOtherNeighbours) {
+  TriangleMesh m = Octahedron();
+  // Face 6 shares no vertex with face 0; face 8 repeats one of face 6's vertices.
+  const auto opposite = m.faces[6];
+  m.faces.push_back({opposite[0], opposite[0], opposite[1]});
+  const FaceAdjacency adj(m);
+  EXPECT_THAT(adj.neighbours(6), ElementsAre(1, 2, 3, 4, 5, 7, 8));
+  EXPECT_THAT(adj.neighbours(8), ElementsAre(1, 2, 3, 5, 6, 7));
+}
+
 TEST(FaceAdjacencyTest, StripNeighbourhoodsGrowByDistance) {
   // A strip of quads along x, each split along the diagonal 2k -> 2k+3: vertices 2i (bottom)
   // and 2i+1 (top); faces 2k = (2k, 2k+2, 2k+3) and 2k+1 = (2k, 2k+3, 2k+1).
