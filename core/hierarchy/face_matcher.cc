@@ -10,6 +10,8 @@
 #define NANOFLANN_FIRST_MATCH
 #include <nanoflann.hpp>
 
+#include "core/common/huge_page_vector.h"
+
 namespace graspd {
 
 Vec6 MatchingKey(const ContactSurface& surface, const NormalizingFrame& frame, int face) {
@@ -22,8 +24,8 @@ Vec6 MatchingKey(const ContactSurface& surface, const NormalizingFrame& frame, i
 namespace {
 
 struct KeyCloud {
-  std::vector<std::array<double, 6>> keys;  // one per usable face, ascending face order
-  std::vector<int32_t> faces;               // keys[i] belongs to faces[i]
+  HugePageVector<std::array<double, 6>> keys;  // one per usable face, ascending face order
+  HugePageVector<int32_t> faces;               // keys[i] belongs to faces[i]
 
   size_t kdtree_get_point_count() const { return keys.size(); }
   double kdtree_get_pt(uint32_t idx, size_t dim) const { return keys[idx][dim]; }

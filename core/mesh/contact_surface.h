@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/common/eigen_types.h"
+#include "core/common/huge_page_vector.h"
 #include "core/common/triangle_mesh.h"
 #include "core/mesh/face_adjacency.h"
 
@@ -39,8 +40,8 @@ class ContactSurface {
   size_t ByteSize() const;
 
  private:
-  std::vector<Vec3> midpoints_;
-  std::vector<Vec3> inward_normals_;
+  HugePageVector<Vec3> midpoints_;
+  HugePageVector<Vec3> inward_normals_;
   std::vector<bool> usable_;
   int num_usable_ = 0;
   FaceAdjacency adjacency_;
