@@ -84,12 +84,15 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
   MeshHierarchy h;
   h.frame_ = ComputeNormalizingFrame(mesh_O);
   h.options_ = options;
-  HierarchyLevel level0;
+  const int u = options.coarsening_steps;
+  // Room for every level up front: the workers below hold references into levels_.
+  h.levels_.reserve(static_cast<size_t>(u) + 1);
+  HierarchyLevel& level0 = h.levels_.emplace_back();
   level0.mesh_N = TransformToNormalized(mesh_O, h.frame_);
   const int64_t f0 = mesh_O.num_faces();
   level0.target_faces = f0;
-  std::vector<TriangleMesh> coarse;
-  std::vector<int64_t> targets;
+  // Levels below this one get their derived data on a worker, the rest after the loop.
+  size_t first_level_derived_here = 1;
   {
     // Level 0's contact data, adjacency and k-d tree (a sizeable part of the work on large
     // meshes) are built on a second thread while the simplifier reads the same mesh; once they
@@ -99,7 +102,10 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
       FillDerivedData(level0);
       level0_done.store(true, std::memory_order_release);
     });
-    const int u = options.coarsening_steps;
+    // If that worker is done when level 1 exists, level 1's derived data (the bulk of the
+    // coarse levels') takes the second core while the remaining coarsenings run.
+    std::atomic<bool> level1_done{false};
+    std::jthread level1_worker;
     const int64_t o = options.top_faces;
     if (u > 0 && f0 <= o) {
       h.stop_reason_ = absl::StrCat("level 0 has ", f0, " faces, not more than top_faces = ", o);
@@ -107,10 +113,12 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
       const double gamma = std::pow(static_cast<double>(o) / static_cast<double>(f0), 1.0 / u);
       for (int l = 1; l <= u; ++l) {
         const int64_t target = l == u ? o : TargetFaces(f0, gamma, l);
-        const TriangleMesh& previous = coarse.empty() ? level0.mesh_N : coarse.back();
+        const TriangleMesh& previous = h.levels_.back().mesh_N;
         const double limit = static_cast<double>(target) * (1.0 + kTargetSlack) + kTargetSlackFaces;
+        const std::atomic<bool>* second_core_free =
+            level1_worker.joinable() ? &level1_done : &level0_done;
         absl::StatusOr<TriangleMesh> coarser =
-            SimplifyLevel(previous, target, limit, options, &level0_done);
+            SimplifyLevel(previous, target, limit, options, second_core_free);
         if (!coarser.ok()) {
           h.stop_reason_ = absl::StrCat("level ", l, ": ", coarser.status().message());
           break;
@@ -123,18 +131,22 @@ absl::StatusOr<MeshHierarchy> MeshHierarchy::Build(const TriangleMesh& mesh_O,
                                         " faces for a target of ", target, " (from ", had, ")");
           break;
         }
-        coarse.push_back(*std::move(coarser));
-        targets.push_back(target);
+        HierarchyLevel& level = h.levels_.emplace_back();
+        level.mesh_N = *std::move(coarser);
+        level.target_faces = target;
+        if (l == 1 && level0_done.load(std::memory_order_acquire)) {
+          level0_worker.join();
+          level1_worker = std::jthread([&level, &level1_done] {
+            FillDerivedData(level);
+            level1_done.store(true, std::memory_order_release);
+          });
+          first_level_derived_here = 2;
+        }
       }
     }
-  }  // joins level0_worker
-  h.levels_.reserve(coarse.size() + 1);
-  h.levels_.push_back(std::move(level0));
-  for (size_t i = 0; i < coarse.size(); ++i) {
-    HierarchyLevel& level = h.levels_.emplace_back();
-    level.mesh_N = std::move(coarse[i]);
-    level.target_faces = targets[i];
-    FillDerivedData(level);
+  }  // joins the workers
+  for (size_t l = first_level_derived_here; l < h.levels_.size(); ++l) {
+    FillDerivedData(h.levels_[l]);
   }
   return h;
 }
