@@ -1,6 +1,7 @@
 // NormalizingFrame, FaceAdjacency and ContactSurface: the per-level building blocks.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -50,6 +51,40 @@ TEST(NormalizingFrameTest, IgnoresUnusedAndDuplicateVertices) {
   const NormalizingFrame again = ComputeNormalizingFrame(n);
   EXPECT_LT(again.center.norm(), 1e-15);
   EXPECT_NEAR(again.scale, 1.0, 1e-15);
+}
+
+// The mean is summed in ascending (x, y, z) order of the distinct positions; the frame must be
+// bit-identical to that sum, also with ties in x, repeats, -0.0 and both signs.
+TEST(NormalizingFrameTest, SumsInSortedOrderBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> coarse(-3, 3);
+  std::uniform_real_distribution<double> fine(-1e3, 1e3);
+  TriangleMesh m;
+  for (int v = 0; v < 3000; ++v) {
+    // Few distinct x values (long runs of ties), some exact repeats, some -0.0.
+    const double x = v % 5 == 0 ? -0.0 : coarse(rng) * 0.1;
+    const double y = v % 7 == 0 ? coarse(rng) : fine(rng);
+    const double z = v % 11 == 0 ? 0.0 : fine(rng) * 1e-7;
+    m.vertices.emplace_back(x, y, z);
+    if (v % 13 == 0) m.vertices.push_back(m.vertices.back());
+  }
+  for (int v = 0; v + 2 < m.num_vertices(); v += 2) m.faces.push_back({v, v + 1, v + 2});
+  std::vector<std::array<double, 3>> points;
+  for (const Vec3& p : m.vertices) points.push_back({p.x() + 0.0, p.y() + 0.0, p.z() + 0.0});
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  Vec3 sum = Vec3::Zero();
+  for (const auto& p : points) sum += Vec3(p[0], p[1], p[2]);
+  const Vec3 center = sum / static_cast<double>(points.size());
+  double max_sq = 0.0;
+  for (const auto& p : points) {
+    max_sq = std::max(max_sq, (Vec3(p[0], p[1], p[2]) - center).squaredNorm());
+  }
+  const NormalizingFrame frame = ComputeNormalizingFrame(m);
+  EXPECT_EQ(frame.center.x(), center.x());
+  EXPECT_EQ(frame.center.y(), center.y());
+  EXPECT_EQ(frame.center.z(), center.z());
+  EXPECT_EQ(frame.scale, std::sqrt(max_sq));
 }
 
 TEST(NormalizingFrameTest, MatchesReferenceValuesOfTestMeshes) {
