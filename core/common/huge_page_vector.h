@@ -1,8 +1,8 @@
 // Vectors for large, freshly filled arrays. Blocks of 2 MiB or more are placed on 2 MiB
 // boundaries and marked for transparent huge pages (the kernel's "madvise" mode, the default
 // here, grants them only if asked): first touch then takes one page fault per 2 MiB instead of
-// one per 4 KiB, which on a 1.1M-face mesh was most of building the face adjacency.
-// (The edge collapser has its own copy of this allocator.)
+// one per 4 KiB (on a 1.1M-face mesh most of building the face adjacency), and arrays read in a
+// scattered order (the edge collapser's checks) miss the TLB far less.
 #pragma once
 
 #include <sys/mman.h>
@@ -17,18 +17,13 @@ namespace graspd {
 
 inline constexpr size_t kHugePageBytes = size_t{2} << 20;
 
-// Also: resize leaves new elements of a trivial type unwritten (for arrays that are then
-// written through a pointer), so the pages are touched once, by the writes.
+// Value-initialises on resize, like std::allocator.
 template <typename T>
-struct HugePageUnzeroedAllocator {
+struct HugePageAllocator {
   using value_type = T;
-  HugePageUnzeroedAllocator() = default;
+  HugePageAllocator() = default;
   template <typename U>
-  explicit HugePageUnzeroedAllocator(const HugePageUnzeroedAllocator<U>&) {}
-  template <typename U>
-  struct rebind {
-    using other = HugePageUnzeroedAllocator<U>;
-  };
+  explicit HugePageAllocator(const HugePageAllocator<U>&) {}
 
   T* allocate(size_t n) {
     const size_t bytes = n * sizeof(T);
@@ -47,6 +42,23 @@ struct HugePageUnzeroedAllocator {
     }
   }
   template <typename U>
+  bool operator==(const HugePageAllocator<U>&) const {
+    return true;
+  }
+};
+
+// The same, but resize leaves new elements of a trivial type unwritten (for arrays that are
+// then written through a pointer), so the pages are touched once, by the writes.
+template <typename T>
+struct HugePageUnzeroedAllocator : HugePageAllocator<T> {
+  HugePageUnzeroedAllocator() = default;
+  template <typename U>
+  explicit HugePageUnzeroedAllocator(const HugePageUnzeroedAllocator<U>&) {}
+  template <typename U>
+  struct rebind {
+    using other = HugePageUnzeroedAllocator<U>;
+  };
+  template <typename U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;
   }
@@ -60,7 +72,12 @@ struct HugePageUnzeroedAllocator {
   }
 };
 
+// New elements unwritten (see HugePageUnzeroedAllocator).
 template <typename T>
 using HugePageVector = std::vector<T, HugePageUnzeroedAllocator<T>>;
+
+// New elements value-initialised (zeroed for numbers).
+template <typename T>
+using HugePageZeroedVector = std::vector<T, HugePageAllocator<T>>;
 
 }  // namespace graspd

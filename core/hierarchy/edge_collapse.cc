@@ -51,8 +51,6 @@
 // "Hierarchy build").
 #include "core/hierarchy/edge_collapse.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -68,6 +66,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/huge_page_vector.h"
 #include "core/common/simplification_input.h"
 
 namespace graspd {
@@ -106,70 +105,14 @@ constexpr double kBorderWeight = 100.0;
 // The 3x3 system is solved when |det A| > kSingular * (trace A / 3)^3.
 constexpr double kSingular = 1e-10;
 
-// The collapser's arrays of 2 MiB or more are placed on 2 MiB boundaries and marked for
-// transparent huge pages (a hint: with the kernel's "madvise" mode, the default here, they are
-// huge only if asked for). Its checks read positions, rows and faces in cost order, scattered
-// over the mesh, so with 4 KiB pages most of them also miss the TLB.
-constexpr size_t kHugePage = size_t{2} << 20;
-
+// The collapser's arrays of 2 MiB or more are on transparent huge pages: its checks read
+// positions, rows and faces in cost order, scattered over the mesh, so with 4 KiB pages most of
+// them also miss the TLB. UnzeroedArray: for arrays grown a row at a time and then written
+// through a pointer.
 template <typename T>
-struct HugePageAllocator {
-  using value_type = T;
-  HugePageAllocator() = default;
-  template <typename U>
-  explicit HugePageAllocator(const HugePageAllocator<U>&) {}
-  T* allocate(size_t n) {
-    const size_t bytes = n * sizeof(T);
-    if (bytes < kHugePage) return static_cast<T*>(::operator new(bytes));
-    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-    void* p = std::aligned_alloc(kHugePage, rounded);
-    if (p == nullptr) throw std::bad_alloc();
-    madvise(p, rounded, MADV_HUGEPAGE);  // a hint: its failure changes nothing but speed
-    return static_cast<T*>(p);
-  }
-  void deallocate(T* p, size_t n) {
-    if (n * sizeof(T) < kHugePage) {
-      ::operator delete(p);
-    } else {
-      std::free(p);
-    }
-  }
-  template <typename U>
-  bool operator==(const HugePageAllocator<U>&) const {
-    return true;
-  }
-};
-
+using Array = HugePageZeroedVector<T>;
 template <typename T>
-using Array = std::vector<T, HugePageAllocator<T>>;
-
-// The same, but resize leaves new elements of a trivial type unwritten: for arrays grown a row
-// at a time and then written through a pointer.
-template <typename T>
-struct UnzeroedAllocator : HugePageAllocator<T> {
-  UnzeroedAllocator() = default;
-  template <typename U>
-  explicit UnzeroedAllocator(const UnzeroedAllocator<U>&) {}
-  template <typename U>
-  struct rebind {
-    using other = UnzeroedAllocator<U>;
-  };
-  template <typename U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-  template <typename U>
-  bool operator==(const UnzeroedAllocator<U>&) const {
-    return true;
-  }
-};
-
-template <typename T>
-using UnzeroedArray = std::vector<T, UnzeroedAllocator<T>>;
+using UnzeroedArray = HugePageVector<T>;
 
 // Symmetric 4x4 [A b; b^T c]: q(p) = p^T A p + 2 b.p + c.
 struct Quadric {
