@@ -25,6 +25,17 @@ absl::StatusOr<BudgetResult> PlanSpotOnTwoWorkers(uint64_t seed, int64_t evaluat
                           threads);
 }
 
+// An evaluation budget's answer does not depend on the workers: `plan` again on one.
+void ExpectTheSameAnswerOnOneWorker(const MeshHierarchy& h, const SolverParameters& params,
+                                    BudgetOptions options, const BudgetResult& plan) {
+  InlineExecutor inline_executor;
+  options.workers = 1;
+  auto again = PlanWithinBudget(h, params, options, inline_executor);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->runs.best().final_grasp.faces, plan.runs.best().final_grasp.faces);
+  EXPECT_EQ(again->evaluations, plan.evaluations);
+}
+
 // Same seed and evaluation budget: the same answer whatever the number of workers.
 TEST(BudgetPlanner, AnEvaluationBudgetIsReproducibleOnAnyNumberOfWorkers) {
   const MeshHierarchy& h = BundledHierarchy("homer.obj");
@@ -157,13 +168,7 @@ TEST(BudgetPlanner, TheCoarseSearchsPlacesAreFixedAndFilledWithRandomStartsIfEmp
       EXPECT_EQ(run.start, InitMethod::kRandom) << i;
     }
   }
-  InlineExecutor inline_executor;
-  BudgetOptions one_worker = four;
-  one_worker.workers = 1;
-  auto again = PlanWithinBudget(h, params, one_worker, inline_executor);
-  ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_EQ(again->runs.best().final_grasp.faces, random_only->runs.best().final_grasp.faces);
-  EXPECT_EQ(again->evaluations, random_only->evaluations);
+  ExpectTheSameAnswerOnOneWorker(h, params, four, *random_only);
 }
 
 // The polish climbs level 0 from the best run's answer: the full product with eta + 1, moves of
@@ -206,13 +211,7 @@ TEST(BudgetPlanner, ThePolishMovesOneContactAtATimeOverWiderNeighbourhoods) {
   EXPECT_TRUE(polish->final_grasp.reachable);
   EXPECT_LE(polish->final_grasp.reachability, params.reach_bound);
 
-  InlineExecutor inline_executor;
-  BudgetOptions one_worker = options;
-  one_worker.workers = 1;
-  auto again = PlanWithinBudget(h, params, one_worker, inline_executor);
-  ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_EQ(again->runs.best().final_grasp.faces, plan->runs.best().final_grasp.faces);
-  EXPECT_EQ(again->evaluations, plan->evaluations);
+  ExpectTheSameAnswerOnOneWorker(h, params, options, *plan);
 }
 
 TEST(BudgetPlanner, ATimeBudgetEndsWithAnAnswerAndTheCallersStopWithAnError) {
